@@ -1,0 +1,76 @@
+//! `spikenav run MODEL.toml`: one agent, one run file.
+
+use crate::config::ModelConfig;
+use crate::record::RunFile;
+use crate::rng::RunId;
+use crate::simulation::run_model;
+use anyhow::Result;
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+use std::time::Instant;
+
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    /// Model file (models/*.toml).
+    pub model: PathBuf,
+    /// Seed of the run's random streams.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Replicate index: with the seed it names the run's streams (an experiment's run index).
+    #[arg(long, default_value_t = 0)]
+    pub run_index: u64,
+    /// Number of trials.
+    #[arg(long, default_value_t = 50)]
+    pub trials: usize,
+    /// Run file to write.
+    #[arg(long, default_value = "results/run.h5")]
+    pub out: PathBuf,
+    /// Override a model parameter, e.g. `--set learning.tau_c_ms=1000` (repeatable).
+    #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+    pub set: Vec<String>,
+    /// Trials whose spikes are recorded: a list such as `1,10,50`, or `all` (spiking model).
+    #[arg(long, value_name = "LIST|all")]
+    pub record_spikes: Option<String>,
+}
+
+/// `--record-spikes 1,10,50` / `all` as `recording.*` overrides.
+pub fn record_spikes_overrides(spec: &str) -> Result<Vec<String>> {
+    if spec.trim() == "all" {
+        return Ok(vec!["recording.spike_all_trials=true".into()]);
+    }
+    let trials: Vec<usize> = spec
+        .split(',')
+        .map(|s| s.trim().parse::<usize>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| anyhow::anyhow!("--record-spikes {spec}: expected trial numbers like 1,10,50 or `all`"))?;
+    Ok(vec![format!("recording.spike_trials={trials:?}")])
+}
+
+pub fn run(a: RunArgs) -> Result<()> {
+    let mut overrides = a.set.clone();
+    if let Some(spec) = &a.record_spikes {
+        overrides.extend(record_spikes_overrides(spec)?);
+    }
+    let cfg = ModelConfig::load(&a.model, &overrides)?;
+    anyhow::ensure!(a.trials >= 1, "--trials {} is out of range: allowed ≥ 1", a.trials);
+    let mut file = RunFile::create(&a.out, &cfg, a.seed, a.run_index)?;
+    let bar = ProgressBar::new(a.trials as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} trial {pos}/{len} [{elapsed} < {eta}]").expect("valid template"),
+    );
+    let t0 = Instant::now();
+    let summary =
+        run_model(&cfg, RunId::new(a.seed, a.run_index), a.trials, &mut file, |k| bar.set_position(k as u64))?;
+    bar.finish_and_clear();
+    let wall = t0.elapsed().as_secs_f64();
+    let path = file.finish()?;
+    println!("{} model, seed {}, {} trials in {:.2} s", cfg.kind_name(), a.seed, a.trials, wall);
+    print!("{}", super::table::latency_table(&summary.trials));
+    for (k, e) in &summary.map_errors_deg {
+        println!("map error after trial {k}: {e:.1}°");
+    }
+    println!("final map error: {:.1}°", summary.final_map_error_deg);
+    println!("wrote {}", path.display());
+    Ok(())
+}

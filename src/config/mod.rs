@@ -1,0 +1,287 @@
+//! Model description, separate from its execution (as in Brian2): serde structs for
+//! `models/*.toml`, `--set key.path=value` overrides and validation with errors that name the
+//! field, the value and what is allowed.
+//!
+//! Every parameter of the model lives here with its unit in its name; no equation elsewhere in
+//! the crate hides a number of its own.
+
+mod error;
+mod overrides;
+pub mod spiking;
+
+pub use error::ConfigError;
+pub use overrides::apply_override;
+pub use spiking::SpikingConfig;
+
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Which agent a model file describes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ModelKind {
+    /// The paper's rate-based reference model (SPEC §3).
+    Rate,
+    /// The spiking implementation (SPEC §4).
+    Spiking,
+}
+
+/// A complete model: the task, both cell populations, exploration, learning and recording.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelConfig {
+    pub model: ModelSection,
+    pub task: TaskConfig,
+    pub place_cells: PlaceCellConfig,
+    pub action_cells: ActionCellConfig,
+    pub exploration: ExplorationConfig,
+    pub theta: ThetaConfig,
+    pub learning: LearningConfig,
+    pub navigation_map: NavigationMapConfig,
+    pub recording: RecordingConfig,
+    /// Present (and required) when `model.kind = "spiking"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spiking: Option<SpikingConfig>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSection {
+    pub kind: ModelKind,
+    /// Free text shown in run files and tables.
+    #[serde(default)]
+    pub description: String,
+}
+
+/// SPEC §1: square arena, goal disc, fixed-length moves stopped by walls.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskConfig {
+    pub arena_cm: f64,
+    pub goal_x_cm: f64,
+    pub goal_y_cm: f64,
+    pub goal_radius_cm: f64,
+    pub step_cm: f64,
+    pub reward_goal: f64,
+    pub reward_wall: f64,
+    pub max_steps: usize,
+}
+
+/// Layout of place-cell centres.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PlaceCellLayout {
+    /// `n_per_side`² centres at (i + ½)·spacing.
+    Grid,
+    /// `n_per_side`² centres drawn uniformly in the arena (from the run's own stream).
+    Random,
+}
+
+/// SPEC §2: Gaussian place fields.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlaceCellConfig {
+    pub layout: PlaceCellLayout,
+    pub n_per_side: usize,
+    pub spacing_cm: f64,
+    pub sigma_pc_cm: f64,
+    /// Peak Poisson rate of the spiking model's place cells (Hz); unused by the rate model.
+    pub rho_max_hz: f64,
+}
+
+/// Action cells: N_AC preferred directions φ_i = 2πi/N_AC and the generalisation width σ_AC.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActionCellConfig {
+    pub n_ac: usize,
+    pub sigma_ac_deg: f64,
+}
+
+/// The ε-greedy schedule of the paper's section III.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExplorationConfig {
+    pub epsilon_0: f64,
+    pub epsilon_max: f64,
+    pub tau_epsilon_steps: f64,
+    pub t_explore_steps: usize,
+}
+
+/// One action step is one theta cycle: an evaluation phase followed by a generalisation phase.
+/// The rate model only uses the cycle length, to map τ_c onto its trace factor α.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ThetaConfig {
+    pub evaluation_ms: f64,
+    pub generalisation_ms: f64,
+}
+
+impl ThetaConfig {
+    /// T_cycle = evaluation + generalisation (ms).
+    pub fn cycle_ms(&self) -> f64 {
+        self.evaluation_ms + self.generalisation_ms
+    }
+}
+
+/// TD learning shared by both models, and the eligibility trace's time constant.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LearningConfig {
+    /// Discount factor γ ∈ [0, 1).
+    pub gamma: f64,
+    /// Learning rate η of the rate model; the spiking model scales it by its tag size.
+    pub eta: f64,
+    /// Eligibility-trace (tag) time constant τ_c (ms); 0 means no trace.
+    /// The rate model's α = exp(−T_cycle/τ_c).
+    pub tau_c_ms: f64,
+}
+
+impl LearningConfig {
+    /// α = exp(−T_cycle/τ_c), 0 for τ_c = 0 (no trace).
+    pub fn alpha(&self, cycle_ms: f64) -> f64 {
+        if self.tau_c_ms <= 0.0 {
+            0.0
+        } else {
+            (-cycle_ms / self.tau_c_ms).exp()
+        }
+    }
+}
+
+/// Sample grid of the navigation map (paper Fig. 2b).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NavigationMapConfig {
+    pub n_per_side: usize,
+}
+
+/// What a run file records besides its per-trial and per-step tables.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RecordingConfig {
+    /// Trials (1-based) after which the navigation map is stored under `/navigation_map/trial_K`.
+    pub map_trials: Vec<usize>,
+    /// Trials (1-based) whose spike rasters are recorded (spiking model only).
+    #[serde(default)]
+    pub spike_trials: Vec<usize>,
+    /// Record spikes of every trial (overrides `spike_trials`).
+    #[serde(default)]
+    pub spike_all_trials: bool,
+}
+
+impl RecordingConfig {
+    /// Whether the spikes of trial `trial` (1-based) are recorded.
+    pub fn records_spikes(&self, trial: usize) -> bool {
+        self.spike_all_trials || self.spike_trials.contains(&trial)
+    }
+}
+
+impl ModelConfig {
+    /// Parse TOML text, apply `key.path=value` overrides, validate.
+    pub fn from_toml_str(text: &str, overrides: &[String]) -> Result<Self, ConfigError> {
+        let mut value: toml::Value = toml::from_str(text).map_err(|e| ConfigError::Parse(e.to_string()))?;
+        for o in overrides {
+            apply_override(&mut value, o)?;
+        }
+        let cfg: ModelConfig = value.try_into().map_err(|e: toml::de::Error| ConfigError::Parse(e.to_string()))?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Read a model file and apply overrides.
+    pub fn load(path: &Path, overrides: &[String]) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Io(format!("{}: {e}", path.display())))?;
+        Self::from_toml_str(&text, overrides).map_err(|e| e.in_file(path))
+    }
+
+    /// The resolved model as TOML text, stored in every run file.
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string(self).expect("a validated model serialises")
+    }
+
+    /// "rate" or "spiking".
+    pub fn kind_name(&self) -> &'static str {
+        match self.model.kind {
+            ModelKind::Rate => "rate",
+            ModelKind::Spiking => "spiking",
+        }
+    }
+
+    /// Check every value against its allowed range.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        use error::check;
+        let t = &self.task;
+        check("task.arena_cm", t.arena_cm, t.arena_cm > 0.0, "> 0")?;
+        check(
+            "task.goal_radius_cm",
+            t.goal_radius_cm,
+            t.goal_radius_cm > 0.0 && t.goal_radius_cm < t.arena_cm / 2.0,
+            "in (0, arena_cm/2)",
+        )?;
+        check(
+            "task.goal_x_cm",
+            t.goal_x_cm,
+            t.goal_x_cm >= 0.0 && t.goal_x_cm <= t.arena_cm,
+            "inside the arena [0, arena_cm]",
+        )?;
+        check(
+            "task.goal_y_cm",
+            t.goal_y_cm,
+            t.goal_y_cm >= 0.0 && t.goal_y_cm <= t.arena_cm,
+            "inside the arena [0, arena_cm]",
+        )?;
+        check("task.step_cm", t.step_cm, t.step_cm > 0.0 && t.step_cm < t.arena_cm, "in (0, arena_cm)")?;
+        check("task.reward_goal", t.reward_goal, t.reward_goal.is_finite(), "a finite number")?;
+        check(
+            "task.reward_wall",
+            t.reward_wall,
+            t.reward_wall.is_finite() && t.reward_wall <= 0.0,
+            "≤ 0 (a punishment)",
+        )?;
+        check("task.max_steps", t.max_steps as f64, t.max_steps >= 1, "≥ 1")?;
+        let p = &self.place_cells;
+        check("place_cells.n_per_side", p.n_per_side as f64, p.n_per_side >= 1, "≥ 1")?;
+        check("place_cells.spacing_cm", p.spacing_cm, p.spacing_cm > 0.0, "> 0")?;
+        check("place_cells.sigma_pc_cm", p.sigma_pc_cm, p.sigma_pc_cm > 0.0, "> 0")?;
+        check("place_cells.rho_max_hz", p.rho_max_hz, p.rho_max_hz > 0.0 && p.rho_max_hz <= 1000.0, "in (0, 1000]")?;
+        let a = &self.action_cells;
+        check("action_cells.n_ac", a.n_ac as f64, a.n_ac >= 3, "≥ 3")?;
+        check(
+            "action_cells.sigma_ac_deg",
+            a.sigma_ac_deg,
+            a.sigma_ac_deg > 0.0 && a.sigma_ac_deg <= 180.0,
+            "in (0, 180]",
+        )?;
+        let e = &self.exploration;
+        check("exploration.epsilon_0", e.epsilon_0, (0.0..=1.0).contains(&e.epsilon_0), "in [0, 1]")?;
+        check(
+            "exploration.epsilon_max",
+            e.epsilon_max,
+            (e.epsilon_0..=1.0).contains(&e.epsilon_max),
+            "in [epsilon_0, 1]",
+        )?;
+        check("exploration.tau_epsilon_steps", e.tau_epsilon_steps, e.tau_epsilon_steps > 0.0, "> 0")?;
+        let th = &self.theta;
+        check("theta.evaluation_ms", th.evaluation_ms, th.evaluation_ms > 0.0, "> 0")?;
+        check("theta.generalisation_ms", th.generalisation_ms, th.generalisation_ms > 0.0, "> 0")?;
+        let l = &self.learning;
+        check("learning.gamma", l.gamma, (0.0..1.0).contains(&l.gamma), "in [0, 1)")?;
+        check("learning.eta", l.eta, l.eta > 0.0 && l.eta.is_finite(), "> 0")?;
+        check("learning.tau_c_ms", l.tau_c_ms, l.tau_c_ms >= 0.0 && l.tau_c_ms.is_finite(), "≥ 0 (0 = no trace)")?;
+        let m = &self.navigation_map;
+        check("navigation_map.n_per_side", m.n_per_side as f64, m.n_per_side >= 1, "≥ 1")?;
+        for &k in self.recording.map_trials.iter().chain(&self.recording.spike_trials) {
+            check("recording trial numbers", k as f64, k >= 1, "≥ 1 (trials count from 1)")?;
+        }
+        match (self.model.kind, &self.spiking) {
+            (ModelKind::Spiking, None) => {
+                return Err(ConfigError::Missing(
+                    "spiking".into(),
+                    "model.kind = \"spiking\" needs a [spiking] section".into(),
+                ))
+            }
+            (ModelKind::Spiking, Some(s)) => s.validate(self)?,
+            (ModelKind::Rate, _) => {}
+        }
+        Ok(())
+    }
+}

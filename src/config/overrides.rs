@@ -1,0 +1,48 @@
+//! `--set key.path=value`: the same names as the TOML file, the same validation afterwards.
+
+use super::ConfigError;
+
+/// Set `key.path` in a parsed TOML document to `value` (parsed as a TOML value; bare words
+/// become strings). The key must already exist, so a typo is an error rather than a silent no-op.
+pub fn apply_override(doc: &mut toml::Value, assignment: &str) -> Result<(), ConfigError> {
+    let (path, raw) = assignment
+        .split_once('=')
+        .ok_or_else(|| ConfigError::Override(assignment.into(), "expected key.path=value".into()))?;
+    let path = path.trim();
+    let value = parse_value(raw.trim());
+    let keys: Vec<&str> = path.split('.').collect();
+    let mut node = doc;
+    for (i, key) in keys.iter().enumerate() {
+        let table = node
+            .as_table_mut()
+            .ok_or_else(|| ConfigError::Override(path.into(), format!("`{}` is not a table", keys[..i].join("."))))?;
+        if i + 1 == keys.len() {
+            match table.get_mut(*key) {
+                Some(slot) => {
+                    *slot = coerce(slot, value);
+                    return Ok(());
+                }
+                None => return Err(ConfigError::Override(path.into(), format!("no such key `{path}` in the model"))),
+            }
+        }
+        node = table
+            .get_mut(*key)
+            .ok_or_else(|| ConfigError::Override(path.into(), format!("no such section `{}`", keys[..=i].join("."))))?;
+    }
+    Err(ConfigError::Override(path.into(), "empty key".into()))
+}
+
+fn parse_value(raw: &str) -> toml::Value {
+    toml::from_str::<toml::Table>(&format!("v = {raw}"))
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(raw.to_string()))
+}
+
+/// An integer given for a float field (`--set learning.eta=1`) is taken as that float.
+fn coerce(old: &toml::Value, new: toml::Value) -> toml::Value {
+    match (old, &new) {
+        (toml::Value::Float(_), toml::Value::Integer(i)) => toml::Value::Float(*i as f64),
+        _ => new,
+    }
+}

@@ -1,0 +1,17 @@
+//! spikenav: the navigation model of Strösslin & Gerstner (2003) as a rate model and as a
+//! spiking network whose dopamine-gated STDP tags are the eligibility trace.
+//!
+//! Layout (the arrows point down): `config` describes a model; `task` and `cells` know nothing
+//! of either model; `rate` and `spiking` implement [`agent::Agent`]; `record` stores what they
+//! report; `experiment` and `validate` reach the models only through config, the trait and the
+//! recorder.
+
+pub mod agent;
+pub mod cells;
+pub mod cli;
+pub mod config;
+pub mod rate;
+pub mod record;
+pub mod rng;
+pub mod simulation;
+pub mod task;

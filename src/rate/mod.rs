@@ -1,0 +1,182 @@
+//! The paper's rate-based model (SPEC §3, paper section II), the reference that the spiking
+//! model is checked against. Each equation has one function here, named as in the paper:
+//!
+//! | step | equation | function |
+//! |---|---|---|
+//! | 1 | `Q_i = Σ_j w_ij r_j` | [`action_values`] |
+//! | 2 | a^o = population-vector angle of Q | [`ActionRing::population_vector`] |
+//! | 4–5 | `p_ij ← α p_ij + ²r_i r_j` | [`update_trace`] |
+//! | 7 | `δ = R + γ Q(s', a^o(s')) − Q(s, a^x)` | [`td_error`] |
+//! | 8 | `w_ij ← w_ij + η δ p_ij` | [`update_weights`] |
+
+use crate::agent::{Agent, Outcome, WeightsView};
+use crate::cells::{ActionRing, PlaceCells};
+use crate::config::ModelConfig;
+use crate::record::Recorder;
+use crate::rng::{Purpose, RunId};
+
+/// `Q_i = Σ_j w_ij r_j` for the row-major N_AC × N_PC matrix `w`.
+pub fn action_values(w: &[f64], r: &[f64], q: &mut Vec<f64>) {
+    let n_pc = r.len();
+    q.clear();
+    q.extend(w.chunks_exact(n_pc).map(|row| row.iter().zip(r).map(|(a, b)| a * b).sum::<f64>()));
+}
+
+/// Eligibility trace `p_ij ← α p_ij + ²r_i r_j`, with ²r the generalisation profile.
+pub fn update_trace(p: &mut [f64], alpha: f64, profile: &[f64], r: &[f64]) {
+    let n_pc = r.len();
+    for (row, &g) in p.chunks_exact_mut(n_pc).zip(profile) {
+        for (pij, &rj) in row.iter_mut().zip(r) {
+            *pij = alpha * *pij + g * rj;
+        }
+    }
+}
+
+/// TD error `δ = R + γ Q(s', a^o(s')) − Q(s, a^x)`; `q_next = None` at the goal (terminal:
+/// no bootstrap term).
+pub fn td_error(reward: f64, gamma: f64, q_next: Option<f64>, q_taken: f64) -> f64 {
+    reward + gamma * q_next.unwrap_or(0.0) - q_taken
+}
+
+/// `w_ij ← w_ij + η δ p_ij`.
+pub fn update_weights(w: &mut [f64], eta: f64, delta: f64, p: &[f64]) {
+    let k = eta * delta;
+    for (wij, pij) in w.iter_mut().zip(p) {
+        *wij += k * pij;
+    }
+}
+
+/// Q at the greedy direction of `q`: the interpolated value at a^o, or, where the population
+/// vector is zero and the next action would be a uniformly random direction, the mean of Q
+/// (its expectation under that random direction).
+pub fn greedy_value(ring: &ActionRing, q: &[f64]) -> f64 {
+    match ring.population_vector(q) {
+        Some(a_o) => ring.interpolate(q, a_o),
+        None => q.iter().sum::<f64>() / q.len() as f64,
+    }
+}
+
+/// The rate-based agent.
+#[derive(Debug, Clone)]
+pub struct RateAgent {
+    place: PlaceCells,
+    ring: ActionRing,
+    alpha: f64,
+    gamma: f64,
+    eta: f64,
+    /// Weights w_ij, row-major N_AC × N_PC, starting at 0.
+    w: Vec<f64>,
+    /// Eligibility trace p_ij, same layout.
+    p: Vec<f64>,
+    /// Place-cell rates ¹r^PC at the current position.
+    r: Vec<f64>,
+    /// Action values Q_i at the current position.
+    q: Vec<f64>,
+    /// Q(s, a^x) of the executed action.
+    q_taken: f64,
+    profile: Vec<f64>,
+    scratch_r: Vec<f64>,
+    scratch_q: Vec<f64>,
+}
+
+impl RateAgent {
+    pub fn new(cfg: &ModelConfig, run: RunId) -> Self {
+        let mut layout = run.stream(Purpose::Layout);
+        let place = PlaceCells::new(&cfg.place_cells, cfg.task.arena_cm, &mut layout);
+        let ring = ActionRing::new(cfg.action_cells.n_ac, cfg.action_cells.sigma_ac_deg);
+        let n = ring.len() * place.len();
+        Self {
+            alpha: cfg.learning.alpha(cfg.theta.cycle_ms()),
+            gamma: cfg.learning.gamma,
+            eta: cfg.learning.eta,
+            w: vec![0.0; n],
+            p: vec![0.0; n],
+            r: Vec::new(),
+            q: Vec::new(),
+            q_taken: 0.0,
+            profile: Vec::new(),
+            scratch_r: Vec::new(),
+            scratch_q: Vec::new(),
+            place,
+            ring,
+        }
+    }
+
+    pub fn place_cells(&self) -> &PlaceCells {
+        &self.place
+    }
+    pub fn ring(&self) -> &ActionRing {
+        &self.ring
+    }
+    /// The trace factor α = exp(−T_cycle/τ_c).
+    pub fn alpha(&self) -> f64 {
+        self.alpha
+    }
+    /// The eligibility trace p (row-major N_AC × N_PC).
+    pub fn trace(&self) -> &[f64] {
+        &self.p
+    }
+    /// Q at the current position.
+    pub fn q(&self) -> &[f64] {
+        &self.q
+    }
+    /// Q(s, a^x) of the last executed action.
+    pub fn q_taken(&self) -> f64 {
+        self.q_taken
+    }
+    /// Replace the weights (validation: freeze a given weight matrix).
+    pub fn set_weights(&mut self, w: &[f64]) {
+        self.w.copy_from_slice(w);
+    }
+    /// Q at `position` with the current weights.
+    pub fn q_at(&self, position: [f64; 2]) -> Vec<f64> {
+        let (mut r, mut q) = (Vec::new(), Vec::new());
+        self.place.rates_into(position, &mut r);
+        action_values(&self.w, &r, &mut q);
+        q
+    }
+}
+
+impl Agent for RateAgent {
+    fn begin_trial(&mut self, _trial: usize, _record_spikes: bool, _rec: &mut dyn Recorder) {
+        self.p.iter_mut().for_each(|x| *x = 0.0);
+    }
+
+    fn evaluate(&mut self, position: [f64; 2], _rec: &mut dyn Recorder) -> Option<f64> {
+        self.place.rates_into(position, &mut self.r);
+        action_values(&self.w, &self.r, &mut self.q);
+        self.ring.population_vector(&self.q)
+    }
+
+    fn act(&mut self, a_x: f64, _rec: &mut dyn Recorder) {
+        self.q_taken = self.ring.interpolate(&self.q, a_x);
+        self.ring.profile_into(a_x, &mut self.profile);
+        update_trace(&mut self.p, self.alpha, &self.profile, &self.r);
+    }
+
+    fn learn(&mut self, outcome: &Outcome, _rec: &mut dyn Recorder) -> f64 {
+        // The bootstrap term uses the weights before this step's update.
+        let q_next = if outcome.terminal {
+            None
+        } else {
+            self.place.rates_into(outcome.position, &mut self.scratch_r);
+            action_values(&self.w, &self.scratch_r, &mut self.scratch_q);
+            Some(greedy_value(&self.ring, &self.scratch_q))
+        };
+        let delta = td_error(outcome.reward, self.gamma, q_next, self.q_taken);
+        update_weights(&mut self.w, self.eta, delta, &self.p);
+        if outcome.direct_reward {
+            self.p.iter_mut().for_each(|x| *x = 0.0);
+        }
+        delta
+    }
+
+    fn greedy_direction(&mut self, position: [f64; 2]) -> Option<f64> {
+        let q = self.q_at(position);
+        self.ring.population_vector(&q)
+    }
+
+    fn weights(&self) -> WeightsView<'_> {
+        WeightsView { n_ac: self.ring.len(), n_pc: self.place.len(), data: &self.w }
+    }
+}
