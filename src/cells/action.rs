@@ -110,3 +110,53 @@ impl ActionRing {
         v
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn population_vector_recovers_a_known_angle() {
+        let ring = ActionRing::new(72, 30.0);
+        for deg in [0.0, 3.7, 91.0, 181.5, 359.0] {
+            let phi = f64::to_radians(deg);
+            // A Gaussian bump of values around phi, plus a constant offset that cancels out.
+            let v: Vec<f64> = ring.profile(phi).iter().map(|g| 2.0 * g + 0.3).collect();
+            let got = ring.population_vector(&v).unwrap();
+            assert!(circular_distance(got, phi) < 1e-9, "{deg}°: got {}°", got.to_degrees());
+        }
+        assert_eq!(ring.population_vector(&[0.0; 72]), None);
+        assert_eq!(ring.population_vector(&[1.0; 72]), None, "a flat profile has no direction");
+    }
+
+    #[test]
+    fn circular_distance_and_wrap_at_the_seam() {
+        assert!((circular_distance(0.1, TAU - 0.1) - 0.2).abs() < 1e-12);
+        assert!((angle_diff(0.1, TAU - 0.1) - 0.2).abs() < 1e-12);
+        assert!((angle_diff(TAU - 0.1, 0.1) + 0.2).abs() < 1e-12);
+        assert!((circular_distance(0.0, PI) - PI).abs() < 1e-12);
+        assert!(wrap_angle(-0.5) > 0.0 && (wrap_angle(-0.5) - (TAU - 0.5)).abs() < 1e-12);
+        assert_eq!(wrap_angle(TAU), 0.0);
+    }
+
+    #[test]
+    fn interpolation_is_linear_between_neighbours_and_wraps() {
+        let ring = ActionRing::new(4, 30.0); // cells at 0°, 90°, 180°, 270°
+        let q = [1.0, 3.0, 5.0, 7.0];
+        assert!((ring.interpolate(&q, f64::to_radians(45.0)) - 2.0).abs() < 1e-12);
+        assert!((ring.interpolate(&q, f64::to_radians(90.0)) - 3.0).abs() < 1e-12);
+        // Between the last cell (270°, 7) and the first (360° = 0°, 1).
+        assert!((ring.interpolate(&q, f64::to_radians(315.0)) - 4.0).abs() < 1e-12);
+        assert!((ring.interpolate(&q, f64::to_radians(-45.0)) - 4.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn profile_is_gaussian_in_circular_distance() {
+        let ring = ActionRing::new(72, 30.0);
+        let p = ring.profile(f64::to_radians(2.5)); // between cell 0 (0°) and cell 1 (5°)
+        assert!((p[0] - p[1]).abs() < 1e-12);
+        // Cell 71 (355°) is 7.5° away across the seam.
+        let expect = (-(7.5f64.to_radians()).powi(2) / (2.0 * 30f64.to_radians().powi(2))).exp();
+        assert!((p[71] - expect).abs() < 1e-12);
+    }
+}

@@ -40,3 +40,30 @@ impl EpsilonSchedule {
         self.k += 1;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grows_exponentially_holds_then_restarts() {
+        let cfg =
+            ExplorationConfig { epsilon_0: 0.05, epsilon_max: 0.9, tau_epsilon_steps: 30.0, t_explore_steps: 100 };
+        let mut s = EpsilonSchedule::new(&cfg);
+        let mut eps = vec![];
+        for _ in 0..400 {
+            eps.push(s.epsilon());
+            s.advance();
+        }
+        assert_eq!(eps[0], 0.05);
+        assert!((eps[30] - 0.05 * 1f64.exp()).abs() < 1e-12, "one e-fold after τ_ε steps");
+        // ε reaches ε_max at k = ceil(τ ln(ε_max/ε_0)) = 87 and is held for T_explore steps.
+        let k_max = (30.0 * (0.9f64 / 0.05).ln()).ceil() as usize;
+        assert!(eps[k_max - 1] < 0.9 && eps[k_max] == 0.9);
+        assert!(eps[k_max..k_max + 100].iter().all(|&e| e == 0.9));
+        assert_eq!(eps[k_max + 100], 0.05, "cycle restarts after the hold");
+        assert_eq!(eps[2 * (k_max + 100)], 0.05, "and again");
+        s.reset();
+        assert_eq!(s.epsilon(), 0.05);
+    }
+}

@@ -180,3 +180,72 @@ impl Agent for RateAgent {
         WeightsView { n_ac: self.ring.len(), n_pc: self.place.len(), data: &self.w }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn trace_recursion_matches_a_hand_computed_three_step_example() {
+        // 2 action cells × 2 place cells, α = 0.5.
+        let mut p = vec![0.0; 4];
+        let steps = [([1.0, 0.5], [0.2, 1.0]), ([0.0, 1.0], [1.0, 0.0]), ([0.5, 0.5], [0.4, 0.6])];
+        for (g, r) in steps {
+            update_trace(&mut p, 0.5, &g, &r);
+        }
+        // p = 0.25·g1⊗r1 + 0.5·g2⊗r2 + g3⊗r3, by hand:
+        // row 0: 0.25·1·[0.2,1] + 0.5·0·[1,0] + 0.5·[0.4,0.6] = [0.25, 0.55]
+        // row 1: 0.25·0.5·[0.2,1] + 0.5·1·[1,0] + 0.5·[0.4,0.6] = [0.725, 0.425]
+        let expect = [0.25, 0.55, 0.725, 0.425];
+        for (a, b) in p.iter().zip(expect) {
+            assert!((a - b).abs() < 1e-12, "{p:?}");
+        }
+    }
+
+    #[test]
+    fn delta_has_no_bootstrap_at_the_goal() {
+        assert_eq!(td_error(1.0, 0.9, None, 0.25), 0.75);
+        assert!((td_error(0.0, 0.9, Some(0.5), 0.25) - 0.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn action_values_and_weight_update() {
+        let w = vec![1.0, 2.0, 3.0, 4.0];
+        let mut q = vec![];
+        action_values(&w, &[0.5, 1.0], &mut q);
+        assert_eq!(q, vec![2.5, 5.5]);
+        let mut w = w;
+        update_weights(&mut w, 0.1, -2.0, &[1.0, 0.0, 0.5, 2.0]);
+        assert_eq!(w, vec![0.8, 2.0, 2.9, 3.6]);
+    }
+
+    fn model() -> ModelConfig {
+        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/models/rate.toml")).unwrap();
+        ModelConfig::from_toml_str(&text, &[]).unwrap()
+    }
+
+    #[test]
+    fn goal_step_uses_no_bootstrap_and_clears_the_trace() {
+        let cfg = model();
+        let mut agent = RateAgent::new(&cfg, RunId::new(1, 0));
+        let mut rec = crate::record::NullRecorder;
+        agent.begin_trial(1, false, &mut rec);
+        assert_eq!(agent.evaluate([55.0, 60.0], &mut rec), None, "zero weights: no direction");
+        agent.act(0.0, &mut rec);
+        let terminal = Outcome { position: [60.0, 60.0], reward: 1.0, terminal: true, direct_reward: true };
+        assert_eq!(agent.learn(&terminal, &mut rec), 1.0, "δ = R − Q(s,a^x) = 1 with Q = 0");
+        assert!(agent.trace().iter().all(|&x| x == 0.0), "trace cleared on direct reward");
+        // Learned: Q at s for a^x = 0 is now positive and a^o points that way.
+        let a_o = agent.greedy_direction([55.0, 60.0]).unwrap();
+        assert!(crate::cells::action::circular_distance(a_o, 0.0) < 1e-6);
+        // A non-terminal step next to the goal bootstraps from Q(s', a^o(s')) > 0.
+        agent.begin_trial(2, false, &mut rec);
+        agent.evaluate([45.0, 60.0], &mut rec);
+        agent.act(0.0, &mut rec);
+        let q_next = greedy_value(agent.ring(), &agent.q_at([55.0, 60.0]));
+        let q_taken = agent.q_taken();
+        let step = Outcome { position: [55.0, 60.0], reward: 0.0, terminal: false, direct_reward: false };
+        let delta = agent.learn(&step, &mut rec);
+        assert!((delta - (0.9 * q_next - q_taken)).abs() < 1e-12 && delta > 0.0);
+    }
+}
