@@ -1,0 +1,315 @@
+"""Shared reader for spikenav run files (SPEC §6, `src/record/runfile.rs`).
+
+A run file is one HDF5 file per run:
+
+- root attributes `spikenav_version`, `model` (resolved model TOML), `seed`, `run_index`,
+  SONATA `magic` (u32 0x0A7A) and `version` ([0, 1]);
+- `/task` attributes `arena_cm, goal_x_cm, goal_y_cm, goal_radius_cm, step_cm`;
+- `/trials/{trial, latency, censored, start_cm (n×2), optimal_latency, wall_hits}`;
+- `/steps/{trial, position_cm (n×2), action_rad, greedy_rad, epsilon, reward, delta}` plus any
+  other per-step series (e.g. `/steps/eval_start_ms`, `/steps/cycle_end_ms`);
+- `/weights/final` (N_AC × N_PC);
+- `/navigation_map/{x_cm, y_cm, angle_rad}` (final) and `/navigation_map/trial_K/...`;
+- `/spikes/{place_cells, action_cells}/{timestamps, node_ids}` (SONATA).
+
+An experiment folder holds its run files in `DIR/runs/*.h5` and a `DIR/summary.h5`.
+
+Everything here returns plain numpy arrays and dicts; nothing keeps the file open.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import tomllib
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+
+class LayoutError(Exception):
+    """A file does not have a name or shape the scripts rely on."""
+
+
+def die(msg: str, code: int = 2) -> None:
+    print(f"error: {msg}", file=sys.stderr)
+    raise SystemExit(code)
+
+
+def require(h5: h5py.Group, name: str, what: str = "dataset"):
+    """`h5[name]`, or a LayoutError naming the file and the missing name."""
+    if name not in h5:
+        raise LayoutError(f"{h5.file.filename}: missing {what} {h5.name.rstrip('/')}/{name.lstrip('/')}")
+    return h5[name]
+
+
+def attr_str(v) -> str:
+    if isinstance(v, bytes):
+        return v.decode()
+    if isinstance(v, np.ndarray) and v.shape == ():
+        v = v[()]
+        return v.decode() if isinstance(v, bytes) else str(v)
+    return str(v)
+
+
+def require_attr(obj, name: str):
+    if name not in obj.attrs:
+        raise LayoutError(f"{obj.file.filename}: {obj.name} has no attribute {name!r}")
+    return obj.attrs[name]
+
+
+# ---------------------------------------------------------------------------------------------
+# Finding run files
+
+
+def find_run_files(args) -> list[Path]:
+    """Expand command-line arguments into run files.
+
+    A file is taken as is; a folder contributes `DIR/runs/*.h5` when it has a `runs/`
+    subfolder (an experiment folder), otherwise `DIR/*.h5` (except `summary.h5`).
+    """
+    out: list[Path] = []
+    for a in args:
+        p = Path(a)
+        if p.is_dir():
+            d = p / "runs" if (p / "runs").is_dir() else p
+            files = sorted(f for f in d.glob("*.h5") if f.name != "summary.h5")
+            if not files:
+                raise LayoutError(f"{p}: no run files in {d}")
+            out.extend(files)
+        elif p.is_file():
+            out.append(p)
+        else:
+            raise LayoutError(f"{p}: no such file or folder")
+    return out
+
+
+def model_text(path) -> str:
+    with h5py.File(path, "r") as f:
+        return attr_str(require_attr(f, "model"))
+
+
+def model_config(path) -> dict:
+    """The run's model configuration (root attribute `model`, TOML) as a dict."""
+    return tomllib.loads(model_text(path))
+
+
+def model_kind(path) -> str:
+    cfg = model_config(path)
+    try:
+        return cfg["model"]["kind"]
+    except KeyError:
+        raise LayoutError(f"{path}: model TOML has no [model] kind") from None
+
+
+def group_by_kind(paths) -> dict[str, list[Path]]:
+    """Run files grouped by `[model] kind`, in the order kinds first appear."""
+    groups: dict[str, list[Path]] = {}
+    for p in paths:
+        groups.setdefault(model_kind(p), []).append(Path(p))
+    return groups
+
+
+# ---------------------------------------------------------------------------------------------
+# Reading a run
+
+
+def _read_group(g: h5py.Group) -> dict:
+    return {k: v[()] for k, v in g.items() if isinstance(v, h5py.Dataset)}
+
+
+def read_map(g: h5py.Group) -> dict:
+    return {k: np.asarray(require(g, k)[()], dtype=float) for k in ("x_cm", "y_cm", "angle_rad")}
+
+
+def load_run(path, spikes: bool = False) -> dict:
+    """Load a run file into plain arrays.
+
+    Returns a dict with keys `path, model (dict), model_text, kind, seed, run_index, version,
+    task (dict of floats), trials (dict), steps (dict), weights (dict), maps ({None: final map,
+    K: map after trial K}; each {x_cm, y_cm, angle_rad})`, and `spikes` ({population:
+    {timestamps, node_ids, sorting}}) when `spikes=True`.
+    """
+    path = Path(path)
+    with h5py.File(path, "r") as f:
+        text = attr_str(require_attr(f, "model"))
+        cfg = tomllib.loads(text)
+        run = {
+            "path": path,
+            "model_text": text,
+            "model": cfg,
+            "kind": cfg.get("model", {}).get("kind", "?"),
+            "seed": int(require_attr(f, "seed")),
+            "run_index": int(require_attr(f, "run_index")),
+            "version": attr_str(f.attrs.get("spikenav_version", "?")),
+        }
+        task = require(f, "task", "group")
+        run["task"] = {
+            k: float(require_attr(task, k))
+            for k in ("arena_cm", "goal_x_cm", "goal_y_cm", "goal_radius_cm", "step_cm")
+        }
+        run["trials"] = _read_group(require(f, "trials", "group"))
+        run["steps"] = _read_group(require(f, "steps", "group"))
+        run["weights"] = _read_group(f["weights"]) if "weights" in f else {}
+        maps: dict = {}
+        if "navigation_map" in f:
+            g = f["navigation_map"]
+            if "angle_rad" in g:
+                maps[None] = read_map(g)
+            for k, v in g.items():
+                if k.startswith("trial_") and isinstance(v, h5py.Group):
+                    maps[int(k[len("trial_"):])] = read_map(v)
+        run["maps"] = maps
+        if spikes:
+            run["spikes"] = {}
+            if "spikes" in f:
+                for pop, g in f["spikes"].items():
+                    run["spikes"][pop] = {
+                        "timestamps": g["timestamps"][()],
+                        "node_ids": g["node_ids"][()],
+                        "sorting": sorting_name(g),
+                    }
+    return run
+
+
+def latencies(run: dict) -> np.ndarray:
+    return np.asarray(run["trials"]["latency"], dtype=float)
+
+
+def sorting_name(g: h5py.Group) -> str | None:
+    """A SONATA population's `sorting` attribute as its enum member name (None if absent)."""
+    if "sorting" not in g.attrs:
+        return None
+    aid = h5py.h5a.open(g.id, b"sorting")
+    mapping = h5py.check_enum_dtype(aid.dtype)
+    value = int(np.asarray(g.attrs["sorting"]).item()) if mapping else None
+    if mapping is None:
+        return attr_str(g.attrs["sorting"])
+    for name, v in mapping.items():
+        if v == value:
+            return name
+    return str(value)
+
+
+# ---------------------------------------------------------------------------------------------
+# Statistics and geometry
+
+
+def t_quantile_975(df: int) -> float:
+    """The 97.5 % quantile of Student's t with `df` degrees of freedom (for 95 % CIs)."""
+    table = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
+             2.201, 2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086,
+             2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042]
+    if df < 1:
+        return float("nan")
+    if df <= len(table):
+        return table[df - 1]
+    z = 1.959964
+    return z + (z**3 + z) / (4 * df) + (5 * z**5 + 16 * z**3 + 3 * z) / (96 * df**2)
+
+
+def mean_ci(x: np.ndarray, axis: int = 0):
+    """Mean and 95 % t confidence interval along `axis`, ignoring NaN. Returns (mean, lo, hi, n)."""
+    x = np.asarray(x, dtype=float)
+    n = np.sum(np.isfinite(x), axis=axis)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        m = np.nanmean(x, axis=axis) if x.size else np.array([])
+        sd = np.nanstd(x, axis=axis, ddof=1)
+        t = np.vectorize(lambda k: t_quantile_975(int(k) - 1))(n) if np.size(n) else n
+        half = t * sd / np.sqrt(n)
+    half = np.where(n > 1, half, np.nan)
+    return m, m - half, m + half, n
+
+
+def stack_ragged(rows) -> np.ndarray:
+    """Stack 1-D arrays of different lengths into a NaN-padded matrix."""
+    rows = [np.asarray(r, dtype=float) for r in rows]
+    width = max((len(r) for r in rows), default=0)
+    out = np.full((len(rows), width), np.nan)
+    for i, r in enumerate(rows):
+        out[i, : len(r)] = r
+    return out
+
+
+def map_error_deg(m: dict, task: dict) -> float:
+    """Mean absolute angle between the map and the straight line to the goal (NaN = 90°)."""
+    to_goal = np.arctan2(task["goal_y_cm"] - m["y_cm"], task["goal_x_cm"] - m["x_cm"])
+    d = np.abs(np.angle(np.exp(1j * (m["angle_rad"] - to_goal))))
+    d = np.where(np.isfinite(m["angle_rad"]), np.degrees(d), 90.0)
+    return float(np.mean(d)) if d.size else float("nan")
+
+
+def action_index(angle_rad, n_ac: int) -> np.ndarray:
+    """Index of the action cell whose preferred direction 2πi/N_AC is nearest to the angle."""
+    a = np.mod(np.asarray(angle_rad, dtype=float), 2 * math.pi)
+    return np.mod(np.rint(a / (2 * math.pi / n_ac)), n_ac).astype(int)
+
+
+# ---------------------------------------------------------------------------------------------
+# Figures
+
+KIND_COLOURS = {"rate": "#1f5fa8", "spiking": "#c4421a"}
+KIND_LABELS = {"rate": "rate model", "spiking": "spiking model"}
+
+
+def kind_colour(kind: str, i: int = 0) -> str:
+    return KIND_COLOURS.get(kind, ["#2a8a3e", "#7b3fa0", "#8a6d1a"][i % 3])
+
+
+def kind_label(kind: str) -> str:
+    return KIND_LABELS.get(kind, f"{kind} model")
+
+
+def paper_style() -> None:
+    """Non-interactive backend and a compact paper-figure style."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    plt.rcParams.update({
+        "font.size": 9,
+        "axes.titlesize": 10,
+        "axes.labelsize": 9,
+        "legend.fontsize": 8,
+        "xtick.labelsize": 8,
+        "ytick.labelsize": 8,
+        "axes.spines.top": False,
+        "axes.spines.right": False,
+        "savefig.dpi": 200,
+        "savefig.bbox": "tight",
+        "figure.dpi": 100,
+    })
+
+
+def panel_label(ax, letter: str) -> None:
+    ax.text(-0.12, 1.04, letter, transform=ax.transAxes, fontsize=12, fontweight="bold",
+            va="bottom", ha="left")
+
+
+def draw_map(ax, m: dict, task: dict, colour: str = "k", title: str | None = None) -> None:
+    """Quiver plot of a navigation map in the arena, goal disc shaded (paper Fig. 2b)."""
+    import matplotlib.patches as mpatches
+
+    L = task["arena_cm"]
+    ax.add_patch(mpatches.Rectangle((0, 0), L, L, fill=False, lw=1.2, ec="k"))
+    ax.add_patch(mpatches.Circle((task["goal_x_cm"], task["goal_y_cm"]), task["goal_radius_cm"],
+                                 fc="#9bc99b", ec="#2a7a2a", lw=0.8, alpha=0.8, zorder=0))
+    ang = m["angle_rad"]
+    ok = np.isfinite(ang)
+    xs = np.unique(np.round(m["x_cm"], 6))
+    spacing = float(np.min(np.diff(xs))) if len(xs) > 1 else L / 9
+    ax.quiver(m["x_cm"][ok], m["y_cm"][ok], np.cos(ang[ok]), np.sin(ang[ok]), color=colour,
+              angles="xy", scale_units="xy", scale=1 / (0.7 * spacing), width=0.006,
+              headwidth=4, headlength=4.5, headaxislength=4, pivot="middle")
+    if np.any(~ok):
+        ax.plot(m["x_cm"][~ok], m["y_cm"][~ok], "x", color="0.5", ms=4, label="undefined")
+    ax.set_xlim(-2, L + 2)
+    ax.set_ylim(-2, L + 2)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (cm)")
+    ax.set_ylabel("y (cm)")
+    ax.spines["top"].set_visible(False)
+    if title:
+        ax.set_title(title)
