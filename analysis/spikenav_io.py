@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 import sys
 import tomllib
+import warnings
 from pathlib import Path
 
 import h5py
@@ -213,7 +214,8 @@ def mean_ci(x: np.ndarray, axis: int = 0):
     """Mean and 95 % t confidence interval along `axis`, ignoring NaN. Returns (mean, lo, hi, n)."""
     x = np.asarray(x, dtype=float)
     n = np.sum(np.isfinite(x), axis=axis)
-    with np.errstate(invalid="ignore", divide="ignore"):
+    with np.errstate(invalid="ignore", divide="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
         m = np.nanmean(x, axis=axis) if x.size else np.array([])
         sd = np.nanstd(x, axis=axis, ddof=1)
         t = np.vectorize(lambda k: t_quantile_975(int(k) - 1))(n) if np.size(n) else n
