@@ -1,0 +1,219 @@
+#!/usr/bin/env python3
+"""Validation of the spiking model against the rate model (SPEC §4, V1–V5) from one file.
+
+    compare.py VALIDATE.h5 -o compare.png
+
+Expected layout (also in analysis/VALIDATION_LAYOUT.md; float64 unless stated):
+
+/task                                   optional; attrs arena_cm, goal_x_cm, goal_y_cm,
+                                        goal_radius_cm as in a run file (SPEC defaults if absent)
+/validation                             attrs (scalars, all required):
+    v1_corr_mean, v1_corr_p5            V1: per-step corr(spiking tag c, rate trace p): mean, 5th pct
+    v2_angle_mean_deg, v2_angle_p95_deg V2: |angle(spiking PV, rate PV)| over the map grid: mean, 95th pct
+    v3_width_ratio, v3_centre_err_deg   V3: fitted bump width / σ_AC; |fitted centre − aˣ| (deg)
+    v4_trials_to_criterion_rate         V4: mean trials to criterion (NaN if never)
+    v4_trials_to_criterion_spiking
+    v5_map_err_rate_deg                 V5: navigation-map error after N trials
+    v5_map_err_spiking_deg
+                                        optional attrs: v5_after_trial (int N), v4_criterion (str)
+/validation/v1/corr                     (steps,)  V1 correlation per step
+/validation/v1/trial                    (steps,)  optional, integer trial of each step
+/validation/v2/angle_deg                (points,) V2 angle per grid point (NaN = undefined)
+/validation/v4/latency_rate             (seeds, trials) escape latencies, rate model
+/validation/v4/latency_spiking          (seeds, trials) escape latencies, spiking model
+/validation/v4/optimal_latency          optional, (seeds, trials) or (trials,)
+/validation/v5/map_rate/{x_cm,y_cm,angle_rad}     (points,) each, navigation map, rate model
+/validation/v5/map_spiking/{x_cm,y_cm,angle_rad}  (points,) each, spiking model
+
+Draws: (a) V4 latency curves with 95 % bands, (b, c) V5 maps side by side, (d) V1 over steps,
+(e) V2 histogram, (f) table of the headline numbers (incl. V3).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import spikenav_io as sio  # noqa: E402
+
+ATTRS = [
+    ("v1_corr_mean", "V1 corr(c, p), mean", "{:.3f}"),
+    ("v1_corr_p5", "V1 corr(c, p), 5th pct", "{:.3f}"),
+    ("v2_angle_mean_deg", "V2 read-out angle, mean", "{:.1f}°"),
+    ("v2_angle_p95_deg", "V2 read-out angle, 95th pct", "{:.1f}°"),
+    ("v3_width_ratio", "V3 bump width / σ_AC", "{:.2f}"),
+    ("v3_centre_err_deg", "V3 bump centre error", "{:.1f}°"),
+    ("v4_trials_to_criterion_rate", "V4 trials to criterion, rate", "{:.1f}"),
+    ("v4_trials_to_criterion_spiking", "V4 trials to criterion, spiking", "{:.1f}"),
+    ("v5_map_err_rate_deg", "V5 map error, rate", "{:.1f}°"),
+    ("v5_map_err_spiking_deg", "V5 map error, spiking", "{:.1f}°"),
+]
+DATASETS = ["v1/corr", "v2/angle_deg", "v4/latency_rate", "v4/latency_spiking"]
+MAPS = ["v5/map_rate", "v5/map_spiking"]
+DEFAULT_TASK = dict(arena_cm=80.0, goal_x_cm=60.0, goal_y_cm=60.0, goal_radius_cm=8.0)
+
+
+def load(path: Path) -> dict:
+    with h5py.File(path, "r") as f:
+        missing = []
+        if "validation" not in f:
+            raise sio.LayoutError(f"{path}: no /validation group (see analysis/VALIDATION_LAYOUT.md)")
+        v = f["validation"]
+        for name, _, _ in ATTRS:
+            if name not in v.attrs:
+                missing.append(f"attribute /validation@{name}")
+        for name in DATASETS:
+            if name not in v:
+                missing.append(f"dataset /validation/{name}")
+        for g in MAPS:
+            for k in ("x_cm", "y_cm", "angle_rad"):
+                if f"{g}/{k}" not in v:
+                    missing.append(f"dataset /validation/{g}/{k}")
+        if missing:
+            raise sio.LayoutError(f"{path}: missing " + "; ".join(missing) +
+                                  " (see analysis/VALIDATION_LAYOUT.md)")
+        d = {"attrs": {n: float(v.attrs[n]) for n, _, _ in ATTRS}}
+        d["after"] = int(v.attrs["v5_after_trial"]) if "v5_after_trial" in v.attrs else None
+        d["criterion"] = sio.attr_str(v.attrs["v4_criterion"]) if "v4_criterion" in v.attrs else None
+        for name in DATASETS:
+            d[name] = np.asarray(v[name][()], dtype=float)
+        for name in ("v4/latency_rate", "v4/latency_spiking"):
+            if d[name].ndim == 1:
+                d[name] = d[name][None, :]
+            if d[name].ndim != 2:
+                raise sio.LayoutError(f"{path}: /validation/{name} has shape {d[name].shape}, expected (seeds, trials)")
+        d["trial"] = v["v1/trial"][()] if "v1/trial" in v else None
+        d["optimal"] = np.asarray(v["v4/optimal_latency"][()], float) if "v4/optimal_latency" in v else None
+        for g in MAPS:
+            d[g] = sio.read_map(v[g])
+        if "task" in f:
+            d["task"] = {k: float(f["task"].attrs.get(k, DEFAULT_TASK[k])) for k in DEFAULT_TASK}
+        else:
+            print(f"note: {path} has no /task; drawing the SPEC default arena and goal", file=sys.stderr)
+            d["task"] = dict(DEFAULT_TASK)
+    return d
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("validation", type=Path)
+    ap.add_argument("-o", "--out", required=True)
+    ap.add_argument("--logy", action="store_true", help="logarithmic latency axis")
+    a = ap.parse_args(argv)
+    try:
+        d = load(a.validation)
+    except (sio.LayoutError, OSError) as e:
+        sio.die(str(e))
+
+    sio.paper_style()
+    import matplotlib.pyplot as plt
+
+    fig, axs = plt.subplots(2, 3, figsize=(11.5, 7.2), layout="constrained")
+    after = f" after trial {d['after']}" if d["after"] is not None else ""
+
+    # (a) V4 latency curves
+    ax = axs[0, 0]
+    for kind in ("rate", "spiking"):
+        lat = d[f"v4/latency_{kind}"]
+        m, lo, hi, n = sio.mean_ci(lat, axis=0)
+        tr = np.arange(1, lat.shape[1] + 1)
+        c = sio.kind_colour(kind)
+        ax.plot(tr, m, color=c, lw=1.4, label=f"{sio.kind_label(kind)} (n = {lat.shape[0]})")
+        ax.fill_between(tr, lo, hi, color=c, alpha=0.22, lw=0)
+    if d["optimal"] is not None and np.isfinite(d["optimal"]).any():
+        opt = float(np.nanmean(d["optimal"]))
+        ax.axhline(opt, color="k", ls="--", lw=1.0, label=f"optimal ({opt:.1f} steps)")
+    ax.set_xlabel("trial")
+    ax.set_ylabel("escape latency (steps)")
+    if a.logy:
+        ax.set_yscale("log")
+    else:
+        ax.set_ylim(bottom=0)
+    ax.set_title("V4 learning: escape latency")
+    ax.legend(frameon=False, title="mean ± 95 % CI", title_fontsize=8)
+    sio.panel_label(ax, "a")
+
+    # (b, c) V5 maps
+    for j, kind in enumerate(("rate", "spiking")):
+        ax = axs[0, 1 + j]
+        err = d["attrs"][f"v5_map_err_{kind}_deg"]
+        sio.draw_map(ax, d[f"v5/map_{kind}"], d["task"], colour=sio.kind_colour(kind),
+                     title=f"V5 map, {sio.kind_label(kind)}{after}\n(error {err:.1f}°)")
+        sio.panel_label(ax, "bc"[j])
+
+    # (d) V1 over steps
+    ax = axs[1, 0]
+    corr = d["v1/corr"]
+    steps = np.arange(1, corr.size + 1)
+    ax.plot(steps, corr, color="#444444", lw=0.7)
+    if d["trial"] is not None and len(d["trial"]) == corr.size:
+        starts = np.nonzero(np.diff(np.asarray(d["trial"]).astype(np.int64)) != 0)[0] + 1.5
+        for i, s in enumerate(starts):
+            ax.axvline(s, color="0.75", lw=0.6, zorder=0, label="trial start" if i == 0 else None)
+    ax.axhline(d["attrs"]["v1_corr_mean"], color="#2a8a3e", lw=1.0, ls="--",
+               label=f"mean {d['attrs']['v1_corr_mean']:.3f}")
+    ax.axhline(d["attrs"]["v1_corr_p5"], color="#2a8a3e", lw=1.0, ls=":",
+               label=f"5th percentile {d['attrs']['v1_corr_p5']:.3f}")
+    ax.set_xlabel("step (along the shared trajectory)")
+    ax.set_ylabel("corr(spiking tag c, rate trace p)")
+    lo = np.nanmin(corr) if np.isfinite(corr).any() else 0
+    ax.set_ylim(min(0.0, lo - 0.05), 1.02)
+    ax.set_xlim(1, max(2, corr.size))
+    ax.set_title("V1 tags vs traces")
+    ax.legend(frameon=False, loc="lower right")
+    sio.panel_label(ax, "d")
+
+    # (e) V2 histogram
+    ax = axs[1, 1]
+    ang = d["v2/angle_deg"]
+    ok = np.isfinite(ang)
+    top = max(10.0, float(np.nanmax(ang)) if ok.any() else 10.0)
+    ax.hist(ang[ok], bins=np.linspace(0, min(180.0, math.ceil(top / 5) * 5), 25), color="#7b3fa0",
+            alpha=0.8, ec="white", lw=0.5)
+    ax.axvline(d["attrs"]["v2_angle_mean_deg"], color="k", ls="--", lw=1.0,
+               label=f"mean {d['attrs']['v2_angle_mean_deg']:.1f}°")
+    ax.axvline(d["attrs"]["v2_angle_p95_deg"], color="k", ls=":", lw=1.0,
+               label=f"95th percentile {d['attrs']['v2_angle_p95_deg']:.1f}°")
+    ax.set_xlabel("angle between spiking and rate population vectors (°)")
+    ax.set_ylabel("grid points")
+    extra = f"; {int((~ok).sum())} undefined" if (~ok).any() else ""
+    ax.set_title(f"V2 read-out ({int(ok.sum())} points{extra})")
+    ax.legend(frameon=True, facecolor="white", edgecolor="none", framealpha=0.9)
+    sio.panel_label(ax, "e")
+
+    # (f) table
+    ax = axs[1, 2]
+    ax.axis("off")
+    rows = [[label, fmt.format(d["attrs"][n]) if math.isfinite(d["attrs"][n]) else "never / n.a."]
+            for n, label, fmt in ATTRS]
+    t = ax.table(cellText=rows, colLabels=["check", "value"], cellLoc="left", colLoc="left",
+                 colWidths=[0.72, 0.28], bbox=[0.0, 0.14, 1.0, 0.86])
+    t.auto_set_font_size(False)
+    t.set_fontsize(8)
+    for (r, _), cell in t.get_celld().items():
+        cell.set_linewidth(0.3)
+        if r == 0:
+            cell.set_text_props(fontweight="bold")
+    if d["criterion"]:
+        import textwrap
+
+        ax.text(0.0, 0.0, "V4 criterion: " + textwrap.fill(d["criterion"], 60), transform=ax.transAxes,
+                fontsize=7.5, va="bottom")
+    ax.set_title("Summary (V1–V5)")
+    sio.panel_label(ax, "f")
+
+    fig.suptitle(f"Spiking vs rate model: validation ({a.validation.name})", fontsize=11)
+    fig.savefig(a.out)
+    print(f"wrote {a.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
