@@ -1,0 +1,119 @@
+//! The run file as other tools see it: the `spikenav` binary writes a run file, and
+//! `analysis/check_runfile.py` reads it back with h5py and checks every name, shape and dtype of
+//! the run-file contract (SPEC §6, `src/record/runfile.rs`), including the SONATA spike layout;
+//! `analysis/fig2.py` must draw a figure from it.
+//!
+//! Needs Python 3 with `venv` and the packages of `analysis/requirements.txt`, which
+//! `scripts/ensure-venv.sh` installs into `.venv` on first use (once; later runs reuse it).
+//! Add a model by calling [`check_with_h5py`] on its run file.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn describe(what: &str, out: &Output) -> String {
+    format!(
+        "{what}: {}\n--- stdout\n{}\n--- stderr\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
+}
+
+/// The analysis venv's python (created by `scripts/ensure-venv.sh` on first use).
+pub fn venv_python() -> &'static Path {
+    static PY: OnceLock<PathBuf> = OnceLock::new();
+    PY.get_or_init(|| {
+        let out = Command::new("bash")
+            .arg(repo().join("scripts/ensure-venv.sh"))
+            .output()
+            .expect("running scripts/ensure-venv.sh");
+        assert!(out.status.success(), "{}", describe("scripts/ensure-venv.sh", &out));
+        let py = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
+        assert!(py.exists(), "ensure-venv.sh printed {}, which does not exist", py.display());
+        py
+    })
+}
+
+/// A fresh scratch folder for one test, removed by [`Scratch`]'s drop.
+pub struct Scratch(pub PathBuf);
+
+impl Scratch {
+    pub fn new(name: &str) -> Self {
+        let dir = std::env::temp_dir().join(format!("spikenav-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("creating scratch folder");
+        Scratch(dir)
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// Run `spikenav run MODEL --trials N --out OUT [extra…]` and return OUT.
+pub fn spikenav_run(model: &str, trials: usize, seed: u64, out: &Path, extra: &[&str]) -> PathBuf {
+    let o = Command::new(env!("CARGO_BIN_EXE_spikenav"))
+        .arg("run")
+        .arg(repo().join(model))
+        .args(["--trials", &trials.to_string(), "--seed", &seed.to_string()])
+        .arg("--out")
+        .arg(out)
+        .args(extra)
+        .output()
+        .expect("running spikenav");
+    assert!(o.status.success(), "{}", describe(&format!("spikenav run {model}"), &o));
+    assert!(out.exists(), "spikenav run {model} wrote no {}", out.display());
+    out.to_path_buf()
+}
+
+/// Check a run file against the run-file contract with h5py (`analysis/check_runfile.py`).
+pub fn check_with_h5py(path: &Path) {
+    let o = Command::new(venv_python())
+        .arg(repo().join("analysis/check_runfile.py"))
+        .arg(path)
+        .output()
+        .expect("running analysis/check_runfile.py");
+    assert!(o.status.success(), "{}", describe(&format!("check_runfile.py {}", path.display()), &o));
+}
+
+/// Run an analysis script with the venv python and assert it wrote a PNG at `png`.
+pub fn assert_draws_png(script: &str, args: &[&Path], extra: &[&str], png: &Path) {
+    let o = Command::new(venv_python())
+        .arg(repo().join("analysis").join(script))
+        .args(args)
+        .args(extra)
+        .arg("-o")
+        .arg(png)
+        .env("MPLBACKEND", "Agg")
+        .output()
+        .expect("running an analysis script");
+    assert!(o.status.success(), "{}", describe(script, &o));
+    let bytes = std::fs::read(png).unwrap_or_else(|e| panic!("{script} wrote no {}: {e}", png.display()));
+    assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n"), "{} is not a PNG", png.display());
+    assert!(bytes.len() > 10_000, "{} is suspiciously small ({} bytes)", png.display(), bytes.len());
+}
+
+#[test]
+fn rate_run_file_meets_the_contract_in_h5py() {
+    let dir = Scratch::new("h5py-rate");
+    let run = spikenav_run("models/rate.toml", 3, 7, &dir.0.join("rate.h5"), &[]);
+    check_with_h5py(&run);
+}
+
+#[test]
+fn fig2_draws_a_png_from_rate_run_files() {
+    let dir = Scratch::new("fig2-rate");
+    let runs = dir.0.join("exp/runs");
+    for seed in [1, 2] {
+        spikenav_run("models/rate.toml", 3, seed, &runs.join(format!("rate_s{seed}.h5")), &[]);
+    }
+    // An experiment folder stands for its runs/; the map after trial 1 is stored by default.
+    assert_draws_png("fig2.py", &[&dir.0.join("exp")], &["--map-trial", "1"], &dir.0.join("fig2.png"));
+}
