@@ -41,7 +41,7 @@ def main(argv=None) -> int:
     try:
         files = sio.find_run_files(a.inputs)
         groups = sio.group_by_kind(files)
-        runs = {k: [sio.load_run(p) for p in ps] for k, ps in groups.items()}
+        runs = {k: [sio.load_run(p, steps=False) for p in ps] for k, ps in groups.items()}
     except (sio.LayoutError, OSError) as e:
         sio.die(str(e))
 

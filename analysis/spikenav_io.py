@@ -124,13 +124,13 @@ def read_map(g: h5py.Group) -> dict:
     return {k: np.asarray(require(g, k)[()], dtype=float) for k in ("x_cm", "y_cm", "angle_rad")}
 
 
-def load_run(path, spikes: bool = False) -> dict:
+def load_run(path, spikes: bool = False, steps: bool = True) -> dict:
     """Load a run file into plain arrays.
 
     Returns a dict with keys `path, model (dict), model_text, kind, seed, run_index, version,
     task (dict of floats), trials (dict), steps (dict), weights (dict), maps ({None: final map,
     K: map after trial K}; each {x_cm, y_cm, angle_rad})`, and `spikes` ({population:
-    {timestamps, node_ids, sorting}}) when `spikes=True`.
+    {timestamps, node_ids, sorting}}) when `spikes=True`. `steps=False` skips `/steps`.
     """
     path = Path(path)
     with h5py.File(path, "r") as f:
@@ -151,7 +151,7 @@ def load_run(path, spikes: bool = False) -> dict:
             for k in ("arena_cm", "goal_x_cm", "goal_y_cm", "goal_radius_cm", "step_cm")
         }
         run["trials"] = _read_group(require(f, "trials", "group"))
-        run["steps"] = _read_group(require(f, "steps", "group"))
+        run["steps"] = _read_group(require(f, "steps", "group")) if steps else {}
         run["weights"] = _read_group(f["weights"]) if "weights" in f else {}
         maps: dict = {}
         if "navigation_map" in f:
