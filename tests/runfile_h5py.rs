@@ -117,3 +117,53 @@ fn fig2_draws_a_png_from_rate_run_files() {
     // An experiment folder stands for its runs/; the map after trial 1 is stored by default.
     assert_draws_png("fig2.py", &[&dir.0.join("exp")], &["--map-trial", "1"], &dir.0.join("fig2.png"));
 }
+
+/// Write a synthetic file in one of the documented layouts (`analysis/synthetic.py`).
+fn synthetic(what: &str, out: &Path, extra: &[&str]) -> PathBuf {
+    let o = Command::new(venv_python())
+        .arg(repo().join("analysis/synthetic.py"))
+        .arg(what)
+        .arg(out)
+        .args(extra)
+        .output()
+        .expect("running analysis/synthetic.py");
+    assert!(o.status.success(), "{}", describe(&format!("synthetic.py {what}"), &o));
+    out.to_path_buf()
+}
+
+#[test]
+fn analysis_scripts_draw_from_synthetic_files_in_the_documented_layouts() {
+    let dir = Scratch::new("synthetic");
+    let spk = synthetic("spiking-run", &dir.0.join("spiking.h5"), &["--trials", "3"]);
+    check_with_h5py(&spk);
+    assert_draws_png("raster.py", &[&spk], &["--trial", "3"], &dir.0.join("raster.png"));
+    let val = synthetic("validation", &dir.0.join("validate.h5"), &[]);
+    assert_draws_png("compare.py", &[&val], &[], &dir.0.join("compare.png"));
+    let sum = synthetic("summary", &dir.0.join("summary.h5"), &[]);
+    assert_draws_png("tau_sweep.py", &[&sum], &[], &dir.0.join("tau.png"));
+}
+
+#[test]
+fn check_runfile_rejects_a_string_sorting_attribute_and_unsorted_spikes() {
+    let dir = Scratch::new("bad-sonata");
+    let spk = synthetic("spiking-run", &dir.0.join("bad.h5"), &["--trials", "2"]);
+    let corrupt = "import h5py, sys\n\
+                   f = h5py.File(sys.argv[1], 'a')\n\
+                   g = f['spikes/action_cells']\n\
+                   del g.attrs['sorting']\n\
+                   g.attrs['sorting'] = 'by_time'\n\
+                   t = f['spikes/place_cells/timestamps']\n\
+                   t[...] = t[()][::-1]\n\
+                   f.close()\n";
+    let o = Command::new(venv_python()).args(["-c", corrupt]).arg(&spk).output().expect("python");
+    assert!(o.status.success(), "{}", describe("corrupting the file", &o));
+    let o = Command::new(venv_python())
+        .arg(repo().join("analysis/check_runfile.py"))
+        .arg(&spk)
+        .output()
+        .expect("running check_runfile.py");
+    assert_eq!(o.status.code(), Some(1), "{}", describe("check_runfile.py on a broken file", &o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("expected an HDF5 enum"), "{err}");
+    assert!(err.contains("timestamps decrease"), "{err}");
+}
