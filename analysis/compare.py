@@ -105,7 +105,8 @@ def main(argv=None) -> int:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("validation", type=Path)
     ap.add_argument("-o", "--out", required=True)
-    ap.add_argument("--logy", action="store_true", help="logarithmic latency axis")
+    ap.add_argument("--logy", action="store_true",
+                    help="logarithmic latency axis (curves: geometric mean, band on log latency)")
     a = ap.parse_args(argv)
     try:
         d = load(a.validation)
@@ -122,7 +123,8 @@ def main(argv=None) -> int:
     ax = axs[0, 0]
     for kind in ("rate", "spiking"):
         lat = d[f"v4/latency_{kind}"]
-        m, lo, hi, n = sio.mean_ci(lat, axis=0)
+        m, lo, hi, n = sio.latency_ci(lat, log=a.logy)
+        lo, hi = np.clip(lo, 1.0, np.nanmax(lat)), np.clip(hi, 1.0, np.nanmax(lat))
         tr = np.arange(1, lat.shape[1] + 1)
         c = sio.kind_colour(kind)
         ax.plot(tr, m, color=c, lw=1.4, label=f"{sio.kind_label(kind)} (n = {lat.shape[0]})")
@@ -134,10 +136,11 @@ def main(argv=None) -> int:
     ax.set_ylabel("escape latency (steps)")
     if a.logy:
         ax.set_yscale("log")
+        ax.set_ylim(bottom=0.8)
     else:
         ax.set_ylim(bottom=0)
     ax.set_title("V4 learning: escape latency")
-    ax.legend(frameon=False, title="mean ± 95 % CI", title_fontsize=8)
+    ax.legend(frameon=False, title=("geometric mean" if a.logy else "mean") + " ± 95 % CI", title_fontsize=8)
     sio.panel_label(ax, "a")
 
     # (b, c) V5 maps

@@ -34,7 +34,8 @@ def main(argv=None) -> int:
     ap.add_argument("-o", "--out", required=True, help="output image (png, pdf, svg)")
     ap.add_argument("--map-trial", type=int, default=None,
                     help="navigation map after trial K (default: the final map)")
-    ap.add_argument("--logy", action="store_true", help="logarithmic latency axis")
+    ap.add_argument("--logy", action="store_true",
+                    help="logarithmic latency axis (curves: geometric mean, band on log latency)")
     ap.add_argument("--title", default=None, help="figure title")
     a = ap.parse_args(argv)
 
@@ -58,7 +59,9 @@ def main(argv=None) -> int:
     for i, k in enumerate(kinds):
         lat = sio.stack_ragged([sio.latencies(r) for r in runs[k]])
         opt_all.extend(np.asarray(r["trials"]["optimal_latency"], float) for r in runs[k])
-        m, lo, hi, n = sio.mean_ci(lat, axis=0)
+        m, lo, hi, n = sio.latency_ci(lat, log=a.logy)
+        limit = float(runs[k][0]["model"].get("task", {}).get("max_steps", np.nanmax(lat)))
+        lo, hi = np.clip(lo, 1.0, limit), np.clip(hi, 1.0, limit)  # latency lies in [1, step limit]
         trials = np.arange(1, lat.shape[1] + 1)
         c = sio.kind_colour(k, i)
         label = f"{sio.kind_label(k)} (n = {len(runs[k])})"
@@ -72,12 +75,13 @@ def main(argv=None) -> int:
     ax.set_ylabel("escape latency (steps)")
     if a.logy:
         ax.set_yscale("log")
+        ax.set_ylim(bottom=0.8)
     else:
         ax.set_ylim(bottom=0)
     ax.set_xlim(1, max(2, ax.get_xlim()[1]))
     any_band = any(len(v) > 1 for v in runs.values())
     ax.legend(frameon=False, loc="upper right",
-              title="mean ± 95 % CI" if any_band else None, title_fontsize=8)
+              title=("geometric mean" if a.logy else "mean") + " ± 95 % CI" if any_band else None, title_fontsize=8)
     sio.panel_label(ax, "a")
 
     # (b) navigation maps

@@ -315,3 +315,16 @@ def draw_map(ax, m: dict, task: dict, colour: str = "k", title: str | None = Non
     ax.spines["top"].set_visible(False)
     if title:
         ax.set_title(title)
+
+
+def latency_ci(lat: np.ndarray, log: bool = False):
+    """Per-trial mean latency with a 95 % band over runs (rows). With `log`, the geometric
+    mean and a band computed on log latency (the right summary for a logarithmic axis)."""
+    lat = np.asarray(lat, dtype=float)
+    if not log:
+        m, lo, hi, n = mean_ci(lat, axis=0)
+        return m, np.maximum(lo, 0.0), hi, n
+    with np.errstate(divide="ignore", invalid="ignore"):
+        logs = np.log(np.where(lat > 0, lat, np.nan))
+    m, lo, hi, n = mean_ci(logs, axis=0)
+    return np.exp(m), np.exp(lo), np.exp(hi), n
