@@ -12,7 +12,9 @@ Checked (every violation is listed; exit status 1 if there is any, 2 if a file c
   `censored` boolean, `start_cm` n×2, trial numbers increasing;
 - `/steps/{trial, position_cm, action_rad, greedy_rad, epsilon, reward, delta}` and every other
   dataset directly in `/steps`: all m long, `position_cm` m×2, m = Σ latency, and the steps of
-  each trial number as many as its latency;
+  each trial number as many as its latency; for `kind = "spiking"` also the theta-phase times
+  `/steps/{eval_start_ms, generalisation_start_ms, cycle_end_ms}` (float, ms, on the clock of
+  the spike timestamps), ordered within each step and across steps;
 - `/weights/final`: N_AC × N_PC with N_AC = `action_cells.n_ac` and N_PC = `place_cells.n_per_side`²
   of the model TOML;
 - `/navigation_map/{x_cm, y_cm, angle_rad}` (equal length, 1-D) and `/navigation_map/trial_K`
@@ -39,6 +41,7 @@ from spikenav_io import attr_str  # noqa: E402
 SONATA_SORTING = {"none": 0, "by_id": 1, "by_time": 2}
 TRIAL_NAMES = ["trial", "latency", "censored", "start_cm", "optimal_latency", "wall_hits"]
 STEP_NAMES = ["trial", "position_cm", "action_rad", "greedy_rad", "epsilon", "reward", "delta"]
+PHASE_NAMES = ["eval_start_ms", "generalisation_start_ms", "cycle_end_ms"]
 TASK_ATTRS = ["arena_cm", "goal_x_cm", "goal_y_cm", "goal_radius_cm", "step_cm"]
 CHUNK = 1 << 20
 
@@ -167,6 +170,19 @@ class Checker:
                     self.err("/steps/trial: does not match /trials/trial repeated by /trials/latency")
         return m
 
+    def phases(self, cfg: dict | None, m: int) -> None:
+        """Spiking runs: per-step theta-phase times, ordered within and across steps."""
+        if (cfg or {}).get("model", {}).get("kind") != "spiking":
+            return
+        ds = [self.dataset(f"/steps/{n}", ndim=1, kind="f") for n in PHASE_NAMES]
+        if any(d is None or d.shape[0] != m for d in ds):
+            return
+        ev, gen, end = (d[()] for d in ds)
+        if not (np.all(ev <= gen) and np.all(gen <= end)):
+            self.err("/steps: expected eval_start_ms ≤ generalisation_start_ms ≤ cycle_end_ms in every step")
+        if m > 1 and np.any(ev[1:] < end[:-1]):
+            self.err("/steps/eval_start_ms: a step starts before the previous step's cycle_end_ms")
+
     def weights(self, cfg: dict | None) -> tuple[int | None, int | None]:
         n_ac = n_pc = None
         if cfg is not None:
@@ -290,6 +306,7 @@ def check(path: Path) -> tuple[list[str], str]:
         cfg = c.root()
         n, latency, trial_no = c.trials()
         m = c.steps(latency, trial_no)
+        c.phases(cfg, m)
         n_ac, n_pc = c.weights(cfg)
         c.maps(cfg, n)
         counts = c.spikes(cfg, n_ac, n_pc)

@@ -20,7 +20,6 @@ The trial's spikes must have been recorded (`spikenav run ... --record-spikes K`
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 
