@@ -10,6 +10,7 @@ pub mod agent;
 pub mod cells;
 pub mod cli;
 pub mod config;
+pub mod experiment;
 pub mod rate;
 pub mod record;
 pub mod rng;

@@ -1,5 +1,7 @@
 //! The command line: one subcommand per file.
 
+pub mod experiment;
+pub mod merge;
 pub mod run;
 pub mod table;
 
@@ -20,11 +22,21 @@ pub struct Cli {
 pub enum Command {
     /// Run one agent on the navigation task and write its run file.
     Run(run::RunArgs),
+    /// Run an experiment (experiments/*.toml), or one shard of it, into an output folder.
+    Experiment(experiment::ExperimentArgs),
+    /// Build DIR/summary.h5 from the run files of a (sharded) experiment; fails if runs are missing.
+    Merge(merge::MergeArgs),
+    /// Compare two summary files dataset by dataset (reproducibility checks).
+    #[command(hide = true)]
+    CompareSummaries(merge::CompareArgs),
 }
 
 pub fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Run(a) => run::run(a),
+        Command::Experiment(a) => experiment::run(a),
+        Command::Merge(a) => merge::run(a),
+        Command::CompareSummaries(a) => merge::compare(a),
     }
 }

@@ -1,0 +1,41 @@
+//! `spikenav merge DIR`: the summary of a sharded experiment from all its run files, and
+//! (hidden) `spikenav compare-summaries A B` used by the reproducibility checks.
+
+use crate::experiment::compare::compare_files;
+use crate::experiment::merge::{load_plan, merge};
+use anyhow::{bail, Result};
+use clap::Args;
+use std::path::PathBuf;
+
+#[derive(Args, Debug)]
+pub struct MergeArgs {
+    /// Output folder of `spikenav experiment` (holds experiment.toml and runs/).
+    pub dir: PathBuf,
+}
+
+#[derive(Args, Debug)]
+pub struct CompareArgs {
+    pub a: PathBuf,
+    pub b: PathBuf,
+}
+
+pub fn run(a: MergeArgs) -> Result<()> {
+    let plan = load_plan(&a.dir)?;
+    let summary = merge(&plan, &a.dir)?;
+    print!("{}", summary.table());
+    println!("wrote {}", a.dir.join(crate::experiment::summary::SUMMARY_FILE).display());
+    Ok(())
+}
+
+/// Exit non-zero (through the error) when the two files differ in any dataset or attribute.
+pub fn compare(a: CompareArgs) -> Result<()> {
+    let diffs = compare_files(&a.a, &a.b)?;
+    if diffs.is_empty() {
+        println!("{} and {} hold identical datasets", a.a.display(), a.b.display());
+        return Ok(());
+    }
+    for d in &diffs {
+        eprintln!("{d}");
+    }
+    bail!("{} differences between {} and {}", diffs.len(), a.a.display(), a.b.display())
+}

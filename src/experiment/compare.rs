@@ -1,0 +1,101 @@
+//! Dataset-by-dataset comparison of two HDF5 files (summaries): same groups, datasets and
+//! attributes, same shapes, same values bit for bit (NaN equals NaN). HDF5 files are not
+//! byte-identical even with identical content (object headers hold times), so the
+//! reproducibility tests and the SLURM check compare this way.
+
+use anyhow::Result;
+use hdf5::types::{FloatSize, IntSize, TypeDescriptor, VarLenUnicode};
+use hdf5::{Container, File, Group};
+use std::path::Path;
+
+/// The values of a dataset or attribute in a comparable form.
+#[derive(Debug, PartialEq)]
+enum Values {
+    Int(Vec<i64>),
+    Uint(Vec<u64>),
+    /// Bit patterns, so that NaN compares equal to NaN.
+    Float(Vec<u64>),
+    Bool(Vec<bool>),
+    Str(Vec<String>),
+}
+
+fn values(c: &Container) -> Result<Values> {
+    let t = c.dtype()?.to_descriptor()?;
+    Ok(match t {
+        TypeDescriptor::Integer(IntSize::U1) => Values::Int(c.read_raw::<i8>()?.into_iter().map(i64::from).collect()),
+        TypeDescriptor::Integer(IntSize::U2) => Values::Int(c.read_raw::<i16>()?.into_iter().map(i64::from).collect()),
+        TypeDescriptor::Integer(IntSize::U4) => Values::Int(c.read_raw::<i32>()?.into_iter().map(i64::from).collect()),
+        TypeDescriptor::Integer(IntSize::U8) => Values::Int(c.read_raw::<i64>()?),
+        TypeDescriptor::Unsigned(IntSize::U1) => Values::Uint(c.read_raw::<u8>()?.into_iter().map(u64::from).collect()),
+        TypeDescriptor::Unsigned(IntSize::U2) => Values::Uint(c.read_raw::<u16>()?.into_iter().map(u64::from).collect()),
+        TypeDescriptor::Unsigned(IntSize::U4) => Values::Uint(c.read_raw::<u32>()?.into_iter().map(u64::from).collect()),
+        TypeDescriptor::Unsigned(IntSize::U8) => Values::Uint(c.read_raw::<u64>()?),
+        TypeDescriptor::Float(FloatSize::U4) => {
+            Values::Float(c.read_raw::<f32>()?.into_iter().map(|x| u64::from(x.to_bits())).collect())
+        }
+        TypeDescriptor::Float(FloatSize::U8) => Values::Float(c.read_raw::<f64>()?.into_iter().map(f64::to_bits).collect()),
+        TypeDescriptor::Boolean => Values::Bool(c.read_raw::<bool>()?),
+        TypeDescriptor::VarLenUnicode => {
+            Values::Str(c.read_raw::<VarLenUnicode>()?.into_iter().map(|s| s.as_str().to_string()).collect())
+        }
+        other => anyhow::bail!("type {other:?} is not compared"),
+    })
+}
+
+fn compare_container(what: &str, a: &Container, b: &Container, diffs: &mut Vec<String>) {
+    if a.shape() != b.shape() {
+        diffs.push(format!("{what}: shape {:?} vs {:?}", a.shape(), b.shape()));
+        return;
+    }
+    match (values(a), values(b)) {
+        (Ok(x), Ok(y)) if x == y => {}
+        (Ok(_), Ok(_)) => diffs.push(format!("{what}: values differ")),
+        (Err(e), _) | (_, Err(e)) => diffs.push(format!("{what}: {e}")),
+    }
+}
+
+fn compare_attrs(path: &str, a: &hdf5::Location, b: &hdf5::Location, diffs: &mut Vec<String>) -> Result<()> {
+    let (mut na, mut nb) = (a.attr_names()?, b.attr_names()?);
+    na.sort();
+    nb.sort();
+    if na != nb {
+        diffs.push(format!("{path}: attributes {na:?} vs {nb:?}"));
+        return Ok(());
+    }
+    for n in &na {
+        let (x, y) = (a.attr(n)?, b.attr(n)?);
+        compare_container(&format!("{path}@{n}"), &x, &y, diffs);
+    }
+    Ok(())
+}
+
+fn compare_group(path: &str, a: &Group, b: &Group, diffs: &mut Vec<String>) -> Result<()> {
+    compare_attrs(path, a, b, diffs)?;
+    let (mut ma, mut mb) = (a.member_names()?, b.member_names()?);
+    ma.sort();
+    mb.sort();
+    if ma != mb {
+        diffs.push(format!("{path}: members {ma:?} vs {mb:?}"));
+        return Ok(());
+    }
+    for m in &ma {
+        let p = format!("{}/{m}", path.trim_end_matches('/'));
+        match (a.group(m), b.group(m)) {
+            (Ok(ga), Ok(gb)) => compare_group(&p, &ga, &gb, diffs)?,
+            _ => {
+                let (da, db) = (a.dataset(m)?, b.dataset(m)?);
+                compare_attrs(&p, &da, &db, diffs)?;
+                compare_container(&p, &da, &db, diffs);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The differences between two HDF5 files (empty when they hold the same data).
+pub fn compare_files(a: &Path, b: &Path) -> Result<Vec<String>> {
+    let (fa, fb) = (File::open(a)?, File::open(b)?);
+    let mut diffs = Vec::new();
+    compare_group("/", &fa, &fb, &mut diffs)?;
+    Ok(diffs)
+}

@@ -1,0 +1,66 @@
+//! Building the summary of an output folder from its run files: after a whole-plan run, and
+//! as `spikenav merge DIR` after the shards of a cluster job. The plan comes from the stored
+//! `DIR/experiment.toml`, so merge needs neither the experiment file nor the model files.
+
+use super::plan::{Plan, PlannedRun};
+use super::runner::{stored_experiment, EXPERIMENT_FILE};
+use super::summary::{read_run, RunResult, Summary};
+use anyhow::{anyhow, Result};
+use std::path::Path;
+
+/// The plan of the experiment stored in `dir`.
+pub fn load_plan(dir: &Path) -> Result<Plan> {
+    let exp = stored_experiment(dir)?
+        .ok_or_else(|| anyhow!("{} has no {EXPERIMENT_FILE}: not an experiment output folder", dir.display()))?;
+    Ok(Plan::new(exp)?)
+}
+
+/// A planned run without a usable run file, and why.
+#[derive(Debug, Clone)]
+pub struct MissingRun {
+    pub run: PlannedRun,
+    pub reason: String,
+}
+
+/// Read every run file of the plan in plan order; the runs that are missing or unreadable.
+pub fn collect(plan: &Plan, dir: &Path) -> (Vec<Option<RunResult>>, Vec<MissingRun>) {
+    let mut results = Vec::with_capacity(plan.runs.len());
+    let mut missing = Vec::new();
+    for run in &plan.runs {
+        let path = run.path(dir);
+        let r = if path.exists() {
+            plan.config(run).map_err(anyhow::Error::from).and_then(|cfg| read_run(&path, &cfg, run, plan.experiment.file.trials))
+        } else {
+            Err(anyhow!("no file {}", path.display()))
+        };
+        match r {
+            Ok(x) => results.push(Some(x)),
+            Err(e) => {
+                results.push(None);
+                missing.push(MissingRun { run: run.clone(), reason: format!("{e:#}") });
+            }
+        }
+    }
+    (results, missing)
+}
+
+/// Write `dir/summary.h5` from all run files; an error listing the missing runs if any is.
+pub fn merge<'a>(plan: &'a Plan, dir: &Path) -> Result<Summary<'a>> {
+    let (results, missing) = collect(plan, dir);
+    if !missing.is_empty() {
+        /// How many missing runs the error lists by name.
+        const LISTED: usize = 20;
+        let mut msg = format!("{} of {} runs are missing or unreadable:\n", missing.len(), plan.runs.len());
+        for m in missing.iter().take(LISTED) {
+            msg.push_str(&format!("  #{} {}: {}\n", m.run.index, m.run.name, m.reason));
+        }
+        if missing.len() > LISTED {
+            msg.push_str(&format!("  … and {} more\n", missing.len() - LISTED));
+        }
+        msg.push_str("run the missing shards again (with --resume) before merging");
+        return Err(anyhow!(msg));
+    }
+    let summary = Summary::new(plan, results.into_iter().map(|r| r.expect("no run missing")).collect());
+    summary.write(dir)?;
+    Ok(summary)
+}

@@ -1,0 +1,17 @@
+//! Experiments (SPEC §5): an experiment file names models, parameter axes, replicates and
+//! trials; [`plan`] turns it into an ordered list of runs, [`runner`] runs (a shard of) them in
+//! parallel into one run file each, [`summary`] reduces the run files in plan order, and
+//! [`merge`] does that for the shards of a cluster job. [`compare`] checks two summaries
+//! dataset by dataset.
+
+pub mod compare;
+pub mod config;
+pub mod merge;
+pub mod plan;
+pub mod runner;
+pub mod stats;
+pub mod summary;
+
+pub use config::Experiment;
+pub use plan::{Plan, PlannedRun, Shard};
+pub use runner::{run_plan, RunOptions, RunReport};

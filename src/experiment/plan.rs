@@ -1,0 +1,200 @@
+//! The plan: every run of an experiment, in one fixed order that everything else (file
+//! names, shards, the summary) follows.
+//!
+//! Order: models in the order of the experiment file, then parameter points (the Cartesian
+//! product of the axes, first axis slowest, values in the order given), then replicates
+//! 0..seeds. The run's plan index is its position in that order.
+//!
+//! Replicate r of *every* model and point runs with `RunId::new(seed, r)`: the same start
+//! positions (and, for the rate model, the same policy stream) for the same replicate, so
+//! differences between models or parameter points are paired comparisons.
+
+use super::config::Experiment;
+use crate::config::{ConfigError, ModelConfig};
+use crate::rng::RunId;
+use std::path::{Path, PathBuf};
+
+/// One parameter point: (key, value) per axis, in axis order.
+pub type Point = Vec<(String, toml::Value)>;
+
+/// One run of the plan.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannedRun {
+    /// Position in the plan.
+    pub index: usize,
+    /// Index into the experiment's models.
+    pub model: usize,
+    /// Index into [`Plan::points`].
+    pub point: usize,
+    /// Replicate r (the `run_index` of the run's [`RunId`]).
+    pub replicate: usize,
+    pub run_id: RunId,
+    /// File stem: `<model>_p<point>_s<replicate>`.
+    pub name: String,
+}
+
+impl PlannedRun {
+    /// The run's final file `DIR/runs/<name>.h5`.
+    pub fn path(&self, dir: &Path) -> PathBuf {
+        dir.join(RUNS_DIR).join(format!("{}.h5", self.name))
+    }
+}
+
+/// Folder of the run files inside an experiment's output folder.
+pub const RUNS_DIR: &str = "runs";
+
+#[derive(Debug, Clone)]
+pub struct Plan {
+    pub experiment: Experiment,
+    pub points: Vec<Point>,
+    pub runs: Vec<PlannedRun>,
+}
+
+/// Cartesian product of the axes, last axis fastest.
+fn points(exp: &Experiment) -> Result<Vec<Point>, ConfigError> {
+    let mut out: Vec<Point> = vec![vec![]];
+    for axis in &exp.file.axis {
+        let values = axis.points()?;
+        out = out
+            .into_iter()
+            .flat_map(|p| {
+                values.iter().map(move |v| {
+                    let mut q = p.clone();
+                    q.push((axis.key.clone(), v.clone()));
+                    q
+                })
+            })
+            .collect();
+    }
+    Ok(out)
+}
+
+impl Plan {
+    pub fn new(experiment: Experiment) -> Result<Self, ConfigError> {
+        let points = points(&experiment)?;
+        let mut runs = Vec::new();
+        for (m, model) in experiment.models.iter().enumerate() {
+            for p in 0..points.len() {
+                for r in 0..experiment.file.seeds {
+                    runs.push(PlannedRun {
+                        index: runs.len(),
+                        model: m,
+                        point: p,
+                        replicate: r,
+                        run_id: RunId::new(experiment.file.seed, r as u64),
+                        name: format!("{}_p{p:03}_s{r:03}", model.name),
+                    });
+                }
+            }
+        }
+        Ok(Self { experiment, points, runs })
+    }
+
+    /// The model configuration of a run.
+    pub fn config(&self, run: &PlannedRun) -> Result<ModelConfig, ConfigError> {
+        self.experiment.model_config(&self.experiment.models[run.model], &self.points[run.point])
+    }
+
+    /// The runs of one shard, in plan order.
+    pub fn shard(&self, shard: Shard) -> impl Iterator<Item = &PlannedRun> {
+        self.runs.iter().filter(move |r| shard.contains(r.index))
+    }
+
+    /// `key=value` labels of a point, e.g. `learning.tau_c_ms=448.142`.
+    pub fn point_label(&self, point: usize) -> String {
+        let p = &self.points[point];
+        if p.is_empty() {
+            "base".into()
+        } else {
+            p.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(" ")
+        }
+    }
+}
+
+/// Slice I of N of the plan: run indices i with i mod N = I (round robin, so every shard gets
+/// a mix of models and points and finishes at about the same time).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    pub index: usize,
+    pub count: usize,
+}
+
+/// SLURM's job-array variables read when `--shard` is absent.
+pub const SLURM_TASK_ID: &str = "SLURM_ARRAY_TASK_ID";
+pub const SLURM_TASK_COUNT: &str = "SLURM_ARRAY_TASK_COUNT";
+pub const SLURM_TASK_MIN: &str = "SLURM_ARRAY_TASK_MIN";
+
+impl Shard {
+    /// The whole plan.
+    pub const ALL: Shard = Shard { index: 0, count: 1 };
+
+    pub fn contains(&self, run_index: usize) -> bool {
+        run_index % self.count == self.index
+    }
+
+    pub fn is_whole_plan(&self) -> bool {
+        self.count == 1
+    }
+
+    /// Parse `I/N` (0-based I < N).
+    pub fn parse(s: &str) -> anyhow::Result<Self> {
+        let err = || anyhow::anyhow!("--shard {s}: expected I/N with 0 ≤ I < N, e.g. 0/4");
+        let (i, n) = s.split_once('/').ok_or_else(err)?;
+        let (index, count) = (i.trim().parse().map_err(|_| err())?, n.trim().parse().map_err(|_| err())?);
+        anyhow::ensure!(count >= 1 && index < count, err());
+        Ok(Self { index, count })
+    }
+
+    /// The shard of a SLURM array task, if this process is one: task ids are 0-based
+    /// (`sbatch --array=0-(N-1)`), N = `SLURM_ARRAY_TASK_COUNT`.
+    pub fn from_env(get: impl Fn(&str) -> Option<String>) -> anyhow::Result<Option<Self>> {
+        let (Some(id), Some(count)) = (get(SLURM_TASK_ID), get(SLURM_TASK_COUNT)) else {
+            return Ok(None);
+        };
+        if let Some(min) = get(SLURM_TASK_MIN) {
+            anyhow::ensure!(
+                min.trim() == "0",
+                "{SLURM_TASK_MIN} = {min}: array task ids must start at 0 (submit with --array=0-(N-1))"
+            );
+        }
+        let shard = Self::parse(&format!("{id}/{count}"))
+            .map_err(|_| anyhow::anyhow!("{SLURM_TASK_ID} = {id}, {SLURM_TASK_COUNT} = {count}: expected 0 ≤ id < count (submit with --array=0-(N-1))"))?;
+        Ok(Some(shard))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_partition_the_plan() {
+        let n = 3;
+        let mut seen = vec![0; 10];
+        for i in 0..n {
+            let s = Shard { index: i, count: n };
+            for (k, c) in seen.iter_mut().enumerate() {
+                if s.contains(k) {
+                    *c += 1;
+                }
+            }
+        }
+        assert!(seen.iter().all(|&c| c == 1));
+        assert!(Shard::parse("3/3").is_err());
+        assert_eq!(Shard::parse("1/2").unwrap(), Shard { index: 1, count: 2 });
+    }
+
+    #[test]
+    fn slurm_env_gives_the_shard() {
+        let env = |k: &str| match k {
+            SLURM_TASK_ID => Some("2".to_string()),
+            SLURM_TASK_COUNT => Some("4".to_string()),
+            SLURM_TASK_MIN => Some("0".to_string()),
+            _ => None,
+        };
+        assert_eq!(Shard::from_env(env).unwrap(), Some(Shard { index: 2, count: 4 }));
+        assert_eq!(Shard::from_env(|_| None).unwrap(), None);
+        let one_based = |k: &str| if k == SLURM_TASK_MIN { Some("1".into()) } else { env(k) };
+        assert!(Shard::from_env(one_based).is_err());
+    }
+}

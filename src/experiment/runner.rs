@@ -1,0 +1,160 @@
+//! Running (a shard of) a plan: the output folder, resume, the rayon pool and the progress bar.
+//!
+//! Output folder `DIR`:
+//! - `DIR/experiment.toml`: the resolved experiment (models embedded), written once, atomically;
+//!   every later command on `DIR` (another shard, `--resume`, `merge`) must plan the same
+//!   experiment, or it stops instead of mixing results;
+//! - `DIR/runs/<model>_p<point>_s<replicate>.h5`: one run file per run, written as `*.h5.tmp`
+//!   and renamed when complete ([`RunFile`]): a file with the final name is always a finished
+//!   run, whenever the process was killed. Left-over `*.h5.tmp` files are overwritten when
+//!   their run is redone;
+//! - `DIR/summary.h5`: written only by a command that covers the whole plan, and by `merge`.
+//!
+//! Without `--resume` a non-empty `DIR` is an error, except for shards (SLURM array tasks
+//! share `DIR`): a shard may start in a folder holding the same experiment as long as none
+//! of its own runs is there yet. With `--resume`, a run whose final file exists and reads back
+//! with the planned model, seed, run index and trial count is skipped; every other run of the
+//! slice is (re)done.
+
+use super::config::Experiment;
+use super::plan::{Plan, PlannedRun, Shard, RUNS_DIR};
+use super::summary::read_run;
+use crate::record::RunFile;
+use crate::simulation::run_model;
+use anyhow::{bail, Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// File name of the stored resolved experiment inside `DIR`.
+pub const EXPERIMENT_FILE: &str = "experiment.toml";
+
+/// How to run a plan.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    pub dir: PathBuf,
+    /// Size of the rayon pool (runs in parallel).
+    pub jobs: usize,
+    pub shard: Shard,
+    pub resume: bool,
+    /// Draw a progress bar (only on a terminal).
+    pub progress: bool,
+}
+
+/// What a call of [`run_plan`] did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunReport {
+    /// Runs of the slice.
+    pub slice: usize,
+    /// Runs skipped because a matching finished file existed (`--resume`).
+    pub skipped: usize,
+    /// Runs simulated now.
+    pub ran: usize,
+    pub wall_s: f64,
+}
+
+/// The experiment stored in `DIR`, if any.
+pub fn stored_experiment(dir: &Path) -> Result<Option<Experiment>> {
+    let path = dir.join(EXPERIMENT_FILE);
+    if !path.exists() {
+        return Ok(None);
+    }
+    let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    Ok(Some(Experiment::from_resolved_str(&text).map_err(|e| e.in_file(&path))?))
+}
+
+fn is_non_empty_dir(dir: &Path) -> Result<bool> {
+    Ok(dir.exists() && std::fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))?.next().is_some())
+}
+
+/// Check `DIR` against the plan (see the module docs) and store the experiment in it.
+pub fn prepare_dir(plan: &Plan, opts: &RunOptions) -> Result<()> {
+    let dir = &opts.dir;
+    if is_non_empty_dir(dir)? {
+        match stored_experiment(dir)? {
+            Some(stored) if stored == plan.experiment => {}
+            Some(_) => bail!(
+                "{} holds a different experiment (its {EXPERIMENT_FILE} differs from this one, e.g. other seeds, \
+                 trials, axes or model files): use another --out",
+                dir.display()
+            ),
+            None => bail!("{} is not empty and holds no {EXPERIMENT_FILE}: use another --out", dir.display()),
+        }
+        if !opts.resume {
+            if opts.shard.is_whole_plan() {
+                bail!("{} exists and is not empty: use --resume to continue the experiment in it", dir.display());
+            }
+            if let Some(r) = plan.shard(opts.shard).find(|r| r.path(dir).exists()) {
+                bail!("{} already has run {} of this shard: use --resume to continue", dir.display(), r.name);
+            }
+        }
+    }
+    std::fs::create_dir_all(dir.join(RUNS_DIR)).with_context(|| format!("creating {}", dir.display()))?;
+    let path = dir.join(EXPERIMENT_FILE);
+    if !path.exists() {
+        // A per-process temporary name: shards starting together may race to write it.
+        let tmp = dir.join(format!("{EXPERIMENT_FILE}.{}.tmp", std::process::id()));
+        std::fs::write(&tmp, plan.experiment.to_toml_string()).with_context(|| format!("writing {}", tmp.display()))?;
+        std::fs::rename(&tmp, &path).with_context(|| format!("renaming {}", tmp.display()))?;
+    }
+    Ok(())
+}
+
+/// Whether `run` has a finished, matching run file in `dir`.
+pub fn is_finished(plan: &Plan, run: &PlannedRun, dir: &Path) -> bool {
+    let path = run.path(dir);
+    path.exists() && plan.config(run).is_ok_and(|cfg| read_run(&path, &cfg, run, plan.experiment.file.trials).is_ok())
+}
+
+fn progress_bar(total: u64, show: bool) -> ProgressBar {
+    if !show || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(total);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} trials, {msg} [{elapsed} < {eta}]").expect("valid template"),
+    );
+    bar
+}
+
+/// Simulate one run and write its file (temporary name, renamed when complete).
+fn run_one(plan: &Plan, run: &PlannedRun, dir: &Path, bar: &ProgressBar) -> Result<()> {
+    let cfg = plan.config(run)?;
+    let path = run.path(dir);
+    let mut file = RunFile::create(&path, &cfg, run.run_id.seed, run.run_id.run_index)?;
+    run_model(&cfg, run.run_id, plan.experiment.file.trials, &mut file, |_| bar.inc(1))
+        .with_context(|| format!("run {}", run.name))?;
+    file.finish()?;
+    Ok(())
+}
+
+/// Run the slice `opts.shard` of the plan into `opts.dir` (after [`prepare_dir`]).
+pub fn run_plan(plan: &Plan, opts: &RunOptions) -> Result<RunReport> {
+    prepare_dir(plan, opts)?;
+    let t0 = Instant::now();
+    let slice: Vec<&PlannedRun> = plan.shard(opts.shard).collect();
+    let todo: Vec<&PlannedRun> =
+        slice.iter().copied().filter(|r| !(opts.resume && is_finished(plan, r, &opts.dir))).collect();
+    let trials = plan.experiment.file.trials as u64;
+    let bar = progress_bar(todo.len() as u64 * trials, opts.progress);
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    bar.set_message(format!("0/{} runs", todo.len()));
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(opts.jobs.max(1)).build()?;
+    pool.install(|| {
+        todo.par_iter().try_for_each(|r| {
+            run_one(plan, r, &opts.dir, &bar)?;
+            let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            bar.set_message(format!("{k}/{} runs", todo.len()));
+            anyhow::Ok(())
+        })
+    })?;
+    bar.finish_and_clear();
+    Ok(RunReport {
+        slice: slice.len(),
+        skipped: slice.len() - todo.len(),
+        ran: todo.len(),
+        wall_s: t0.elapsed().as_secs_f64(),
+    })
+}

@@ -1,0 +1,365 @@
+//! The experiment summary (`DIR/summary.h5`) and its printed table, built from the run files
+//! in plan order. Because it reads only finished run files and never depends on which thread,
+//! shard or session wrote them, or when, `--jobs 1`, `--jobs N`, shards + merge and an
+//! interrupted sweep + `--resume` give identical datasets. It holds no wall times.
+//!
+//! Layout (one row per run in plan order under `/runs`, one per (model, point) under
+//! `/groups`):
+//! - root attributes `experiment` (resolved TOML), `spikenav_version`, `confidence`,
+//!   `criterion_window`, `criterion_factor`;
+//! - `/axes/names`; `/runs/{plan_index, model, model_index, point_index, point_label,
+//!   replicate, seed, run_index, params (runs × axes, when there are axes), latency,
+//!   censored, optimal_latency (runs × trials), map_trials, map_error_deg (runs × map
+//!   trials), final_map_error_deg, trials_to_criterion (NaN = not reached)}`;
+//! - `/groups/{model, point_index, point_label, n_runs, blocks (b × 2, first/last trial),
+//!   mean_latency, ci95_latency, mean_optimal_latency (groups × b), censored_fraction,
+//!   criterion_mean, criterion_ci95 (not reached counted as trials + 1), criterion_reached,
+//!   final_map_error_mean, final_map_error_ci95}`.
+
+use super::plan::{Plan, PlannedRun};
+use super::stats::{mean_ci, trials_to_criterion, CONFIDENCE};
+use crate::config::ModelConfig;
+use crate::record::runfile::{temp_path, write_attr, write_str_attr, write_vec};
+use crate::task::{Arena, NavigationMap};
+use anyhow::{anyhow, ensure, Context, Result};
+use hdf5::types::VarLenUnicode;
+use hdf5::{File, Group};
+use ndarray::Array2;
+use std::path::Path;
+
+/// File name of the summary inside an experiment's output folder.
+pub const SUMMARY_FILE: &str = "summary.h5";
+
+/// What the summary keeps of one run, read back from its run file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunResult {
+    pub latency: Vec<u32>,
+    pub censored: Vec<bool>,
+    pub optimal_latency: Vec<u32>,
+    /// (trial, error in deg) of the maps recorded after trials.
+    pub map_errors_deg: Vec<(usize, f64)>,
+    pub final_map_error_deg: f64,
+}
+
+fn read_str_attr(f: &File, name: &str) -> Result<String> {
+    Ok(f.attr(name)?.read_scalar::<VarLenUnicode>()?.as_str().to_string())
+}
+
+fn read_map(f: &File, group: &str) -> Result<NavigationMap> {
+    let g = f.group(group)?;
+    Ok(NavigationMap {
+        x_cm: g.dataset("x_cm")?.read_raw()?,
+        y_cm: g.dataset("y_cm")?.read_raw()?,
+        angle_rad: g.dataset("angle_rad")?.read_raw()?,
+    })
+}
+
+/// Read a finished run file and check that it is the run the plan expects: same resolved
+/// model, seed, run index and number of trials. Any mismatch or damage is an error.
+pub fn read_run(path: &Path, cfg: &ModelConfig, run: &PlannedRun, trials: usize) -> Result<RunResult> {
+    let f = File::open(path).with_context(|| format!("opening {}", path.display()))?;
+    ensure!(read_str_attr(&f, "model")? == cfg.to_toml_string(), "{}: its model differs from the plan's", path.display());
+    let seed: u64 = f.attr("seed")?.read_scalar()?;
+    let run_index: u64 = f.attr("run_index")?.read_scalar()?;
+    ensure!(
+        seed == run.run_id.seed && run_index == run.run_id.run_index,
+        "{}: seed {seed} / run index {run_index}, the plan has {} / {}",
+        path.display(),
+        run.run_id.seed,
+        run.run_id.run_index
+    );
+    let latency: Vec<u32> = f.dataset("trials/latency")?.read_raw()?;
+    let censored: Vec<bool> = f.dataset("trials/censored")?.read_raw()?;
+    let optimal_latency: Vec<u32> = f.dataset("trials/optimal_latency")?.read_raw()?;
+    ensure!(
+        latency.len() == trials && censored.len() == trials && optimal_latency.len() == trials,
+        "{}: {} trials, the plan has {trials}",
+        path.display(),
+        latency.len()
+    );
+    let arena = Arena::new(&cfg.task);
+    let mut map_errors_deg = Vec::new();
+    for &k in cfg.recording.map_trials.iter().filter(|&&k| k <= trials) {
+        map_errors_deg.push((k, read_map(&f, &format!("navigation_map/trial_{k}"))?.error_deg(&arena)));
+    }
+    let final_map_error_deg = read_map(&f, "navigation_map")?.error_deg(&arena);
+    Ok(RunResult { latency, censored, optimal_latency, map_errors_deg, final_map_error_deg })
+}
+
+/// Trial blocks of the report that fit `trials`: clipped to the last trial, duplicates and
+/// blocks starting after it dropped.
+pub fn blocks(plan: &Plan) -> Vec<[usize; 2]> {
+    let n = plan.experiment.file.trials;
+    let mut out: Vec<[usize; 2]> = Vec::new();
+    for b in &plan.experiment.file.report.blocks {
+        let c = [b[0], b[1].min(n)];
+        if b[0] <= n && !out.contains(&c) {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// Per (model, point) reductions, in plan order.
+#[derive(Debug, Clone)]
+pub struct GroupStats {
+    pub model: String,
+    pub point: usize,
+    pub runs: Vec<usize>,
+    pub mean_latency: Vec<f64>,
+    pub ci_latency: Vec<f64>,
+    pub mean_optimal: Vec<f64>,
+    pub censored_fraction: f64,
+    pub criterion_mean: f64,
+    pub criterion_ci: f64,
+    pub criterion_reached: usize,
+    pub map_error_mean: f64,
+    pub map_error_ci: f64,
+}
+
+/// The summary of a complete plan: one result per run, in plan order.
+pub struct Summary<'a> {
+    pub plan: &'a Plan,
+    pub results: Vec<RunResult>,
+    pub criterion: Vec<Option<usize>>,
+    pub groups: Vec<GroupStats>,
+    pub blocks: Vec<[usize; 2]>,
+    /// Union of the trials after which maps were recorded, sorted.
+    pub map_trials: Vec<usize>,
+}
+
+impl<'a> Summary<'a> {
+    pub fn new(plan: &'a Plan, results: Vec<RunResult>) -> Self {
+        assert_eq!(results.len(), plan.runs.len(), "one result per planned run");
+        let rep = &plan.experiment.file.report;
+        let n_trials = plan.experiment.file.trials;
+        let criterion: Vec<Option<usize>> = results
+            .iter()
+            .map(|r| {
+                let lat: Vec<f64> = r.latency.iter().map(|&x| x as f64).collect();
+                let opt: Vec<f64> = r.optimal_latency.iter().map(|&x| x as f64).collect();
+                trials_to_criterion(&lat, &opt, rep.criterion_window, rep.criterion_factor)
+            })
+            .collect();
+        let blocks = blocks(plan);
+        let mut map_trials: Vec<usize> = results.iter().flat_map(|r| r.map_errors_deg.iter().map(|e| e.0)).collect();
+        map_trials.sort_unstable();
+        map_trials.dedup();
+
+        let mut groups: Vec<GroupStats> = Vec::new();
+        for run in &plan.runs {
+            match groups.last_mut() {
+                Some(g) if g.point == run.point && g.model == plan.experiment.models[run.model].name => g.runs.push(run.index),
+                _ => groups.push(GroupStats {
+                    model: plan.experiment.models[run.model].name.clone(),
+                    point: run.point,
+                    runs: vec![run.index],
+                    mean_latency: vec![],
+                    ci_latency: vec![],
+                    mean_optimal: vec![],
+                    censored_fraction: f64::NAN,
+                    criterion_mean: f64::NAN,
+                    criterion_ci: f64::NAN,
+                    criterion_reached: 0,
+                    map_error_mean: f64::NAN,
+                    map_error_ci: f64::NAN,
+                }),
+            }
+        }
+        for g in &mut groups {
+            let rs: Vec<&RunResult> = g.runs.iter().map(|&i| &results[i]).collect();
+            for b in &blocks {
+                let per_run = |f: &dyn Fn(&RunResult) -> &[u32]| -> Vec<f64> {
+                    rs.iter()
+                        .map(|r| {
+                            let xs = &f(r)[b[0] - 1..b[1]];
+                            xs.iter().map(|&x| x as f64).sum::<f64>() / xs.len() as f64
+                        })
+                        .collect()
+                };
+                let (m, ci) = mean_ci(&per_run(&|r| &r.latency));
+                g.mean_latency.push(m);
+                g.ci_latency.push(ci);
+                g.mean_optimal.push(mean_ci(&per_run(&|r| &r.optimal_latency)).0);
+            }
+            let cens = rs.iter().map(|r| r.censored.iter().filter(|&&c| c).count()).sum::<usize>();
+            g.censored_fraction = cens as f64 / (rs.len() * n_trials) as f64;
+            let crit: Vec<f64> =
+                g.runs.iter().map(|&i| criterion[i].map_or((n_trials + 1) as f64, |k| k as f64)).collect();
+            (g.criterion_mean, g.criterion_ci) = mean_ci(&crit);
+            g.criterion_reached = g.runs.iter().filter(|&&i| criterion[i].is_some()).count();
+            let maps: Vec<f64> = rs.iter().map(|r| r.final_map_error_deg).collect();
+            (g.map_error_mean, g.map_error_ci) = mean_ci(&maps);
+        }
+        Summary { plan, results, criterion, groups, blocks, map_trials }
+    }
+
+    /// Mean map error (deg) of a group after trial `k`, NaN where not recorded.
+    pub fn group_map_error(&self, g: &GroupStats, k: usize) -> f64 {
+        let xs: Vec<f64> = g
+            .runs
+            .iter()
+            .filter_map(|&i| self.results[i].map_errors_deg.iter().find(|e| e.0 == k).map(|e| e.1))
+            .collect();
+        mean_ci(&xs).0
+    }
+
+    /// The printed table: one line per (model, point).
+    pub fn table(&self) -> String {
+        let file = &self.plan.experiment.file;
+        let pct = (CONFIDENCE * 100.0).round();
+        let mut s = format!(
+            "{}: {} runs ({} seeds × {} trials); latency = mean ± {pct}% CI over seeds; criterion = first trial \
+             from which every {}-trial mean latency ≤ {}× optimal (not reached counted as {})\n",
+            file.name,
+            self.plan.runs.len(),
+            file.seeds,
+            file.trials,
+            file.report.criterion_window,
+            file.report.criterion_factor,
+            file.trials + 1
+        );
+        let mut head = format!("{:<10} {:<34}", "model", "point");
+        for b in &self.blocks {
+            head.push_str(&format!(" {:>17}", format!("lat {}-{}", b[0], b[1])));
+        }
+        head.push_str(&format!(" {:>20} {:>8}", "criterion (reached)", "cens %"));
+        for k in &self.map_trials {
+            head.push_str(&format!(" {:>8}", format!("map@{k}")));
+        }
+        head.push_str(&format!(" {:>9}\n", "map final"));
+        s.push_str(&head);
+        for g in &self.groups {
+            let mut line = format!("{:<10} {:<34}", g.model, self.plan.point_label(g.point));
+            for (m, ci) in g.mean_latency.iter().zip(&g.ci_latency) {
+                line.push_str(&format!(" {:>17}", format!("{m:.1} ± {ci:.1}")));
+            }
+            let crit = format!("{:.1} ± {:.1} ({}/{})", g.criterion_mean, g.criterion_ci, g.criterion_reached, g.runs.len());
+            line.push_str(&format!(" {crit:>20} {:>8.2}", g.censored_fraction * 100.0));
+            for &k in &self.map_trials {
+                line.push_str(&format!(" {:>8.1}", self.group_map_error(g, k)));
+            }
+            line.push_str(&format!(" {:>9.1}\n", g.map_error_mean));
+            s.push_str(&line);
+        }
+        s
+    }
+
+    /// Write `DIR/summary.h5` (as `summary.h5.tmp`, renamed when complete).
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        let path = dir.join(SUMMARY_FILE);
+        let tmp = temp_path(&path);
+        {
+            let f = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+            self.write_into(&f)?;
+            f.flush()?;
+            f.close()?;
+        }
+        std::fs::rename(&tmp, &path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
+        Ok(())
+    }
+
+    fn write_into(&self, f: &File) -> Result<()> {
+        let plan = self.plan;
+        let file = &plan.experiment.file;
+        write_str_attr(f, "experiment", &plan.experiment.to_toml_string())?;
+        write_str_attr(f, "spikenav_version", env!("CARGO_PKG_VERSION"))?;
+        write_attr(f, "confidence", CONFIDENCE)?;
+        write_attr(f, "criterion_window", file.report.criterion_window as u64)?;
+        write_attr(f, "criterion_factor", file.report.criterion_factor)?;
+
+        let axes = f.create_group("axes")?;
+        let names: Vec<String> = file.axis.iter().map(|a| a.key.clone()).collect();
+        write_strings(&axes, "names", &names)?;
+
+        let runs = f.create_group("runs")?;
+        let pr = &plan.runs;
+        write_vec(&runs, "plan_index", &pr.iter().map(|r| r.index as u64).collect::<Vec<_>>())?;
+        write_strings(&runs, "model", &pr.iter().map(|r| plan.experiment.models[r.model].name.clone()).collect::<Vec<_>>())?;
+        write_vec(&runs, "model_index", &pr.iter().map(|r| r.model as u32).collect::<Vec<_>>())?;
+        write_vec(&runs, "point_index", &pr.iter().map(|r| r.point as u32).collect::<Vec<_>>())?;
+        write_strings(&runs, "point_label", &pr.iter().map(|r| plan.point_label(r.point)).collect::<Vec<_>>())?;
+        write_vec(&runs, "replicate", &pr.iter().map(|r| r.replicate as u32).collect::<Vec<_>>())?;
+        write_vec(&runs, "seed", &pr.iter().map(|r| r.run_id.seed).collect::<Vec<_>>())?;
+        write_vec(&runs, "run_index", &pr.iter().map(|r| r.run_id.run_index).collect::<Vec<_>>())?;
+        if !names.is_empty() {
+            let params: Vec<f64> =
+                pr.iter().flat_map(|r| plan.points[r.point].iter().map(|(_, v)| numeric(v))).collect();
+            write_matrix(&runs, "params", pr.len(), names.len(), params)?;
+        }
+        let n = file.trials;
+        let flat = |g: &dyn Fn(&RunResult) -> Vec<u32>| self.results.iter().flat_map(g).collect::<Vec<u32>>();
+        write_matrix(&runs, "latency", pr.len(), n, flat(&|r| r.latency.clone()))?;
+        write_matrix(&runs, "optimal_latency", pr.len(), n, flat(&|r| r.optimal_latency.clone()))?;
+        let cens: Vec<bool> = self.results.iter().flat_map(|r| r.censored.iter().copied()).collect();
+        write_matrix(&runs, "censored", pr.len(), n, cens)?;
+        write_vec(&runs, "map_trials", &self.map_trials.iter().map(|&k| k as u32).collect::<Vec<_>>())?;
+        if !self.map_trials.is_empty() {
+            let errs: Vec<f64> = self
+                .results
+                .iter()
+                .flat_map(|r| {
+                    self.map_trials
+                        .iter()
+                        .map(|&k| r.map_errors_deg.iter().find(|e| e.0 == k).map_or(f64::NAN, |e| e.1))
+                })
+                .collect();
+            write_matrix(&runs, "map_error_deg", pr.len(), self.map_trials.len(), errs)?;
+        }
+        write_vec(&runs, "final_map_error_deg", &self.results.iter().map(|r| r.final_map_error_deg).collect::<Vec<_>>())?;
+        write_vec(
+            &runs,
+            "trials_to_criterion",
+            &self.criterion.iter().map(|c| c.map_or(f64::NAN, |k| k as f64)).collect::<Vec<_>>(),
+        )?;
+
+        let groups = f.create_group("groups")?;
+        let gs = &self.groups;
+        write_strings(&groups, "model", &gs.iter().map(|g| g.model.clone()).collect::<Vec<_>>())?;
+        write_vec(&groups, "point_index", &gs.iter().map(|g| g.point as u32).collect::<Vec<_>>())?;
+        write_strings(&groups, "point_label", &gs.iter().map(|g| plan.point_label(g.point)).collect::<Vec<_>>())?;
+        write_vec(&groups, "n_runs", &gs.iter().map(|g| g.runs.len() as u32).collect::<Vec<_>>())?;
+        let b = self.blocks.len();
+        write_matrix(&groups, "blocks", b, 2, self.blocks.iter().flat_map(|x| [x[0] as u32, x[1] as u32]).collect())?;
+        let per_block = |f: &dyn Fn(&GroupStats) -> &Vec<f64>| gs.iter().flat_map(|g| f(g).clone()).collect::<Vec<f64>>();
+        write_matrix(&groups, "mean_latency", gs.len(), b, per_block(&|g| &g.mean_latency))?;
+        write_matrix(&groups, "ci95_latency", gs.len(), b, per_block(&|g| &g.ci_latency))?;
+        write_matrix(&groups, "mean_optimal_latency", gs.len(), b, per_block(&|g| &g.mean_optimal))?;
+        let scalar = |f: &dyn Fn(&GroupStats) -> f64| gs.iter().map(f).collect::<Vec<f64>>();
+        write_vec(&groups, "censored_fraction", &scalar(&|g| g.censored_fraction))?;
+        write_vec(&groups, "criterion_mean", &scalar(&|g| g.criterion_mean))?;
+        write_vec(&groups, "criterion_ci95", &scalar(&|g| g.criterion_ci))?;
+        write_vec(&groups, "criterion_reached", &gs.iter().map(|g| g.criterion_reached as u32).collect::<Vec<_>>())?;
+        write_vec(&groups, "final_map_error_mean", &scalar(&|g| g.map_error_mean))?;
+        write_vec(&groups, "final_map_error_ci95", &scalar(&|g| g.map_error_ci))?;
+        Ok(())
+    }
+}
+
+/// A parameter value as a number for `/runs/params` (booleans 0/1, strings NaN — their
+/// labels are in `point_label`).
+fn numeric(v: &toml::Value) -> f64 {
+    match v {
+        toml::Value::Integer(i) => *i as f64,
+        toml::Value::Float(x) => *x,
+        toml::Value::Boolean(b) => f64::from(u8::from(*b)),
+        _ => f64::NAN,
+    }
+}
+
+fn write_strings(g: &Group, name: &str, xs: &[String]) -> Result<()> {
+    let v: Vec<VarLenUnicode> =
+        xs.iter().map(|s| s.parse::<VarLenUnicode>().map_err(|e| anyhow!("{name}: {e:?}"))).collect::<Result<_>>()?;
+    if v.is_empty() {
+        g.new_dataset::<VarLenUnicode>().shape(0).create(name)?;
+    } else {
+        write_vec(g, name, &v)?;
+    }
+    Ok(())
+}
+
+fn write_matrix<T: hdf5::H5Type>(g: &Group, name: &str, rows: usize, cols: usize, data: Vec<T>) -> Result<()> {
+    let arr = Array2::from_shape_vec((rows, cols), data)?;
+    g.new_dataset_builder().with_data(&arr).create(name).with_context(|| format!("dataset {name}"))?;
+    Ok(())
+}
