@@ -1,0 +1,79 @@
+//! Helpers shared by the experiment tests: a scratch folder, a small rate-model experiment
+//! and the binary under test.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// A fresh, empty scratch folder for one test.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The repository's rate model (absolute path, so experiment files may live anywhere).
+pub fn rate_model() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("models/rate.toml").display().to_string()
+}
+
+/// A small experiment: two rate-model variants (the table form of `models`) × two τ_c points
+/// × `seeds` replicates × `trials` trials.
+pub fn small_experiment(dir: &Path, seeds: usize, trials: usize) -> PathBuf {
+    let m = rate_model();
+    let text = format!(
+        r#"name = "small"
+models = [{{ name = "rate", path = "{m}" }}, {{ name = "rate_fast", path = "{m}", set = {{ "learning.eta" = 0.05 }} }}]
+seed = 7
+seeds = {seeds}
+trials = {trials}
+
+[set]
+task.max_steps = 500
+
+[recording]
+map_trials = [2]
+
+[[axis]]
+key = "learning.tau_c_ms"
+values = [0, 448.142]
+
+[report]
+blocks = [[1, 2], [1, 100]]
+criterion_window = 2
+"#
+    );
+    let path = dir.join("small.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+pub fn spikenav() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_spikenav"))
+}
+
+/// Run the binary, panic with its output unless it succeeds.
+pub fn run_ok(args: &[&str]) -> Output {
+    let out = spikenav().args(args).output().unwrap();
+    assert!(out.status.success(), "spikenav {args:?} failed:\n{}\n{}", stdout(&out), stderr(&out));
+    out
+}
+
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+pub fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Assert that two summary files hold the same datasets and attributes.
+pub fn assert_same_summary(a: &Path, b: &Path) {
+    let diffs = spikenav::experiment::compare::compare_files(a, b).unwrap();
+    assert!(diffs.is_empty(), "{} vs {}:\n{}", a.display(), b.display(), diffs.join("\n"));
+}

@@ -1,0 +1,71 @@
+//! The summary does not depend on how the plan was executed: one job, two jobs, or shards
+//! (by `--shard` and by SLURM's array variables) merged afterwards give identical datasets.
+
+mod common;
+use common::*;
+
+#[test]
+fn jobs_and_shards_give_identical_summaries() {
+    let dir = scratch("repro");
+    let exp = small_experiment(&dir, 2, 4);
+    let (one, two, sharded) = (dir.join("jobs1"), dir.join("jobs2"), dir.join("shards"));
+    run_ok(&["experiment", s(&exp), "--out", s(&one), "--jobs", "1"]);
+    run_ok(&["experiment", s(&exp), "--out", s(&two), "--jobs", "2"]);
+
+    // Three shards into one folder: two by --shard, one by SLURM's variables.
+    run_ok(&["experiment", s(&exp), "--out", s(&sharded), "--jobs", "1", "--shard", "0/3"]);
+    assert!(!sharded.join("summary.h5").exists(), "a shard must not write the summary");
+    let early = spikenav().args(["merge", s(&sharded)]).output().unwrap();
+    assert!(!early.status.success(), "merge with missing shards must fail");
+    assert!(stderr(&early).contains("missing"), "{}", stderr(&early));
+    run_ok(&["experiment", s(&exp), "--out", s(&sharded), "--jobs", "2", "--shard", "2/3"]);
+    let slurm = spikenav()
+        .args(["experiment", s(&exp), "--out", s(&sharded), "--jobs", "1"])
+        .env("SLURM_ARRAY_TASK_ID", "1")
+        .env("SLURM_ARRAY_TASK_COUNT", "3")
+        .env("SLURM_ARRAY_TASK_MIN", "0")
+        .output()
+        .unwrap();
+    assert!(slurm.status.success(), "{}", stderr(&slurm));
+    assert!(stdout(&slurm).contains("shard 1/3"), "{}", stdout(&slurm));
+    run_ok(&["merge", s(&sharded)]);
+
+    let runs = std::fs::read_dir(sharded.join("runs")).unwrap().count();
+    assert_eq!(runs, 2 * 2 * 2, "every run of the plan once");
+    assert_same_summary(&one.join("summary.h5"), &two.join("summary.h5"));
+    assert_same_summary(&one.join("summary.h5"), &sharded.join("summary.h5"));
+    let cmp = run_ok(&["compare-summaries", s(&one.join("summary.h5")), s(&sharded.join("summary.h5"))]);
+    assert!(stdout(&cmp).contains("identical"));
+
+    // The comparison itself is not vacuous: a different experiment gives a different summary.
+    let other = dir.join("other");
+    run_ok(&["experiment", s(&exp), "--out", s(&other), "--jobs", "2", "--trials", "3"]);
+    assert!(!spikenav::experiment::compare::compare_files(&one.join("summary.h5"), &other.join("summary.h5"))
+        .unwrap()
+        .is_empty());
+}
+
+#[test]
+fn replicates_are_paired_across_models_and_points() {
+    use spikenav::experiment::config::CliOverrides;
+    use spikenav::experiment::{Experiment, Plan};
+    let dir = scratch("paired");
+    let exp = Experiment::load(&small_experiment(&dir, 3, 2), &CliOverrides::default()).unwrap();
+    let plan = Plan::new(exp).unwrap();
+    assert_eq!(plan.runs.len(), 2 * 2 * 3);
+    for (i, r) in plan.runs.iter().enumerate() {
+        assert_eq!(r.index, i);
+        assert_eq!(r.run_id.run_index, r.replicate as u64, "replicate r runs with RunId(seed, r)");
+        assert_eq!(r.run_id.seed, 7);
+    }
+    // Order: model, then point, then replicate (the last fastest).
+    let order: Vec<(usize, usize, usize)> = plan.runs.iter().map(|r| (r.model, r.point, r.replicate)).collect();
+    let mut sorted = order.clone();
+    sorted.sort();
+    assert_eq!(order, sorted);
+    let cfg = plan.config(&plan.runs[plan.runs.len() - 1]).unwrap();
+    assert_eq!(cfg.learning.eta, 0.05);
+    assert_eq!(cfg.learning.tau_c_ms, 448.142);
+    assert_eq!(cfg.task.max_steps, 500);
+    assert_eq!(cfg.recording.map_trials, vec![2]);
+}
