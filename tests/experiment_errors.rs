@@ -53,7 +53,8 @@ fn invalid_experiments_name_the_field() {
 fn cli_refuses_unknown_models_and_bad_shards() {
     let dir = scratch("cli_errors");
     let exp = small_experiment(&dir, 1, 1);
-    let out = spikenav().args(["experiment", s(&exp), "--out", s(&dir.join("o")), "--model", "spiky"]).output().unwrap();
+    let out =
+        spikenav().args(["experiment", s(&exp), "--out", s(&dir.join("o")), "--model", "spiky"]).output().unwrap();
     assert!(!out.status.success());
     assert!(stderr(&out).contains("spiky") && stderr(&out).contains("rate_fast"), "{}", stderr(&out));
     let out = spikenav().args(["experiment", s(&exp), "--out", s(&dir.join("o")), "--shard", "2/2"]).output().unwrap();
@@ -93,7 +94,8 @@ fn shipped_experiments_cover_the_spec() {
     assert!(alphas.iter().filter(|&&a| a > gamma).count() >= 2, "several points with α > γ");
 
     for (name, models) in [("fig2.toml", 2), ("tau_sweep.toml", 2), ("raster.toml", 1)] {
-        let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments").join(name)).unwrap();
+        let text =
+            std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments").join(name)).unwrap();
         assert!(text.contains("models/spiking.toml"), "{name} names the spiking model");
         if spiking_available() {
             let plan = shipped(name, &[]);

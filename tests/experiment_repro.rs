@@ -43,6 +43,11 @@ fn jobs_and_shards_give_identical_summaries() {
     assert!(!spikenav::experiment::compare::compare_files(&one.join("summary.h5"), &other.join("summary.h5"))
         .unwrap()
         .is_empty());
+    let differ = spikenav()
+        .args(["compare-summaries", s(&one.join("summary.h5")), s(&other.join("summary.h5"))])
+        .output()
+        .unwrap();
+    assert!(!differ.status.success(), "compare-summaries must fail on different summaries");
 }
 
 #[test]

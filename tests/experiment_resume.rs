@@ -35,7 +35,8 @@ fn interrupt(exp: &Path, out: &Path, finished: usize, resume: bool, signal: &str
         assert!(child.try_wait().unwrap().is_none(), "the sweep finished before it could be interrupted");
         std::thread::sleep(POLL);
     }
-    let status = std::process::Command::new("kill").args([&format!("-{signal}"), &child.id().to_string()]).status().unwrap();
+    let status =
+        std::process::Command::new("kill").args([&format!("-{signal}"), &child.id().to_string()]).status().unwrap();
     assert!(status.success());
     let exit = child.wait().unwrap();
     assert!(!exit.success(), "the interrupted sweep must not report success");

@@ -54,11 +54,24 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
         None => Shard::from_env(|k| std::env::var(k).ok())?.unwrap_or(Shard::ALL),
     };
     let plan = Plan::new(exp)?;
-    let opts = RunOptions { dir: a.out.clone(), jobs: a.jobs.unwrap_or_else(default_jobs), shard, resume: a.resume, progress: true };
+    let opts = RunOptions {
+        dir: a.out.clone(),
+        jobs: a.jobs.unwrap_or_else(default_jobs),
+        shard,
+        resume: a.resume,
+        progress: true,
+    };
     let report = run_plan(&plan, &opts)?;
     println!(
         "{}: shard {}/{}: {} runs in the slice, {} already finished, {} run in {:.1} s with {} jobs",
-        plan.experiment.file.name, shard.index, shard.count, report.slice, report.skipped, report.ran, report.wall_s, opts.jobs
+        plan.experiment.file.name,
+        shard.index,
+        shard.count,
+        report.slice,
+        report.skipped,
+        report.ran,
+        report.wall_s,
+        opts.jobs
     );
     if shard.is_whole_plan() {
         let summary = merge(&plan, &a.out)?;

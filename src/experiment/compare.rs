@@ -27,13 +27,19 @@ fn values(c: &Container) -> Result<Values> {
         TypeDescriptor::Integer(IntSize::U4) => Values::Int(c.read_raw::<i32>()?.into_iter().map(i64::from).collect()),
         TypeDescriptor::Integer(IntSize::U8) => Values::Int(c.read_raw::<i64>()?),
         TypeDescriptor::Unsigned(IntSize::U1) => Values::Uint(c.read_raw::<u8>()?.into_iter().map(u64::from).collect()),
-        TypeDescriptor::Unsigned(IntSize::U2) => Values::Uint(c.read_raw::<u16>()?.into_iter().map(u64::from).collect()),
-        TypeDescriptor::Unsigned(IntSize::U4) => Values::Uint(c.read_raw::<u32>()?.into_iter().map(u64::from).collect()),
+        TypeDescriptor::Unsigned(IntSize::U2) => {
+            Values::Uint(c.read_raw::<u16>()?.into_iter().map(u64::from).collect())
+        }
+        TypeDescriptor::Unsigned(IntSize::U4) => {
+            Values::Uint(c.read_raw::<u32>()?.into_iter().map(u64::from).collect())
+        }
         TypeDescriptor::Unsigned(IntSize::U8) => Values::Uint(c.read_raw::<u64>()?),
         TypeDescriptor::Float(FloatSize::U4) => {
             Values::Float(c.read_raw::<f32>()?.into_iter().map(|x| u64::from(x.to_bits())).collect())
         }
-        TypeDescriptor::Float(FloatSize::U8) => Values::Float(c.read_raw::<f64>()?.into_iter().map(f64::to_bits).collect()),
+        TypeDescriptor::Float(FloatSize::U8) => {
+            Values::Float(c.read_raw::<f64>()?.into_iter().map(f64::to_bits).collect())
+        }
         TypeDescriptor::Boolean => Values::Bool(c.read_raw::<bool>()?),
         TypeDescriptor::VarLenUnicode => {
             Values::Str(c.read_raw::<VarLenUnicode>()?.into_iter().map(|s| s.as_str().to_string()).collect())

@@ -210,7 +210,8 @@ fn entry_name(v: &toml::Value) -> String {
     let stem = |p: &str| Path::new(p).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     match v {
         toml::Value::String(p) => stem(p),
-        toml::Value::Table(t) => match (t.get("name").and_then(|n| n.as_str()), t.get("path").and_then(|p| p.as_str())) {
+        toml::Value::Table(t) => match (t.get("name").and_then(|n| n.as_str()), t.get("path").and_then(|p| p.as_str()))
+        {
             (Some(n), _) if !n.is_empty() => n.to_string(),
             (_, Some(p)) => stem(p),
             _ => String::new(),
@@ -260,7 +261,8 @@ impl Experiment {
     /// `only` keeps just the named models (all when empty), before their files are read.
     pub fn load(path: &Path, cli: &CliOverrides) -> Result<Self, ConfigError> {
         let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Io(format!("{}: {e}", path.display())))?;
-        let mut file: ExperimentFile = toml::from_str(&text).map_err(|e| ConfigError::Parse(e.to_string()).in_file(path))?;
+        let mut file: ExperimentFile =
+            toml::from_str(&text).map_err(|e| ConfigError::Parse(e.to_string()).in_file(path))?;
         if file.name.is_empty() {
             file.name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
         }
@@ -270,7 +272,8 @@ impl Experiment {
             let names: Vec<String> = file.models.iter().map(entry_name).collect();
             for want in &cli.models {
                 if !names.contains(want) {
-                    return Err(out_of_range("--model", want, &format!("one of the experiment's models {names:?}")).in_file(path));
+                    return Err(out_of_range("--model", want, &format!("one of the experiment's models {names:?}"))
+                        .in_file(path));
                 }
             }
             file.models.retain(|v| cli.models.contains(&entry_name(v)));
@@ -290,9 +293,15 @@ impl Experiment {
         for (i, v) in file.models.iter().enumerate() {
             let field = format!("models[{i}]");
             let mut entry = match v {
-                toml::Value::String(p) => ModelEntry { name: String::new(), path: Some(p.clone()), text: None, set: toml::Table::new() },
-                toml::Value::Table(_) => v.clone().try_into().map_err(|e: toml::de::Error| ConfigError::Parse(format!("{field}: {e}")))?,
-                other => return Err(out_of_range(&field, &other.to_string(), "a model path or a table { path, name, set }")),
+                toml::Value::String(p) => {
+                    ModelEntry { name: String::new(), path: Some(p.clone()), text: None, set: toml::Table::new() }
+                }
+                toml::Value::Table(_) => {
+                    v.clone().try_into().map_err(|e: toml::de::Error| ConfigError::Parse(format!("{field}: {e}")))?
+                }
+                other => {
+                    return Err(out_of_range(&field, &other.to_string(), "a model path or a table { path, name, set }"))
+                }
             };
             match (&entry.path, &entry.text) {
                 (Some(p), None) => {
@@ -300,7 +309,8 @@ impl Experiment {
                     let text = std::fs::read_to_string(&full)
                         .map_err(|e| ConfigError::Io(format!("{field} = {p:?}: reading {}: {e}", full.display())))?;
                     if entry.name.is_empty() {
-                        entry.name = Path::new(p).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+                        entry.name =
+                            Path::new(p).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
                     }
                     entry.text = Some(text);
                     entry.path = None;
@@ -309,10 +319,18 @@ impl Experiment {
                 _ => return Err(ConfigError::Parse(format!("{field}: give exactly one of `path` and `text`"))),
             }
             if entry.name.is_empty() || !entry.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_') {
-                return Err(out_of_range(&format!("{field}.name"), &format!("{:?}", entry.name), "letters, digits, - and _ (it names run files)"));
+                return Err(out_of_range(
+                    &format!("{field}.name"),
+                    &format!("{:?}", entry.name),
+                    "letters, digits, - and _ (it names run files)",
+                ));
             }
             if models.iter().any(|m: &ModelEntry| m.name == entry.name) {
-                return Err(out_of_range(&format!("{field}.name"), &format!("{:?}", entry.name), "a name no other model of the experiment has"));
+                return Err(out_of_range(
+                    &format!("{field}.name"),
+                    &format!("{:?}", entry.name),
+                    "a name no other model of the experiment has",
+                ));
             }
             models.push(entry);
         }
@@ -324,12 +342,17 @@ impl Experiment {
 
     fn validate(&self) -> Result<(), ConfigError> {
         let f = &self.file;
-                check("models", f.models.len() as f64, !f.models.is_empty(), "at least one model")?;
+        check("models", f.models.len() as f64, !f.models.is_empty(), "at least one model")?;
         check("seeds", f.seeds as f64, f.seeds >= 1, "≥ 1")?;
         check("trials", f.trials as f64, f.trials >= 1, "≥ 1")?;
         let r = &f.report;
         check("report.criterion_window", r.criterion_window as f64, r.criterion_window >= 1, "≥ 1")?;
-        check("report.criterion_factor", r.criterion_factor, r.criterion_factor > 0.0 && r.criterion_factor.is_finite(), "> 0")?;
+        check(
+            "report.criterion_factor",
+            r.criterion_factor,
+            r.criterion_factor > 0.0 && r.criterion_factor.is_finite(),
+            "> 0",
+        )?;
         for b in &r.blocks {
             if b[0] < 1 || b[1] < b[0] {
                 return Err(out_of_range("report.blocks", &format!("{b:?}"), "[first, last] with 1 ≤ first ≤ last"));

@@ -29,7 +29,9 @@ pub fn collect(plan: &Plan, dir: &Path) -> (Vec<Option<RunResult>>, Vec<MissingR
     for run in &plan.runs {
         let path = run.path(dir);
         let r = if path.exists() {
-            plan.config(run).map_err(anyhow::Error::from).and_then(|cfg| read_run(&path, &cfg, run, plan.experiment.file.trials))
+            plan.config(run)
+                .map_err(anyhow::Error::from)
+                .and_then(|cfg| read_run(&path, &cfg, run, plan.experiment.file.trials))
         } else {
             Err(anyhow!("no file {}", path.display()))
         };

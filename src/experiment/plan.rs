@@ -170,7 +170,7 @@ mod tests {
     #[test]
     fn shards_partition_the_plan() {
         let n = 3;
-        let mut seen = vec![0; 10];
+        let mut seen = [0; 10];
         for i in 0..n {
             let s = Shard { index: i, count: n };
             for (k, c) in seen.iter_mut().enumerate() {

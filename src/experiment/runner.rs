@@ -91,15 +91,28 @@ pub fn prepare_dir(plan: &Plan, opts: &RunOptions) -> Result<()> {
             }
         }
     }
-    std::fs::create_dir_all(dir.join(RUNS_DIR)).with_context(|| format!("creating {}", dir.display()))?;
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let path = dir.join(EXPERIMENT_FILE);
     if !path.exists() {
-        // A per-process temporary name: shards starting together may race to write it.
-        let tmp = dir.join(format!("{EXPERIMENT_FILE}.{}.tmp", std::process::id()));
+        // Written next to DIR under a per-process name, then renamed into it: shards starting
+        // together may race here, and DIR must never hold anything but a complete
+        // experiment.toml before its runs/ folder exists.
+        let tmp = sibling_temp(&std::fs::canonicalize(dir)?);
         std::fs::write(&tmp, plan.experiment.to_toml_string()).with_context(|| format!("writing {}", tmp.display()))?;
         std::fs::rename(&tmp, &path).with_context(|| format!("renaming {}", tmp.display()))?;
     }
+    if stored_experiment(dir)?.as_ref() != Some(&plan.experiment) {
+        bail!("{} holds a different experiment (written concurrently?): use another --out", dir.display());
+    }
+    std::fs::create_dir_all(dir.join(RUNS_DIR)).with_context(|| format!("creating {}", dir.display()))?;
     Ok(())
+}
+
+/// `<DIR>.experiment.<pid>.tmp`, beside DIR (same file system, so the rename is atomic).
+fn sibling_temp(dir: &Path) -> PathBuf {
+    let mut name = dir.file_name().map(|n| n.to_os_string()).unwrap_or_else(|| "experiment".into());
+    name.push(format!(".{EXPERIMENT_FILE}.{}.tmp", std::process::id()));
+    dir.with_file_name(name)
 }
 
 /// Whether `run` has a finished, matching run file in `dir`.

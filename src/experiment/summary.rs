@@ -58,7 +58,11 @@ fn read_map(f: &File, group: &str) -> Result<NavigationMap> {
 /// model, seed, run index and number of trials. Any mismatch or damage is an error.
 pub fn read_run(path: &Path, cfg: &ModelConfig, run: &PlannedRun, trials: usize) -> Result<RunResult> {
     let f = File::open(path).with_context(|| format!("opening {}", path.display()))?;
-    ensure!(read_str_attr(&f, "model")? == cfg.to_toml_string(), "{}: its model differs from the plan's", path.display());
+    ensure!(
+        read_str_attr(&f, "model")? == cfg.to_toml_string(),
+        "{}: its model differs from the plan's",
+        path.display()
+    );
     let seed: u64 = f.attr("seed")?.read_scalar()?;
     let run_index: u64 = f.attr("run_index")?.read_scalar()?;
     ensure!(
@@ -149,7 +153,9 @@ impl<'a> Summary<'a> {
         let mut groups: Vec<GroupStats> = Vec::new();
         for run in &plan.runs {
             match groups.last_mut() {
-                Some(g) if g.point == run.point && g.model == plan.experiment.models[run.model].name => g.runs.push(run.index),
+                Some(g) if g.point == run.point && g.model == plan.experiment.models[run.model].name => {
+                    g.runs.push(run.index)
+                }
                 _ => groups.push(GroupStats {
                     model: plan.experiment.models[run.model].name.clone(),
                     point: run.point,
@@ -234,7 +240,8 @@ impl<'a> Summary<'a> {
             for (m, ci) in g.mean_latency.iter().zip(&g.ci_latency) {
                 line.push_str(&format!(" {:>17}", format!("{m:.1} ± {ci:.1}")));
             }
-            let crit = format!("{:.1} ± {:.1} ({}/{})", g.criterion_mean, g.criterion_ci, g.criterion_reached, g.runs.len());
+            let crit =
+                format!("{:.1} ± {:.1} ({}/{})", g.criterion_mean, g.criterion_ci, g.criterion_reached, g.runs.len());
             line.push_str(&format!(" {crit:>20} {:>8.2}", g.censored_fraction * 100.0));
             for &k in &self.map_trials {
                 line.push_str(&format!(" {:>8.1}", self.group_map_error(g, k)));
@@ -275,7 +282,11 @@ impl<'a> Summary<'a> {
         let runs = f.create_group("runs")?;
         let pr = &plan.runs;
         write_vec(&runs, "plan_index", &pr.iter().map(|r| r.index as u64).collect::<Vec<_>>())?;
-        write_strings(&runs, "model", &pr.iter().map(|r| plan.experiment.models[r.model].name.clone()).collect::<Vec<_>>())?;
+        write_strings(
+            &runs,
+            "model",
+            &pr.iter().map(|r| plan.experiment.models[r.model].name.clone()).collect::<Vec<_>>(),
+        )?;
         write_vec(&runs, "model_index", &pr.iter().map(|r| r.model as u32).collect::<Vec<_>>())?;
         write_vec(&runs, "point_index", &pr.iter().map(|r| r.point as u32).collect::<Vec<_>>())?;
         write_strings(&runs, "point_label", &pr.iter().map(|r| plan.point_label(r.point)).collect::<Vec<_>>())?;
@@ -306,7 +317,11 @@ impl<'a> Summary<'a> {
                 .collect();
             write_matrix(&runs, "map_error_deg", pr.len(), self.map_trials.len(), errs)?;
         }
-        write_vec(&runs, "final_map_error_deg", &self.results.iter().map(|r| r.final_map_error_deg).collect::<Vec<_>>())?;
+        write_vec(
+            &runs,
+            "final_map_error_deg",
+            &self.results.iter().map(|r| r.final_map_error_deg).collect::<Vec<_>>(),
+        )?;
         write_vec(
             &runs,
             "trials_to_criterion",
@@ -321,7 +336,8 @@ impl<'a> Summary<'a> {
         write_vec(&groups, "n_runs", &gs.iter().map(|g| g.runs.len() as u32).collect::<Vec<_>>())?;
         let b = self.blocks.len();
         write_matrix(&groups, "blocks", b, 2, self.blocks.iter().flat_map(|x| [x[0] as u32, x[1] as u32]).collect())?;
-        let per_block = |f: &dyn Fn(&GroupStats) -> &Vec<f64>| gs.iter().flat_map(|g| f(g).clone()).collect::<Vec<f64>>();
+        let per_block =
+            |f: &dyn Fn(&GroupStats) -> &Vec<f64>| gs.iter().flat_map(|g| f(g).clone()).collect::<Vec<f64>>();
         write_matrix(&groups, "mean_latency", gs.len(), b, per_block(&|g| &g.mean_latency))?;
         write_matrix(&groups, "ci95_latency", gs.len(), b, per_block(&|g| &g.ci_latency))?;
         write_matrix(&groups, "mean_optimal_latency", gs.len(), b, per_block(&|g| &g.mean_optimal))?;
