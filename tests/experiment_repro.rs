@@ -73,4 +73,5 @@ fn replicates_are_paired_across_models_and_points() {
     assert_eq!(cfg.learning.tau_c_ms, 448.142);
     assert_eq!(cfg.task.max_steps, 500);
     assert_eq!(cfg.recording.map_trials, vec![2]);
+    assert_eq!(cfg.recording.spike_trials, vec![1]);
 }

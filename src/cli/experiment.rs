@@ -54,13 +54,9 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
         None => Shard::from_env(|k| std::env::var(k).ok())?.unwrap_or(Shard::ALL),
     };
     let plan = Plan::new(exp)?;
-    let opts = RunOptions {
-        dir: a.out.clone(),
-        jobs: a.jobs.unwrap_or_else(default_jobs),
-        shard,
-        resume: a.resume,
-        progress: true,
-    };
+    let jobs = a.jobs.unwrap_or_else(default_jobs);
+    anyhow::ensure!(jobs >= 1, "--jobs {jobs} is out of range: allowed ≥ 1");
+    let opts = RunOptions { dir: a.out.clone(), jobs, shard, resume: a.resume, progress: true };
     let report = run_plan(&plan, &opts)?;
     println!(
         "{}: shard {}/{}: {} runs in the slice, {} already finished, {} run in {:.1} s with {} jobs",

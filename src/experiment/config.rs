@@ -378,29 +378,34 @@ impl Experiment {
         Ok(())
     }
 
-    /// Overrides for model `m` at a point: the experiment's `set`, recording options, the
-    /// model's own `set`, then the point's axis values (later ones win).
+    /// Overrides for model `m` at a point: the experiment's `set`, the model's own `set`,
+    /// then the point's axis values (later ones win).
     pub fn overrides(&self, m: &ModelEntry, point: &[(String, toml::Value)]) -> Vec<String> {
         let mut o = flatten_overrides(&self.file.set);
-        let rec = &self.file.recording;
-        if let Some(v) = &rec.map_trials {
-            o.push(format!("recording.map_trials={v:?}"));
-        }
-        if let Some(v) = &rec.spike_trials {
-            o.push(format!("recording.spike_trials={v:?}"));
-        }
-        if let Some(v) = rec.spike_all_trials {
-            o.push(format!("recording.spike_all_trials={v}"));
-        }
         o.extend(flatten_overrides(&m.set));
         o.extend(point.iter().map(|(k, v)| format!("{k}={v}")));
         o
     }
 
-    /// The validated model configuration of model `m` at a point.
+    /// The validated model configuration of model `m` at a point. The experiment's
+    /// `[recording]` options are set on the parsed model last (they win over any `set`), not
+    /// as overrides: a model file may omit the optional `recording.spike_*` keys, which
+    /// `--set`-style overrides refuse to create.
     pub fn model_config(&self, m: &ModelEntry, point: &[(String, toml::Value)]) -> Result<ModelConfig, ConfigError> {
         let text = m.text.as_deref().unwrap_or_default();
-        ModelConfig::from_toml_str(text, &self.overrides(m, point))
+        let mut cfg = ModelConfig::from_toml_str(text, &self.overrides(m, point))?;
+        let rec = &self.file.recording;
+        if let Some(v) = &rec.map_trials {
+            cfg.recording.map_trials.clone_from(v);
+        }
+        if let Some(v) = &rec.spike_trials {
+            cfg.recording.spike_trials.clone_from(v);
+        }
+        if let Some(v) = rec.spike_all_trials {
+            cfg.recording.spike_all_trials = v;
+        }
+        cfg.validate()?;
+        Ok(cfg)
     }
 
     /// The resolved experiment as TOML text (stored in the output folder).

@@ -34,6 +34,7 @@ task.max_steps = 500
 
 [recording]
 map_trials = [2]
+spike_trials = [1]   # the rate model file has no spike_trials key: still accepted
 
 [[axis]]
 key = "learning.tau_c_ms"
