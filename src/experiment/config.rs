@@ -7,6 +7,38 @@
 //! the parent of the folder that holds the experiment file (`experiments/fig2.toml` →
 //! `./`), so experiment files name models as `models/rate.toml` wherever the command is run.
 //!
+//! ```text
+//! name = "tau_sweep"                       # default: the file stem
+//! description = "..."
+//! models = ["models/rate.toml",            # a path, or a table:
+//!           { name = "spiking_100hz", path = "models/spiking.toml",
+//!             set = { "spiking.baseline_rate_hz" = 100.0 } }]
+//! seed = 2003                              # replicate r runs with RunId(seed, r)
+//! seeds = 20                               # replicates per model and point (--seeds)
+//! trials = 30                              # trials per run (--trials)
+//!
+//! [set]                                    # fixed overrides for every model
+//! task.max_steps = 2000
+//!
+//! [recording]                              # map_trials, spike_trials, spike_all_trials
+//! map_trials = [10]
+//!
+//! [[axis]]                                 # one table per axis; points = Cartesian product
+//! key = "learning.tau_c_ms"
+//! values = [0.0, 448.142, 1949.6]
+//! [[axis]]
+//! key = "learning.eta"
+//! from = 0.01                              # range form: `steps` values, ends included
+//! to = 0.1
+//! steps = 3
+//! scale = "log"                            # or "linear" (default)
+//!
+//! [report]                                 # defaults shown
+//! blocks = [[1, 3], [8, 12], [1, 20], [21, 30]]
+//! criterion_window = 5
+//! criterion_factor = 2.0
+//! ```
+//!
 //! [`Experiment::resolve`] reads every model file and embeds its text: the resolved experiment
 //! is self-contained. It is stored in the output folder (`experiment.toml`) so that `merge`
 //! and `--resume` know the plan without the original files, and so that a changed experiment
@@ -419,4 +451,29 @@ pub fn repo_root(experiment_path: &Path) -> PathBuf {
     let dir = experiment_path.parent().unwrap_or(Path::new("."));
     let dir = if dir.as_os_str().is_empty() { Path::new(".") } else { dir };
     dir.join("..")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn axis(text: &str) -> Axis {
+        toml::from_str(text).unwrap()
+    }
+
+    #[test]
+    fn ranges_include_both_ends() {
+        let lin = axis("key = \"learning.eta\"\nfrom = 0.0\nto = 1.0\nsteps = 5").points().unwrap();
+        assert_eq!(lin, [0.0, 0.25, 0.5, 0.75, 1.0].map(toml::Value::Float).to_vec());
+        let log = axis("key = \"learning.eta\"\nfrom = 0.01\nto = 1.0\nsteps = 3\nscale = \"log\"").points().unwrap();
+        let xs: Vec<f64> = log.iter().map(|v| v.as_float().unwrap()).collect();
+        assert!((xs[0] - 0.01).abs() < 1e-15 && (xs[1] - 0.1).abs() < 1e-12 && (xs[2] - 1.0).abs() < 1e-12, "{xs:?}");
+        assert!(axis("key = \"x\"\nfrom = 0.0\nto = 1.0\nsteps = 3\nscale = \"log\"").points().is_err());
+    }
+
+    #[test]
+    fn nested_and_quoted_overrides_flatten_alike() {
+        let t: toml::Table = toml::from_str("learning.eta = 0.1\n\"task.max_steps\" = 5").unwrap();
+        assert_eq!(flatten_overrides(&t), vec!["learning.eta=0.1".to_string(), "task.max_steps=5".to_string()]);
+    }
 }
