@@ -34,25 +34,28 @@ pub struct RunArgs {
     pub record_spikes: Option<String>,
 }
 
-/// `--record-spikes 1,10,50` / `all` as `recording.*` overrides.
-pub fn record_spikes_overrides(spec: &str) -> Result<Vec<String>> {
+/// Apply `--record-spikes 1,10,50` / `all` to the model's recording section (model files may
+/// leave `recording.spike_*` out, so this is not a `--set` override, which needs the key).
+pub fn apply_record_spikes(cfg: &mut ModelConfig, spec: &str) -> Result<()> {
     if spec.trim() == "all" {
-        return Ok(vec!["recording.spike_all_trials=true".into()]);
+        cfg.recording.spike_all_trials = true;
+        return Ok(());
     }
     let trials: Vec<usize> = spec
         .split(',')
         .map(|s| s.trim().parse::<usize>())
         .collect::<Result<_, _>>()
         .map_err(|_| anyhow::anyhow!("--record-spikes {spec}: expected trial numbers like 1,10,50 or `all`"))?;
-    Ok(vec![format!("recording.spike_trials={trials:?}")])
+    anyhow::ensure!(trials.iter().all(|&k| k >= 1), "--record-spikes {spec}: trials count from 1");
+    cfg.recording.spike_trials = trials;
+    Ok(())
 }
 
 pub fn run(a: RunArgs) -> Result<()> {
-    let mut overrides = a.set.clone();
+    let mut cfg = ModelConfig::load(&a.model, &a.set)?;
     if let Some(spec) = &a.record_spikes {
-        overrides.extend(record_spikes_overrides(spec)?);
+        apply_record_spikes(&mut cfg, spec)?;
     }
-    let cfg = ModelConfig::load(&a.model, &overrides)?;
     anyhow::ensure!(a.trials >= 1, "--trials {} is out of range: allowed ≥ 1", a.trials);
     let mut file = RunFile::create(&a.out, &cfg, a.seed, a.run_index)?;
     let bar = ProgressBar::new(a.trials as u64);

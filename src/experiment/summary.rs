@@ -8,7 +8,8 @@
 //! - root attributes `experiment` (resolved TOML), `spikenav_version`, `confidence`,
 //!   `criterion_window`, `criterion_factor`;
 //! - `/axes/names`; `/runs/{plan_index, model, model_index, point_index, point_label,
-//!   replicate, seed, run_index, params (runs × axes, when there are axes), latency,
+//!   model_kind ("rate" | "spiking"), replicate, seed, run_index, params (runs × axes, when
+//!   there are axes) and the same per key as `param/<key>` (e.g. `param/learning.tau_c_ms`), latency,
 //!   censored, optimal_latency (runs × trials), map_trials, map_error_deg (runs × map
 //!   trials), final_map_error_deg, trials_to_criterion (NaN = not reached)}`;
 //! - `/groups/{model, point_index, point_label, n_runs, blocks (b × 2, first/last trial),
@@ -287,6 +288,9 @@ impl<'a> Summary<'a> {
             "model",
             &pr.iter().map(|r| plan.experiment.models[r.model].name.clone()).collect::<Vec<_>>(),
         )?;
+        let kinds =
+            pr.iter().map(|r| plan.config(r).map(|c| c.kind_name().to_string())).collect::<Result<Vec<_>, _>>()?;
+        write_strings(&runs, "model_kind", &kinds)?;
         write_vec(&runs, "model_index", &pr.iter().map(|r| r.model as u32).collect::<Vec<_>>())?;
         write_vec(&runs, "point_index", &pr.iter().map(|r| r.point as u32).collect::<Vec<_>>())?;
         write_strings(&runs, "point_label", &pr.iter().map(|r| plan.point_label(r.point)).collect::<Vec<_>>())?;
@@ -296,6 +300,12 @@ impl<'a> Summary<'a> {
         if !names.is_empty() {
             let params: Vec<f64> =
                 pr.iter().flat_map(|r| plan.points[r.point].iter().map(|(_, v)| numeric(v))).collect();
+            // The same values once more, one dataset per swept key (`/runs/param/learning.tau_c_ms`),
+            // so a script can ask for a parameter by the name `--set` uses.
+            let by_key = runs.create_group("param")?;
+            for (k, key) in names.iter().enumerate() {
+                write_vec(&by_key, key, &params.iter().skip(k).step_by(names.len()).copied().collect::<Vec<_>>())?;
+            }
             write_matrix(&runs, "params", pr.len(), names.len(), params)?;
         }
         let n = file.trials;
