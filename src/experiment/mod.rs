@@ -9,7 +9,6 @@ pub mod config;
 pub mod merge;
 pub mod plan;
 pub mod runner;
-pub mod stats;
 pub mod summary;
 
 pub use config::Experiment;

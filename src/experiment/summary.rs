@@ -18,9 +18,9 @@
 //!   final_map_error_mean, final_map_error_ci95}`.
 
 use super::plan::{Plan, PlannedRun};
-use super::stats::{mean_ci, trials_to_criterion, CONFIDENCE};
 use crate::config::ModelConfig;
 use crate::record::runfile::{temp_path, write_attr, write_str_attr, write_vec};
+use crate::stats::{mean_ci, trials_to_criterion, CONFIDENCE};
 use crate::task::{Arena, NavigationMap};
 use anyhow::{anyhow, ensure, Context, Result};
 use hdf5::types::VarLenUnicode;

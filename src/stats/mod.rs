@@ -1,4 +1,9 @@
-//! Small statistics used by tables, experiment summaries and validation.
+//! Small statistics used by tables, experiment summaries and validation: means, quantiles,
+//! correlation, Student-t confidence intervals and trials to criterion.
+
+mod criterion;
+
+pub use criterion::{mean_ci, t_quantile, trials_to_criterion, CONFIDENCE};
 
 /// Mean of `x` (NaN for an empty slice).
 pub fn mean(x: &[f64]) -> f64 {
@@ -12,11 +17,6 @@ pub fn std_dev(x: &[f64]) -> f64 {
     }
     let m = mean(x);
     (x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (x.len() - 1) as f64).sqrt()
-}
-
-/// Half-width of the normal-approximation 95 % confidence interval of the mean.
-pub fn ci95(x: &[f64]) -> f64 {
-    1.96 * std_dev(x) / (x.len() as f64).sqrt()
 }
 
 /// The `q`-quantile (0..=1) by linear interpolation between order statistics, NaNs ignored.
