@@ -14,4 +14,5 @@ pub mod rate;
 pub mod record;
 pub mod rng;
 pub mod simulation;
+pub mod spiking;
 pub mod task;

@@ -6,13 +6,14 @@ use crate::config::{ModelConfig, ModelKind};
 use crate::rate::RateAgent;
 use crate::record::Recorder;
 use crate::rng::RunId;
+use crate::spiking::SpikingAgent;
 use crate::task::{run_trials, TrialSummary};
 
 /// The agent for `cfg.model.kind`.
 pub fn build_agent(cfg: &ModelConfig, run: RunId) -> anyhow::Result<Box<dyn Agent>> {
     Ok(match cfg.model.kind {
         ModelKind::Rate => Box::new(RateAgent::new(cfg, run)),
-        ModelKind::Spiking => anyhow::bail!("the spiking model is not built yet"),
+        ModelKind::Spiking => Box::new(SpikingAgent::new(cfg, run)),
     })
 }
 

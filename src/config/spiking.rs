@@ -22,17 +22,24 @@ pub struct SpikingConfig {
     pub dt_ms: f64,
     /// LIF membrane time constant τ_m (ms).
     pub tau_m_ms: f64,
+    /// Resting potential (mV).
     pub v_rest_mv: f64,
+    /// Spike threshold V_θ (mV).
     pub v_threshold_mv: f64,
+    /// Reset potential after a spike (mV).
     pub v_reset_mv: f64,
+    /// Absolute refractory period (ms).
     pub t_ref_ms: f64,
     /// Decay of the current-based exponential synapses (ms).
     pub tau_syn_ms: f64,
     /// Evaluation-phase baseline rate of an action cell with zero input (Hz); the bias current
     /// is found from the closed-form f–I curve.
     pub baseline_rate_hz: f64,
-    /// Read-out gain: extra evaluation-phase rate per unit of Q (Hz).
+    /// Read-out gain: extra evaluation-phase rate per unit of Q at baseline (Hz).
     pub gain_hz_per_q: f64,
+    /// Smallest count (spikes) the read-out assumes for a silent cell (the inverse f–I curve is
+    /// undefined at 0 Hz).
+    pub readout_floor_spikes: f64,
     /// Smooth Q̂ over neighbouring action cells with the σ_AC kernel.
     pub smooth_q: bool,
     /// Zero synaptic currents and redraw membrane phases at the start of each evaluation phase.
@@ -41,6 +48,12 @@ pub struct SpikingConfig {
     pub pc_current_in_generalisation: bool,
     /// Peak rate of the generalisation bump (Hz).
     pub bump_rate_hz: f64,
+    /// Lateral ring: peak local excitation, summed over the ring (mV per spike · N_AC).
+    pub ring_excitation_mv: f64,
+    /// Lateral ring: uniform inhibition, summed over the ring (mV per spike · N_AC).
+    pub ring_inhibition_mv: f64,
+    /// Width of the ring's local excitation (degrees).
+    pub ring_width_deg: f64,
     /// Pre- and postsynaptic STDP trace time constants (ms).
     pub tau_plus_ms: f64,
     pub tau_minus_ms: f64,
@@ -48,6 +61,8 @@ pub struct SpikingConfig {
     pub a_plus: f64,
     /// Tag decrement per pre spike, times the post trace (0 = LTP-only tags, as the paper).
     pub a_minus: f64,
+    /// η_s = η/κ with κ the analytic expected tag per unit of ²r_i·r_j (true), or η_s = η.
+    pub eta_from_kappa: bool,
     pub dopamine: DopamineMode,
     /// Dopamine decay τ_d for `dopamine = "decaying"` (ms).
     pub tau_d_ms: f64,
@@ -103,6 +118,25 @@ impl SpikingConfig {
         check("spiking.a_plus", self.a_plus, self.a_plus > 0.0, "> 0")?;
         check("spiking.a_minus", self.a_minus, self.a_minus >= 0.0, "≥ 0")?;
         check("spiking.tau_d_ms", self.tau_d_ms, self.tau_d_ms > 0.0, "> 0")?;
+        check(
+            "spiking.a_minus",
+            self.a_minus,
+            self.a_minus * self.tau_minus_ms < self.a_plus * self.tau_plus_ms,
+            "< a_plus·tau_plus_ms/tau_minus_ms (the mean tag must grow: κ > 0)",
+        )?;
+        check(
+            "spiking.readout_floor_spikes",
+            self.readout_floor_spikes,
+            self.readout_floor_spikes > 0.0,
+            "> 0",
+        )?;
+        check("spiking.ring_width_deg", self.ring_width_deg, self.ring_width_deg > 0.0, "> 0")?;
+        check("spiking.ring_excitation_mv", self.ring_excitation_mv, self.ring_excitation_mv >= 0.0, "≥ 0")?;
+        check("spiking.ring_inhibition_mv", self.ring_inhibition_mv, self.ring_inhibition_mv >= 0.0, "≥ 0")?;
+        for (field, v) in [("theta.evaluation_ms", th.evaluation_ms), ("theta.generalisation_ms", th.generalisation_ms)] {
+            let steps = v / self.dt_ms;
+            check(field, v, (steps - steps.round()).abs() < 1e-6, &format!("a whole number of spiking.dt_ms = {}", self.dt_ms))?;
+        }
         Ok(())
     }
 }

@@ -1,0 +1,362 @@
+//! The spiking agent (SPEC §4): one action step is one theta cycle of simulated time.
+//!
+//! | trait call | what runs |
+//! |---|---|
+//! | [`Agent::evaluate`] | evaluation phase at s (or the one already run at s' by the last `learn`): Q̂, a^o |
+//! | [`Agent::act`] | generalisation phase: ring + cue bump around a^x, tags grow (the trace) |
+//! | [`Agent::learn`] | evaluation phase at s' (cached for the next `evaluate`), δ̂, dopamine, tag clearing |
+//!
+//! `δ̂ = R + γ Q̂(s', a^o(s')) − Q̂(s, a^x)` is [`rate::td_error`] on the read-out values; the
+//! bootstrap term is [`rate::greedy_value`] of Q̂(s'). Because dopamine can only follow the
+//! evaluation at s', that evaluation (and so the next step's a^o and Q̂(s, a^x)) uses the
+//! weights before this step's update, where the rate model recomputes Q after it.
+//!
+//! Weights are stored in the rate model's units and are signed (one net PC→AC effect); a place
+//! -cell spike adds `psp_mv_per_weight · w_ij` (mV) to the synaptic current of action cell i,
+//! with `psp_mv_per_weight = m / (ρ_max τ_syn)`, so that the mean drive is `μ_b + m Q_i` and
+//! the read-out ([`super::readout`]) returns Q_i. [`SpikingAgent::set_weights`] therefore takes
+//! rate-model weights unchanged.
+
+use super::lif::{LifParams, LifPopulation};
+use super::network::{frozen_evaluation, Network, Phase};
+use super::plasticity::{PlasticSynapses, StdpParams};
+use super::poisson::PoissonPopulation;
+use super::readout::Readout;
+use super::ring::Ring;
+use crate::agent::{Agent, Outcome, WeightsView};
+use crate::cells::{ActionRing, PlaceCells};
+use crate::config::spiking::DopamineMode;
+use crate::config::{ModelConfig, SpikingConfig};
+use crate::rate;
+use crate::record::{Population, Recorder};
+use crate::rng::{Purpose, RunId, SimRng};
+
+/// An evaluation already run at s' by `learn`, handed to the next `evaluate` at s'.
+#[derive(Debug, Clone, Copy)]
+struct CachedEvaluation {
+    position: [f64; 2],
+    a_o: Option<f64>,
+    start_ms: f64,
+}
+
+#[derive(Debug, Clone)]
+pub struct SpikingAgent {
+    place: PlaceCells,
+    geometry: ActionRing,
+    net: Network,
+    readout: Readout,
+    rng: SimRng,
+    /// Navigation-map evaluations: own cells and stream, so maps leave the trajectory alone.
+    map_lif: LifPopulation,
+    map_pcs: PoissonPopulation,
+    map_rng: SimRng,
+    map_counts: Vec<u32>,
+    map_q: Vec<f64>,
+    rho_max_hz: f64,
+    bump_rate_hz: f64,
+    t_gen_ms: f64,
+    gamma: f64,
+    eta: f64,
+    eta_from_kappa: bool,
+    reset_at_evaluation: bool,
+    /// τ_c = 0: tags hold only the current cycle.
+    no_trace: bool,
+    eval_phase: Phase,
+    gen_phase: Phase,
+    q_hat: Vec<f64>,
+    q_taken: f64,
+    cached: Option<CachedEvaluation>,
+    gen_end_ms: f64,
+    recording: bool,
+    learning_frozen: bool,
+    attributes_written: bool,
+    bump_rates_hz: Vec<f64>,
+    r: Vec<f64>,
+    target_hz: Vec<f64>,
+    scratch: Vec<f64>,
+    drive_mv: Vec<f64>,
+}
+
+/// The neuron parameters of a spiking model.
+pub fn lif_params(s: &SpikingConfig) -> LifParams {
+    LifParams::from_config(s)
+}
+
+/// The STDP/dopamine parameters of a model (τ_c from `[learning]`).
+pub fn stdp_params(cfg: &ModelConfig) -> StdpParams {
+    let s = cfg.spiking.as_ref().expect("a spiking model has a [spiking] section");
+    StdpParams {
+        a_plus: s.a_plus,
+        a_minus: s.a_minus,
+        tau_plus_ms: s.tau_plus_ms,
+        tau_minus_ms: s.tau_minus_ms,
+        tau_c_ms: cfg.learning.tau_c_ms,
+        dopamine: s.dopamine,
+        tau_d_ms: s.tau_d_ms,
+    }
+}
+
+fn steps(ms: f64, dt: f64) -> usize {
+    (ms / dt).round() as usize
+}
+
+impl SpikingAgent {
+    /// Build the agent of a validated spiking model. Panics without a `[spiking]` section.
+    pub fn new(cfg: &ModelConfig, run: RunId) -> Self {
+        let s = cfg.spiking.as_ref().expect("a spiking model has a [spiking] section");
+        let mut layout = run.stream(Purpose::Layout);
+        let place = PlaceCells::new(&cfg.place_cells, cfg.task.arena_cm, &mut layout);
+        let geometry = ActionRing::new(cfg.action_cells.n_ac, cfg.action_cells.sigma_ac_deg);
+        let (n_ac, n_pc) = (geometry.len(), place.len());
+        let lif = lif_params(s);
+        let readout = Readout::new(
+            &lif,
+            &geometry,
+            cfg.theta.evaluation_ms,
+            s.baseline_rate_hz,
+            s.gain_hz_per_q,
+            s.readout_floor_spikes,
+            s.smooth_q,
+        );
+        let psp = readout.mv_per_q() / (cfg.place_cells.rho_max_hz / 1000.0 * s.tau_syn_ms);
+        let ring = Ring::new(&geometry, s.ring_excitation_mv, s.ring_inhibition_mv, s.ring_width_deg);
+        let syn = PlasticSynapses::new(stdp_params(cfg), n_ac, n_pc);
+        let net = Network::new(LifPopulation::new(lif.clone(), n_ac), PoissonPopulation::new(n_pc), syn, ring, psp);
+        let eval_phase =
+            Phase { steps: steps(cfg.theta.evaluation_ms, s.dt_ms), pc_current: true, ring: false, plastic: false };
+        let gen_phase = Phase {
+            steps: steps(cfg.theta.generalisation_ms, s.dt_ms),
+            pc_current: s.pc_current_in_generalisation,
+            ring: true,
+            plastic: true,
+        };
+        Self {
+            map_lif: LifPopulation::new(lif, n_ac),
+            map_pcs: PoissonPopulation::new(n_pc),
+            map_rng: run.stream(Purpose::Map),
+            map_counts: Vec::new(),
+            map_q: Vec::new(),
+            rng: run.stream(Purpose::Spikes),
+            rho_max_hz: cfg.place_cells.rho_max_hz,
+            bump_rate_hz: s.bump_rate_hz,
+            t_gen_ms: cfg.theta.generalisation_ms,
+            gamma: cfg.learning.gamma,
+            eta: cfg.learning.eta,
+            eta_from_kappa: s.eta_from_kappa,
+            reset_at_evaluation: s.reset_at_evaluation,
+            no_trace: cfg.learning.tau_c_ms <= 0.0,
+            eval_phase,
+            gen_phase,
+            q_hat: vec![0.0; n_ac],
+            q_taken: 0.0,
+            cached: None,
+            gen_end_ms: 0.0,
+            recording: false,
+            learning_frozen: false,
+            attributes_written: false,
+            bump_rates_hz: vec![0.0; n_ac],
+            r: Vec::new(),
+            target_hz: Vec::new(),
+            scratch: Vec::new(),
+            drive_mv: Vec::new(),
+            place,
+            geometry,
+            net,
+            readout,
+        }
+    }
+
+    pub fn place_cells(&self) -> &PlaceCells {
+        &self.place
+    }
+    pub fn ring(&self) -> &ActionRing {
+        &self.geometry
+    }
+    /// Simulated time (ms) since the start of the run.
+    pub fn now_ms(&self) -> f64 {
+        self.net.now_ms
+    }
+    /// The tags c_ij brought up to the current time (row-major N_AC × N_PC).
+    pub fn tags(&mut self) -> &[f64] {
+        let t = self.net.now_ms;
+        self.net.syn.tags_at(t)
+    }
+    /// Q̂ of the last evaluation phase (the agent's own, not a map's).
+    pub fn q_hat(&self) -> &[f64] {
+        &self.q_hat
+    }
+    /// Q̂(s, a^x) of the last executed action.
+    pub fn q_taken(&self) -> f64 {
+        self.q_taken
+    }
+    /// Replace the weights, given in rate-model units (used unchanged, see the module doc).
+    pub fn set_weights(&mut self, w: &[f64]) {
+        let t = self.net.now_ms;
+        self.net.syn.set_weights(t, w);
+    }
+    /// Freeze (true) or resume learning: frozen, dopamine changes no weight; tags still run.
+    pub fn set_learning_frozen(&mut self, frozen: bool) {
+        self.learning_frozen = frozen;
+    }
+    pub fn learning_frozen(&self) -> bool {
+        self.learning_frozen
+    }
+    /// Rate (Hz) of each action cell during the last generalisation phase.
+    pub fn last_bump_rates(&self) -> &[f64] {
+        &self.bump_rates_hz
+    }
+    /// The read-out gain g (Hz per unit of Q at the evaluation baseline).
+    pub fn readout_gain_hz_per_q(&self) -> f64 {
+        self.readout.gain_hz_per_q()
+    }
+    /// κ for a dopamine pulse `delay_ms` after the end of the generalisation phase.
+    pub fn kappa(&self, delay_ms: f64) -> f64 {
+        self.net.syn.params().expected_tag_per_unit(self.rho_max_hz, self.bump_rate_hz, self.t_gen_ms, delay_ms)
+    }
+    /// η_s for a dopamine pulse `delay_ms` after the end of the generalisation phase:
+    /// η/κ (per τ_dc for decaying dopamine, whose pulse acts for that long), or η.
+    pub fn eta_s(&self, delay_ms: f64) -> f64 {
+        if !self.eta_from_kappa {
+            return self.eta;
+        }
+        let p = self.net.syn.params();
+        let per = if p.dopamine == DopamineMode::Decaying { p.tau_dc_ms() } else { 1.0 };
+        self.eta / (self.kappa(delay_ms) * per)
+    }
+
+    fn emit_spikes(&self, rec: &mut dyn Recorder) {
+        if self.recording {
+            let l = &self.net.log;
+            rec.spikes(Population::PlaceCells, &l.pc_times_ms, &l.pc_ids);
+            rec.spikes(Population::ActionCells, &l.ac_times_ms, &l.ac_ids);
+        }
+    }
+
+    /// One evaluation phase at `position`: Q̂ into `q_hat`, returns a^o.
+    fn evaluation(&mut self, position: [f64; 2], rec: &mut dyn Recorder) -> Option<f64> {
+        self.place.rates_into(position, &mut self.r);
+        let (rho, t) = (self.rho_max_hz, self.net.now_ms);
+        self.net.pcs.set_rates(t, self.r.iter().map(|r| rho * r), &mut self.rng);
+        let mu_b = self.readout.baseline_drive_mv();
+        if self.reset_at_evaluation {
+            self.net.lif.reset_phases(mu_b, &mut self.rng);
+        }
+        self.net.lif.set_uniform_drive(mu_b);
+        self.net.log_spikes = self.recording;
+        self.net.run_phase(&self.eval_phase, &mut self.rng);
+        self.emit_spikes(rec);
+        self.net.syn.flush(self.net.now_ms);
+        self.readout.q_hat(&self.net.counts, &mut self.q_hat);
+        self.geometry.population_vector(&self.q_hat)
+    }
+
+    fn write_attributes(&mut self, rec: &mut dyn Recorder) {
+        if self.attributes_written {
+            return;
+        }
+        self.attributes_written = true;
+        let t_eval = self.eval_phase.steps as f64 * self.net.lif.params.dt_ms;
+        rec.attribute("readout_gain_hz_per_q", self.readout.gain_hz_per_q());
+        rec.attribute("readout_mv_per_q", self.readout.mv_per_q());
+        rec.attribute("baseline_drive_mv", self.readout.baseline_drive_mv());
+        rec.attribute("psp_mv_per_weight", self.net.psp_mv_per_weight);
+        rec.attribute("kappa", self.kappa(t_eval));
+        rec.attribute("eta_s", self.eta_s(t_eval));
+    }
+}
+
+impl Agent for SpikingAgent {
+    fn begin_trial(&mut self, _trial: usize, record_spikes: bool, rec: &mut dyn Recorder) {
+        self.write_attributes(rec);
+        self.recording = record_spikes;
+        self.cached = None;
+        let t = self.net.now_ms;
+        self.net.syn.clear_tags(t);
+    }
+
+    fn evaluate(&mut self, position: [f64; 2], rec: &mut dyn Recorder) -> Option<f64> {
+        let (a_o, start) = match self.cached.take() {
+            Some(c) if c.position == position => (c.a_o, c.start_ms),
+            _ => {
+                let start = self.net.now_ms;
+                (self.evaluation(position, rec), start)
+            }
+        };
+        rec.step_value("steps/eval_start_ms", start);
+        a_o
+    }
+
+    fn act(&mut self, a_x: f64, rec: &mut dyn Recorder) {
+        self.q_taken = self.geometry.interpolate(&self.q_hat, a_x);
+        let t = self.net.now_ms;
+        rec.step_value("steps/generalisation_start_ms", t);
+        if self.no_trace {
+            self.net.syn.clear_tags(t);
+        }
+        self.net.ring.bump_drive(
+            &self.geometry,
+            &self.net.lif.params,
+            a_x,
+            self.bump_rate_hz,
+            self.gen_phase.ring,
+            &mut self.target_hz,
+            &mut self.scratch,
+            &mut self.drive_mv,
+        );
+        self.net.lif.set_drive(&self.drive_mv);
+        self.net.log_spikes = self.recording;
+        self.net.run_phase(&self.gen_phase, &mut self.rng);
+        self.emit_spikes(rec);
+        self.net.syn.flush(self.net.now_ms);
+        let per_s = 1000.0 / self.t_gen_ms;
+        self.bump_rates_hz.clear();
+        self.bump_rates_hz.extend(self.net.counts.iter().map(|&c| c as f64 * per_s));
+        self.gen_end_ms = self.net.now_ms;
+        rec.step_value("steps/cycle_end_ms", self.gen_end_ms);
+    }
+
+    fn learn(&mut self, outcome: &Outcome, rec: &mut dyn Recorder) -> f64 {
+        let q_next = if outcome.terminal {
+            None
+        } else {
+            let start = self.net.now_ms;
+            let a_o = self.evaluation(outcome.position, rec);
+            self.cached = Some(CachedEvaluation { position: outcome.position, a_o, start_ms: start });
+            Some(rate::greedy_value(&self.geometry, &self.q_hat))
+        };
+        let delta = rate::td_error(outcome.reward, self.gamma, q_next, self.q_taken);
+        let t = self.net.now_ms;
+        if !self.learning_frozen {
+            self.net.syn.eta_s = self.eta_s(t - self.gen_end_ms);
+            self.net.syn.dopamine(t, delta);
+        }
+        if outcome.direct_reward {
+            self.net.syn.clear_tags(t);
+        }
+        delta
+    }
+
+    fn greedy_direction(&mut self, position: [f64; 2]) -> Option<f64> {
+        self.place.rates_into(position, &mut self.r);
+        let rho = self.rho_max_hz;
+        self.map_pcs.set_rates(0.0, self.r.iter().map(|r| rho * r), &mut self.map_rng);
+        let mu_b = self.readout.baseline_drive_mv();
+        self.map_lif.reset_phases(mu_b, &mut self.map_rng);
+        self.map_lif.set_uniform_drive(mu_b);
+        frozen_evaluation(
+            &mut self.map_lif,
+            &mut self.map_pcs,
+            &self.net.syn,
+            self.net.psp_mv_per_weight,
+            self.eval_phase.steps,
+            &mut self.map_rng,
+            &mut self.map_counts,
+        );
+        self.readout.q_hat(&self.map_counts, &mut self.map_q);
+        self.geometry.population_vector(&self.map_q)
+    }
+
+    fn weights(&self) -> WeightsView<'_> {
+        WeightsView { n_ac: self.geometry.len(), n_pc: self.place.len(), data: self.net.syn.weights() }
+    }
+}

@@ -1,0 +1,281 @@
+//! Leaky integrate-and-fire action cells (SPEC §4) as a struct of arrays.
+//!
+//! Membrane equation, with the drive written as a voltage (input resistance folded in):
+//!
+//! `τ_m dV/dt = −(V − V_rest) + μ_i + I_i(t)`,   `τ_syn dI_i/dt = −I_i`,
+//!
+//! where μ_i is a constant drive per phase (bias current plus, in the generalisation phase, the
+//! cue) and I_i the current-based exponential synapses: a presynaptic spike of weight J adds J
+//! (mV) to I_i. Between steps both equations are integrated exactly ([`LifParams::step_factors`]);
+//! a cell whose V reaches V_θ at the end of a step spikes, is reset to V_reset and held there for
+//! t_ref. With constant drive μ the firing rate is the closed-form f–I curve [`LifParams::rate_hz`],
+//! whose inverse [`LifParams::drive_for_rate_mv`] gives the bias for a wanted baseline rate and
+//! turns evaluation-phase counts back into drive (the Q̂ read-out).
+
+use crate::config::SpikingConfig;
+use rand::Rng;
+
+/// Neuron parameters and the exact per-step integration factors derived from them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LifParams {
+    pub dt_ms: f64,
+    pub tau_m_ms: f64,
+    pub tau_syn_ms: f64,
+    pub v_rest_mv: f64,
+    pub v_threshold_mv: f64,
+    pub v_reset_mv: f64,
+    pub t_ref_ms: f64,
+}
+
+impl LifParams {
+    pub fn from_config(s: &SpikingConfig) -> Self {
+        Self {
+            dt_ms: s.dt_ms,
+            tau_m_ms: s.tau_m_ms,
+            tau_syn_ms: s.tau_syn_ms,
+            v_rest_mv: s.v_rest_mv,
+            v_threshold_mv: s.v_threshold_mv,
+            v_reset_mv: s.v_reset_mv,
+            t_ref_ms: s.t_ref_ms,
+        }
+    }
+
+    /// Exact factors for one step of length dt: `V − V_∞ ← a (V − V_∞) + b I`, `I ← d I`, with
+    /// `a = e^{−dt/τ_m}`, `d = e^{−dt/τ_syn}` and `b` the membrane's response to the decaying
+    /// current, `τ_syn/(τ_syn − τ_m) (d − a)` (its limit `(dt/τ_m) a` when τ_syn = τ_m).
+    pub fn step_factors(&self) -> (f64, f64, f64) {
+        let a = (-self.dt_ms / self.tau_m_ms).exp();
+        let d = (-self.dt_ms / self.tau_syn_ms).exp();
+        let b = if (self.tau_syn_ms - self.tau_m_ms).abs() < 1e-12 * self.tau_m_ms {
+            self.dt_ms / self.tau_m_ms * a
+        } else {
+            self.tau_syn_ms / (self.tau_syn_ms - self.tau_m_ms) * (d - a)
+        };
+        (a, b, d)
+    }
+
+    /// Refractory period in whole steps.
+    pub fn refractory_steps(&self) -> u32 {
+        (self.t_ref_ms / self.dt_ms).round() as u32
+    }
+
+    /// Rheobase: the smallest constant drive (mV) that makes the cell fire, V_θ − V_rest.
+    pub fn rheobase_mv(&self) -> f64 {
+        self.v_threshold_mv - self.v_rest_mv
+    }
+
+    /// Closed-form f–I curve: the rate (Hz) under a constant drive μ (mV),
+    /// `f = 1 / (t_ref + τ_m ln((u − V_reset)/(u − V_θ)))` with `u = V_rest + μ`, 0 below rheobase.
+    pub fn rate_hz(&self, drive_mv: f64) -> f64 {
+        let u = self.v_rest_mv + drive_mv;
+        if u <= self.v_threshold_mv {
+            return 0.0;
+        }
+        let t_int = self.tau_m_ms * ((u - self.v_reset_mv) / (u - self.v_threshold_mv)).ln();
+        1000.0 / (self.t_ref_ms + t_int)
+    }
+
+    /// Slope of the f–I curve df/dμ (Hz per mV) at drive μ:
+    /// `f² τ_m (1/(u − V_θ) − 1/(u − V_reset))`.
+    pub fn rate_slope_hz_per_mv(&self, drive_mv: f64) -> f64 {
+        let u = self.v_rest_mv + drive_mv;
+        if u <= self.v_threshold_mv {
+            return 0.0;
+        }
+        let f_per_ms = self.rate_hz(drive_mv) / 1000.0;
+        1000.0 * f_per_ms * f_per_ms * self.tau_m_ms * (1.0 / (u - self.v_threshold_mv) - 1.0 / (u - self.v_reset_mv))
+    }
+
+    /// The highest rate the f–I curve reaches, 1/t_ref (Hz; infinite without refractoriness).
+    pub fn max_rate_hz(&self) -> f64 {
+        if self.t_ref_ms > 0.0 {
+            1000.0 / self.t_ref_ms
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// Inverse f–I curve in closed form: the constant drive (mV) that gives rate `f` (Hz).
+    /// With x = T_int/τ_m, `u = (V_θ − V_reset e^{−x}) / (1 − e^{−x})`; f ≤ 0 gives the rheobase.
+    /// `f` must be below [`Self::max_rate_hz`].
+    pub fn drive_for_rate_mv(&self, rate_hz: f64) -> f64 {
+        if rate_hz <= 0.0 {
+            return self.rheobase_mv();
+        }
+        let t_int = 1000.0 / rate_hz - self.t_ref_ms;
+        debug_assert!(t_int > 0.0, "rate {rate_hz} Hz at or above 1/t_ref");
+        let e = (-t_int / self.tau_m_ms).exp();
+        let u = (self.v_threshold_mv - self.v_reset_mv * e) / (1.0 - e);
+        u - self.v_rest_mv
+    }
+
+    /// Membrane state at phase `u_ms` ∈ [0, 1/f) of the regular firing under constant drive μ
+    /// (rate f > 0), counted from the last spike: (V, remaining refractory steps). Drawing the
+    /// phase uniformly gives a cell whose spike count in any window has mean exactly f·T.
+    pub fn state_at_phase(&self, drive_mv: f64, u_ms: f64) -> (f64, u32) {
+        if u_ms < self.t_ref_ms {
+            let left = ((self.t_ref_ms - u_ms) / self.dt_ms).ceil() as u32;
+            return (self.v_reset_mv, left);
+        }
+        let v_inf = self.v_rest_mv + drive_mv;
+        (v_inf + (self.v_reset_mv - v_inf) * (-(u_ms - self.t_ref_ms) / self.tau_m_ms).exp(), 0)
+    }
+}
+
+/// A population of LIF cells: membrane potential, synaptic current, refractory counter and the
+/// constant drive of the current phase, one `Vec` each.
+#[derive(Debug, Clone)]
+pub struct LifPopulation {
+    pub params: LifParams,
+    a: f64,
+    b: f64,
+    d: f64,
+    n_ref: u32,
+    /// Membrane potential V (mV).
+    pub v: Vec<f64>,
+    /// Synaptic current I (mV).
+    pub i_syn: Vec<f64>,
+    /// Steps left in the refractory period.
+    pub refractory: Vec<u32>,
+    /// V_∞ = V_rest + μ_i of the current phase (mV).
+    v_inf: Vec<f64>,
+}
+
+impl LifPopulation {
+    pub fn new(params: LifParams, n: usize) -> Self {
+        let (a, b, d) = params.step_factors();
+        let n_ref = params.refractory_steps();
+        Self {
+            a,
+            b,
+            d,
+            n_ref,
+            v: vec![params.v_rest_mv; n],
+            i_syn: vec![0.0; n],
+            refractory: vec![0; n],
+            v_inf: vec![params.v_rest_mv; n],
+            params,
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.v.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.v.is_empty()
+    }
+
+    /// Set the constant drive μ_i (mV) of each cell for the coming steps.
+    pub fn set_drive(&mut self, drive_mv: &[f64]) {
+        let rest = self.params.v_rest_mv;
+        for (vi, &mu) in self.v_inf.iter_mut().zip(drive_mv) {
+            *vi = rest + mu;
+        }
+    }
+
+    /// Set the same drive μ (mV) for every cell.
+    pub fn set_uniform_drive(&mut self, drive_mv: f64) {
+        let v = self.params.v_rest_mv + drive_mv;
+        self.v_inf.iter_mut().for_each(|x| *x = v);
+    }
+
+    /// Zero the synaptic currents and redraw every membrane at a uniformly random phase of its
+    /// regular firing under drive `drive_mv` (at rest-to-threshold uniformly when that drive is
+    /// below rheobase), so that no state carries over from the previous phase.
+    pub fn reset_phases<R: Rng>(&mut self, drive_mv: f64, rng: &mut R) {
+        self.i_syn.iter_mut().for_each(|x| *x = 0.0);
+        let rate = self.params.rate_hz(drive_mv);
+        for k in 0..self.v.len() {
+            if rate > 0.0 {
+                let (v, r) = self.params.state_at_phase(drive_mv, rng.gen::<f64>() * 1000.0 / rate);
+                self.v[k] = v;
+                self.refractory[k] = r;
+            } else {
+                let p = &self.params;
+                self.v[k] = p.v_reset_mv + rng.gen::<f64>() * (p.v_threshold_mv - p.v_reset_mv);
+                self.refractory[k] = 0;
+            }
+        }
+    }
+
+    /// Advance one step dt; indices of the cells that spiked at the end of it go to `spiked`.
+    #[inline]
+    pub fn step(&mut self, spiked: &mut Vec<u32>) {
+        let (a, b, d) = (self.a, self.b, self.d);
+        let (theta, reset) = (self.params.v_threshold_mv, self.params.v_reset_mv);
+        let n = self.v.len();
+        let (v, isyn, refr, vinf) = (&mut self.v[..n], &mut self.i_syn[..n], &mut self.refractory[..n], &self.v_inf[..n]);
+        for k in 0..n {
+            let i = isyn[k];
+            isyn[k] = i * d;
+            if refr[k] > 0 {
+                refr[k] -= 1;
+                continue;
+            }
+            let vn = vinf[k] + (v[k] - vinf[k]) * a + i * b;
+            if vn >= theta {
+                v[k] = reset;
+                refr[k] = self.n_ref;
+                spiked.push(k as u32);
+            } else {
+                v[k] = vn;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params() -> LifParams {
+        LifParams {
+            dt_ms: 0.1,
+            tau_m_ms: 20.0,
+            tau_syn_ms: 5.0,
+            v_rest_mv: -70.0,
+            v_threshold_mv: -50.0,
+            v_reset_mv: -60.0,
+            t_ref_ms: 2.0,
+        }
+    }
+
+    #[test]
+    fn inverse_f_i_inverts_f_i() {
+        let p = params();
+        for f in [1.0, 10.0, 30.0, 100.0, 150.0, 300.0] {
+            let mu = p.drive_for_rate_mv(f);
+            assert!((p.rate_hz(mu) - f).abs() < 1e-9 * f, "f = {f}");
+        }
+        assert_eq!(p.rate_hz(p.rheobase_mv() - 1.0), 0.0);
+    }
+
+    #[test]
+    fn slope_matches_finite_difference() {
+        let p = params();
+        let mu = p.drive_for_rate_mv(100.0);
+        let h = 1e-5;
+        let fd = (p.rate_hz(mu + h) - p.rate_hz(mu - h)) / (2.0 * h);
+        assert!((p.rate_slope_hz_per_mv(mu) - fd).abs() < 1e-5 * fd);
+    }
+
+    #[test]
+    fn exact_step_matches_fine_euler_for_decaying_current() {
+        let mut p = params();
+        p.v_threshold_mv = 1e9; // no spikes
+        let (a, b, d) = p.step_factors();
+        let (mut v, mut i) = (-70.0_f64, 10.0_f64);
+        let v_inf = -70.0 + 15.0;
+        let vn = v_inf + (v - v_inf) * a + i * b;
+        // Reference: Euler with a tiny step over one dt.
+        let n = 100_000;
+        let h = p.dt_ms / n as f64;
+        for _ in 0..n {
+            v += h * (-(v - v_inf) + i) / p.tau_m_ms;
+            i -= h * i / p.tau_syn_ms;
+        }
+        assert!((v - vn).abs() < 1e-6, "{v} vs {vn}");
+        assert!((i - 10.0 * d).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,160 @@
+//! The network that one theta cycle runs: Poisson place cells → plastic PC→AC synapses → LIF
+//! action cells ↔ lateral ring, advanced in steps of dt over one phase at a time.
+//!
+//! Per step [t, t + dt): the place-cell spikes that fall in it update the pre traces at their
+//! exact times and, when the phase lets PC current flow, add their currents (taking effect from
+//! the start of the step); the action cells integrate the step exactly; the cells that crossed
+//! threshold spike at t + dt, which updates the post traces, the tags (when the phase is
+//! plastic) and, when the ring is on, the lateral currents. The cost of a step is the N_AC
+//! membrane updates plus work in proportion to the spikes in it.
+
+use super::lif::LifPopulation;
+use super::plasticity::PlasticSynapses;
+use super::poisson::PoissonPopulation;
+use super::ring::Ring;
+use rand::Rng;
+
+/// What a phase switches on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Phase {
+    /// Number of steps of dt.
+    pub steps: usize,
+    /// PC→AC synaptic current flows.
+    pub pc_current: bool,
+    /// Lateral ring connections are on.
+    pub ring: bool,
+    /// STDP updates the tags.
+    pub plastic: bool,
+}
+
+/// Spikes of one phase, per population in time order, for a recorder.
+#[derive(Debug, Clone, Default)]
+pub struct SpikeLog {
+    pub pc_times_ms: Vec<f64>,
+    pub pc_ids: Vec<u64>,
+    pub ac_times_ms: Vec<f64>,
+    pub ac_ids: Vec<u64>,
+}
+
+impl SpikeLog {
+    pub fn clear(&mut self) {
+        self.pc_times_ms.clear();
+        self.pc_ids.clear();
+        self.ac_times_ms.clear();
+        self.ac_ids.clear();
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct Network {
+    pub lif: LifPopulation,
+    pub pcs: PoissonPopulation,
+    pub syn: PlasticSynapses,
+    pub ring: Ring,
+    /// Current jump (mV) per PC spike per unit of rate-model weight.
+    pub psp_mv_per_weight: f64,
+    /// Simulated time (ms), continuous across the run.
+    pub now_ms: f64,
+    /// Spikes per action cell in the last phase.
+    pub counts: Vec<u32>,
+    /// Totals since construction (benchmarks, statistics).
+    pub total_pc_spikes: u64,
+    pub total_ac_spikes: u64,
+    /// Spikes of the last phase, kept when `log_spikes` is set.
+    pub log: SpikeLog,
+    pub log_spikes: bool,
+    pc_buf: Vec<(f64, u32)>,
+    spiked: Vec<u32>,
+}
+
+impl Network {
+    pub fn new(lif: LifPopulation, pcs: PoissonPopulation, syn: PlasticSynapses, ring: Ring, psp: f64) -> Self {
+        let n_ac = lif.len();
+        Self {
+            lif,
+            pcs,
+            syn,
+            ring,
+            psp_mv_per_weight: psp,
+            now_ms: 0.0,
+            counts: vec![0; n_ac],
+            total_pc_spikes: 0,
+            total_ac_spikes: 0,
+            log: SpikeLog::default(),
+            log_spikes: false,
+            pc_buf: Vec::new(),
+            spiked: Vec::new(),
+        }
+    }
+
+    /// Run one phase from `now_ms`; afterwards `counts` holds each action cell's spikes.
+    pub fn run_phase<R: Rng>(&mut self, phase: &Phase, rng: &mut R) {
+        self.counts.iter_mut().for_each(|c| *c = 0);
+        self.log.clear();
+        let dt = self.lif.params.dt_ms;
+        let t0 = self.now_ms;
+        for k in 0..phase.steps {
+            let t_end = t0 + (k + 1) as f64 * dt;
+            self.pc_buf.clear();
+            self.pcs.spikes_before(t_end, rng, &mut self.pc_buf);
+            for &(t, j) in &self.pc_buf {
+                self.syn.on_pre_spike(j as usize, t, phase.plastic);
+                if phase.pc_current {
+                    self.syn.deliver(j as usize, t, self.psp_mv_per_weight, &mut self.lif.i_syn);
+                }
+            }
+            self.total_pc_spikes += self.pc_buf.len() as u64;
+            if self.log_spikes {
+                self.log.pc_times_ms.extend(self.pc_buf.iter().map(|s| s.0));
+                self.log.pc_ids.extend(self.pc_buf.iter().map(|s| s.1 as u64));
+            }
+            self.spiked.clear();
+            self.lif.step(&mut self.spiked);
+            for &i in &self.spiked {
+                let i = i as usize;
+                self.counts[i] += 1;
+                self.syn.on_post_spike(i, t_end, phase.plastic);
+                if phase.ring {
+                    self.ring.deliver(i, &mut self.lif.i_syn);
+                }
+            }
+            self.total_ac_spikes += self.spiked.len() as u64;
+            if self.log_spikes {
+                self.log.ac_times_ms.extend(self.spiked.iter().map(|_| t_end));
+                self.log.ac_ids.extend(self.spiked.iter().map(|&i| i as u64));
+            }
+        }
+        self.now_ms = t0 + phase.steps as f64 * dt;
+    }
+}
+
+/// An evaluation phase that changes nothing of the learning network: its own action cells and
+/// place cells (`lif`, `pcs`, already set up by the caller), the weights of `syn` as they are
+/// (read only; exact after a flush), no ring, no plasticity, its own clock from 0. Counts per
+/// action cell go to `counts`. Navigation maps use it.
+pub fn frozen_evaluation<R: Rng>(
+    lif: &mut LifPopulation,
+    pcs: &mut PoissonPopulation,
+    syn: &PlasticSynapses,
+    psp_mv_per_weight: f64,
+    steps: usize,
+    rng: &mut R,
+    counts: &mut Vec<u32>,
+) {
+    counts.clear();
+    counts.resize(lif.len(), 0);
+    let dt = lif.params.dt_ms;
+    let (mut buf, mut spiked) = (Vec::new(), Vec::new());
+    for k in 0..steps {
+        buf.clear();
+        pcs.spikes_before((k + 1) as f64 * dt, rng, &mut buf);
+        for &(_, j) in &buf {
+            syn.deliver_frozen(j as usize, psp_mv_per_weight, 0.0, &mut lif.i_syn);
+        }
+        spiked.clear();
+        lif.step(&mut spiked);
+        for &i in &spiked {
+            counts[i as usize] += 1;
+        }
+    }
+}

@@ -1,0 +1,461 @@
+//! PC→AC synapses (SPEC §4): signed weights w_ij, dopamine-gated STDP tags c_ij (the
+//! eligibility trace) and the pre/post STDP traces, all event-driven and exact.
+//!
+//! - Pre trace x_j (τ_+) jumps by 1 at each spike of place cell j; post trace y_i (τ_-) by 1 at
+//!   each spike of action cell i.
+//! - Tag: on a post spike of i, `c_ij += A_+ · x_j` for every j; optionally, on a pre spike of j,
+//!   `c_ij −= A_- · y_i` for every i. Between events `dc/dt = −c/τ_c`.
+//! - Dopamine: a pulse `w_ij += η_s · δ̂ · c_ij`, or ([`DopamineMode::Decaying`]) a concentration
+//!   `D(t)` decaying with τ_d and `dw_ij/dt = η_s · D(t) · c_ij(t)`.
+//!
+//! Nothing is decayed per dt. Every exponentially decaying quantity is stored relative to a
+//! common reference time t_0 of its own (an [`ExpTrace`]'s `scaled` values, the tag matrix):
+//! `c_ij(t) = ĉ_ij · e^{−(t − t_0)/τ_c}`, so a whole row of tags is brought up to date by one
+//! scalar and an increment at time t is added as `Δ · e^{(t − t_0)/τ_c}`. When that factor
+//! grows large the reference is moved to the present ([`REBASE_EXPONENT`]), an O(n) pass that
+//! happens about once per τ·REBASE_EXPONENT of simulated time. A post spike therefore costs one
+//! fused multiply-add over its row, a pre spike (with LTD) one over its column, a dopamine pulse
+//! one pass over the matrix.
+//!
+//! The decaying-dopamine variant is exact too: with `G(t) = ∫ D(s) e^{−(s − t_0)/τ_c} ds` since
+//! the last flush (closed form between events), the effective weight is `w̃_ij + η_s G ĉ_ij`;
+//! a tag increment Δĉ at time t also subtracts `η_s G(t) Δĉ` from w̃ so that it earns dopamine
+//! only from then on, and [`PlasticSynapses::flush`] folds G into w̃ at phase boundaries.
+
+use crate::config::spiking::DopamineMode;
+
+/// When `(t − t_0)/τ` exceeds this, a stored quantity is rescaled to the reference time t,
+/// keeping e^{±exponent} far inside the f64 range (a numerical guard, not a model parameter).
+pub const REBASE_EXPONENT: f64 = 100.0;
+
+/// A population's exponentially decaying spike traces, `x_k(t) = scaled_k · e^{−(t − t_0)/τ}`.
+#[derive(Debug, Clone)]
+pub struct ExpTrace {
+    tau_ms: f64,
+    t0_ms: f64,
+    scaled: Vec<f64>,
+}
+
+impl ExpTrace {
+    pub fn new(n: usize, tau_ms: f64) -> Self {
+        Self { tau_ms, t0_ms: 0.0, scaled: vec![0.0; n] }
+    }
+
+    /// e^{−(t − t_0)/τ}: multiply `scaled` by it to get the traces at time t.
+    #[inline]
+    pub fn factor(&self, t_ms: f64) -> f64 {
+        (-(t_ms - self.t0_ms) / self.tau_ms).exp()
+    }
+
+    /// Trace of cell k at time t.
+    pub fn value(&self, k: usize, t_ms: f64) -> f64 {
+        self.scaled[k] * self.factor(t_ms)
+    }
+
+    /// The stored values; multiply by [`Self::factor`] for the traces.
+    pub fn scaled(&self) -> &[f64] {
+        &self.scaled
+    }
+
+    /// A spike of cell k at time t: `x_k += 1`.
+    #[inline]
+    pub fn spike(&mut self, k: usize, t_ms: f64) {
+        if (t_ms - self.t0_ms) / self.tau_ms > REBASE_EXPONENT {
+            let f = self.factor(t_ms);
+            self.scaled.iter_mut().for_each(|x| *x *= f);
+            self.t0_ms = t_ms;
+        }
+        self.scaled[k] += ((t_ms - self.t0_ms) / self.tau_ms).exp();
+    }
+}
+
+/// STDP and dopamine parameters of the PC→AC projection.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StdpParams {
+    pub a_plus: f64,
+    pub a_minus: f64,
+    pub tau_plus_ms: f64,
+    pub tau_minus_ms: f64,
+    /// Tag time constant τ_c (ms). 0 = no trace: tags do not decay and the agent clears them at
+    /// the start of every generalisation phase (the rate model's α = 0).
+    pub tau_c_ms: f64,
+    pub dopamine: DopamineMode,
+    pub tau_d_ms: f64,
+}
+
+impl StdpParams {
+    /// 1/τ_c (0 for the no-trace setting, whose tags do not decay within a cycle).
+    fn inv_tau_c(&self) -> f64 {
+        if self.tau_c_ms > 0.0 {
+            1.0 / self.tau_c_ms
+        } else {
+            0.0
+        }
+    }
+
+    /// τ_dc = 1/(1/τ_d + 1/τ_c): the time constant of D(t)·c(t) when neither is touched.
+    pub fn tau_dc_ms(&self) -> f64 {
+        1.0 / (1.0 / self.tau_d_ms + self.inv_tau_c())
+    }
+
+    /// κ: the expected tag c_ij, per unit of ²r_i · r_j, `delay_ms` after the end of one
+    /// generalisation phase of length `t_gen_ms` in which place cell j fires at `ρ_max r_j` and
+    /// action cell i at `f_bump ²r_i`, independently (the PC→AC current is off there).
+    /// For independent Poisson-like trains the mean tag rate is `(A_+ τ_+ − A_- τ_-) ν_pre ν_post`,
+    /// and the part added at time t has decayed by `e^{−(t_D − t)/τ_c}` at the dopamine time t_D:
+    ///
+    /// `κ = (A_+ τ_+ − A_- τ_-) ρ_max f_bump · τ_c (1 − e^{−T_gen/τ_c}) e^{−delay/τ_c}`
+    /// (`· T_gen` for τ_c = 0). Analytic, not calibrated.
+    pub fn expected_tag_per_unit(&self, rho_max_hz: f64, f_bump_hz: f64, t_gen_ms: f64, delay_ms: f64) -> f64 {
+        let pair = self.a_plus * self.tau_plus_ms - self.a_minus * self.tau_minus_ms;
+        let window = if self.tau_c_ms > 0.0 {
+            self.tau_c_ms * (1.0 - (-t_gen_ms / self.tau_c_ms).exp()) * (-delay_ms / self.tau_c_ms).exp()
+        } else {
+            t_gen_ms
+        };
+        pair * (rho_max_hz / 1000.0) * (f_bump_hz / 1000.0) * window
+    }
+}
+
+/// Dense row-major N_AC × N_PC weights and tags with their traces.
+#[derive(Debug, Clone)]
+pub struct PlasticSynapses {
+    p: StdpParams,
+    n_post: usize,
+    n_pre: usize,
+    /// Weights w_ij (rate-model units; w̃ in the decaying-dopamine mode, see the module doc).
+    w: Vec<f64>,
+    /// Scaled tags ĉ_ij: `c_ij(t) = ĉ_ij e^{−(t − tag_t0)/τ_c}`.
+    tag: Vec<f64>,
+    tag_t0_ms: f64,
+    pre: ExpTrace,
+    post: ExpTrace,
+    /// Learning rate η_s of the dopamine update (set by the agent from κ).
+    pub eta_s: f64,
+    /// Decaying dopamine: D(d_t0) and its reference time.
+    d_value: f64,
+    d_t0_ms: f64,
+    /// G(t) since the last flush, and the time it was brought up to.
+    g: f64,
+    g_t_ms: f64,
+}
+
+impl PlasticSynapses {
+    pub fn new(params: StdpParams, n_post: usize, n_pre: usize) -> Self {
+        Self {
+            pre: ExpTrace::new(n_pre, params.tau_plus_ms),
+            post: ExpTrace::new(n_post, params.tau_minus_ms),
+            p: params,
+            n_post,
+            n_pre,
+            w: vec![0.0; n_post * n_pre],
+            tag: vec![0.0; n_post * n_pre],
+            tag_t0_ms: 0.0,
+            eta_s: 0.0,
+            d_value: 0.0,
+            d_t0_ms: 0.0,
+            g: 0.0,
+            g_t_ms: 0.0,
+        }
+    }
+
+    pub fn params(&self) -> &StdpParams {
+        &self.p
+    }
+    pub fn n_pre(&self) -> usize {
+        self.n_pre
+    }
+    pub fn n_post(&self) -> usize {
+        self.n_post
+    }
+
+    /// The weights as stored: exact after [`Self::flush`] (always exact in pulse mode).
+    pub fn weights(&self) -> &[f64] {
+        &self.w
+    }
+
+    /// Replace the weights (rate-model units).
+    pub fn set_weights(&mut self, t_ms: f64, w: &[f64]) {
+        self.flush(t_ms);
+        self.w.copy_from_slice(w);
+    }
+
+    /// Mutable weights (for open-loop workloads that initialise them).
+    pub fn weights_mut(&mut self) -> &mut [f64] {
+        &mut self.w
+    }
+
+    /// e^{−(t − tag_t0)/τ_c}.
+    #[inline]
+    fn tag_factor(&self, t_ms: f64) -> f64 {
+        (-(t_ms - self.tag_t0_ms) * self.p.inv_tau_c()).exp()
+    }
+
+    /// Bring the stored tags to time t (and G into the weights), so that `ĉ = c(t)`.
+    fn rebase_tags(&mut self, t_ms: f64) {
+        self.flush(t_ms);
+        let f = self.tag_factor(t_ms);
+        if f != 1.0 {
+            self.tag.iter_mut().for_each(|c| *c *= f);
+        }
+        self.tag_t0_ms = t_ms;
+    }
+
+    #[inline]
+    fn check_rebase(&mut self, t_ms: f64) {
+        if (t_ms - self.tag_t0_ms) * self.p.inv_tau_c() > REBASE_EXPONENT {
+            self.rebase_tags(t_ms);
+        }
+    }
+
+    /// The tags c_ij at time t, row-major N_AC × N_PC.
+    pub fn tags_at(&mut self, t_ms: f64) -> &[f64] {
+        self.rebase_tags(t_ms);
+        &self.tag
+    }
+
+    /// Clear all tags (direct reward, start of a trial). In the decaying mode the dopamine still
+    /// in the synapse first acts on the tags as if they stayed frozen, `w += η_s D c τ_dc`, and D
+    /// is then zero: the reward that ends a trial reaches the weights before the tags go.
+    pub fn clear_tags(&mut self, t_ms: f64) {
+        if self.p.dopamine == DopamineMode::Decaying {
+            self.flush(t_ms);
+            let k = self.eta_s * self.dopamine_at(t_ms) * self.p.tau_dc_ms() * self.tag_factor(t_ms);
+            if k != 0.0 {
+                self.w.iter_mut().zip(&self.tag).for_each(|(w, c)| *w += k * c);
+            }
+            self.d_value = 0.0;
+            self.d_t0_ms = t_ms;
+        }
+        self.tag.iter_mut().for_each(|c| *c = 0.0);
+        self.tag_t0_ms = t_ms;
+    }
+
+    /// A spike of place cell j at time t: pre trace, and the LTD tag term when `plastic` and
+    /// A_- > 0.
+    #[inline]
+    pub fn on_pre_spike(&mut self, j: usize, t_ms: f64, plastic: bool) {
+        if plastic && self.p.a_minus > 0.0 {
+            self.check_rebase(t_ms);
+            let s = -self.p.a_minus * self.post.factor(t_ms) / self.tag_factor(t_ms);
+            let kw = self.dopamine_correction(t_ms);
+            for i in 0..self.n_post {
+                let dc = s * self.post.scaled[i];
+                self.tag[i * self.n_pre + j] += dc;
+                if kw != 0.0 {
+                    self.w[i * self.n_pre + j] -= kw * dc;
+                }
+            }
+        }
+        self.pre.spike(j, t_ms);
+    }
+
+    /// A spike of action cell i at time t: `c_ij += A_+ x_j(t)` for every j when `plastic`
+    /// (one row), then the post trace.
+    #[inline]
+    pub fn on_post_spike(&mut self, i: usize, t_ms: f64, plastic: bool) {
+        if plastic {
+            self.check_rebase(t_ms);
+            let s = self.p.a_plus * self.pre.factor(t_ms) / self.tag_factor(t_ms);
+            let kw = self.dopamine_correction(t_ms);
+            let row = &mut self.tag[i * self.n_pre..(i + 1) * self.n_pre];
+            for (c, x) in row.iter_mut().zip(&self.pre.scaled) {
+                *c += s * x;
+            }
+            if kw != 0.0 {
+                let wrow = &mut self.w[i * self.n_pre..(i + 1) * self.n_pre];
+                for (w, x) in wrow.iter_mut().zip(&self.pre.scaled) {
+                    *w -= kw * s * x;
+                }
+            }
+        }
+        self.post.spike(i, t_ms);
+    }
+
+    /// Add the current of a spike of place cell j at time t to the synaptic currents of the
+    /// action cells: `I_i += psp_mv_per_weight · w_ij`.
+    #[inline]
+    pub fn deliver(&mut self, j: usize, t_ms: f64, psp_mv_per_weight: f64, i_syn: &mut [f64]) {
+        let kw = self.dopamine_correction(t_ms);
+        self.deliver_frozen(j, psp_mv_per_weight, kw, i_syn);
+    }
+
+    /// [`Self::deliver`] without touching any state, with the weights as they were at the last
+    /// event (`kw` = η_s G of that time; 0 right after a flush). Used by map evaluations.
+    #[inline]
+    pub fn deliver_frozen(&self, j: usize, psp_mv_per_weight: f64, kw: f64, i_syn: &mut [f64]) {
+        let n = self.n_pre;
+        if kw == 0.0 {
+            for (i, cur) in i_syn.iter_mut().enumerate() {
+                *cur += psp_mv_per_weight * self.w[i * n + j];
+            }
+        } else {
+            for (i, cur) in i_syn.iter_mut().enumerate() {
+                *cur += psp_mv_per_weight * (self.w[i * n + j] + kw * self.tag[i * n + j]);
+            }
+        }
+    }
+
+    /// η_s G(t) brought up to t (decaying mode; 0 in pulse mode or without dopamine).
+    #[inline]
+    fn dopamine_correction(&mut self, t_ms: f64) -> f64 {
+        if self.p.dopamine == DopamineMode::Pulse || (self.d_value == 0.0 && self.g == 0.0) {
+            return 0.0;
+        }
+        self.advance_g(t_ms);
+        self.eta_s * self.g
+    }
+
+    /// D(t) of the decaying mode.
+    pub fn dopamine_at(&self, t_ms: f64) -> f64 {
+        self.d_value * (-(t_ms - self.d_t0_ms) / self.p.tau_d_ms).exp()
+    }
+
+    /// `G += ∫_{g_t}^{t} D(s) e^{−(s − tag_t0)/τ_c} ds`, in closed form.
+    fn advance_g(&mut self, t_ms: f64) {
+        let dt = t_ms - self.g_t_ms;
+        if dt > 0.0 && self.d_value != 0.0 {
+            let tau_dc = self.p.tau_dc_ms();
+            let start = self.dopamine_at(self.g_t_ms) * self.tag_factor(self.g_t_ms);
+            self.g += start * tau_dc * (1.0 - (-dt / tau_dc).exp());
+        }
+        self.g_t_ms = self.g_t_ms.max(t_ms);
+    }
+
+    /// Fold the dopamine received since the last flush into the stored weights (decaying mode).
+    pub fn flush(&mut self, t_ms: f64) {
+        if self.p.dopamine == DopamineMode::Decaying {
+            self.advance_g(t_ms);
+            let k = self.eta_s * self.g;
+            if k != 0.0 {
+                self.w.iter_mut().zip(&self.tag).for_each(|(w, c)| *w += k * c);
+            }
+            self.g = 0.0;
+            self.g_t_ms = t_ms;
+        }
+    }
+
+    /// Dopamine for the reward-prediction error δ̂ at time t: a pulse `w += η_s δ̂ c(t)`, or in
+    /// the decaying mode `D += δ̂` (acting from t on).
+    pub fn dopamine(&mut self, t_ms: f64, delta: f64) {
+        match self.p.dopamine {
+            DopamineMode::Pulse => {
+                let k = self.eta_s * delta * self.tag_factor(t_ms);
+                self.w.iter_mut().zip(&self.tag).for_each(|(w, c)| *w += k * c);
+            }
+            DopamineMode::Decaying => {
+                self.advance_g(t_ms);
+                self.d_value = self.dopamine_at(t_ms) + delta;
+                self.d_t0_ms = t_ms;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params(tau_c_ms: f64, dopamine: DopamineMode) -> StdpParams {
+        StdpParams {
+            a_plus: 1.0,
+            a_minus: 0.5,
+            tau_plus_ms: 20.0,
+            tau_minus_ms: 20.0,
+            tau_c_ms,
+            dopamine,
+            tau_d_ms: 200.0,
+        }
+    }
+
+    /// Closed-form tags and traces equal a per-dt reference that decays every quantity each step.
+    #[test]
+    fn closed_form_equals_per_dt_reference() {
+        let (n_post, n_pre, dt) = (3, 4, 0.1);
+        let p = params(300.0, DopamineMode::Pulse);
+        let mut syn = PlasticSynapses::new(p.clone(), n_post, n_pre);
+        let (mut x, mut y, mut c) = (vec![0.0; n_pre], vec![0.0; n_post], vec![0.0; n_post * n_pre]);
+        let steps = 200_000; // 20 s: crosses trace rebases.
+        for k in 1..=steps {
+            let t = k as f64 * dt;
+            for v in x.iter_mut() {
+                *v *= (-dt / p.tau_plus_ms).exp();
+            }
+            for v in y.iter_mut() {
+                *v *= (-dt / p.tau_minus_ms).exp();
+            }
+            for v in c.iter_mut() {
+                *v *= (-dt / p.tau_c_ms).exp();
+            }
+            if k % 37 == 0 {
+                let j = (k / 37) % n_pre;
+                for i in 0..n_post {
+                    c[i * n_pre + j] -= p.a_minus * y[i];
+                }
+                x[j] += 1.0;
+                syn.on_pre_spike(j, t, true);
+            }
+            if k % 53 == 0 {
+                let i = (k / 53) % n_post;
+                for j in 0..n_pre {
+                    c[i * n_pre + j] += p.a_plus * x[j];
+                }
+                y[i] += 1.0;
+                syn.on_post_spike(i, t, true);
+            }
+        }
+        let t = steps as f64 * dt;
+        let tags = syn.tags_at(t).to_vec();
+        for (a, b) in tags.iter().zip(&c) {
+            assert!((a - b).abs() < 1e-9 * (1.0 + b.abs()), "{a} vs {b}");
+        }
+    }
+
+    /// The decaying dopamine integrates `η_s D(t) c(t)` exactly: against a fine per-dt sum.
+    #[test]
+    fn decaying_dopamine_integrates_d_times_c() {
+        let p = params(500.0, DopamineMode::Decaying);
+        let mut syn = PlasticSynapses::new(p.clone(), 1, 1);
+        syn.eta_s = 0.01;
+        let dt = 0.01;
+        let (mut x, mut c, mut d, mut w) = (0.0, 0.0, 0.0, 0.0);
+        let steps = 100_000;
+        for k in 1..=steps {
+            let t = k as f64 * dt;
+            w += syn.eta_s * d * c * dt;
+            x *= (-dt / p.tau_plus_ms).exp();
+            c *= (-dt / p.tau_c_ms).exp();
+            d *= (-dt / p.tau_d_ms).exp();
+            if k % 1000 == 0 {
+                x += 1.0;
+                syn.on_pre_spike(0, t, false);
+            }
+            if k % 1300 == 0 {
+                c += p.a_plus * x;
+                syn.on_post_spike(0, t, true);
+            }
+            if k % 7000 == 0 {
+                d += 1.0;
+                syn.dopamine(t, 1.0);
+            }
+        }
+        syn.flush(steps as f64 * dt);
+        let got = syn.weights()[0];
+        assert!((got - w).abs() < 2e-3 * w.abs(), "{got} vs {w}");
+    }
+
+    #[test]
+    fn pulse_moves_weights_by_eta_delta_tag() {
+        let p = params(500.0, DopamineMode::Pulse);
+        let mut syn = PlasticSynapses::new(p, 2, 2);
+        syn.eta_s = 0.5;
+        syn.on_pre_spike(1, 1.0, false);
+        syn.on_post_spike(0, 2.0, true);
+        let c = syn.tags_at(10.0).to_vec();
+        syn.dopamine(10.0, 2.0);
+        for (w, c) in syn.weights().iter().zip(&c) {
+            assert!((w - c).abs() < 1e-12);
+        }
+        assert!(c[1] > 0.0 && c[0] == 0.0 && c[2] == 0.0);
+    }
+}

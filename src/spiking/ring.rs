@@ -1,0 +1,94 @@
+//! Lateral ring of the action cells (SPEC §4, generalisation phase): local excitation and broad
+//! inhibition between action cells, on only when the phase gates it on, and the cue drive that
+//! centres the activity bump on the executed action a^x with the profile ²r_i (width σ_AC).
+//!
+//! Ring weight from cell k to cell i (a jump of i's synaptic current per spike of k, mV):
+//! `W_ik = (J_exc e^{−Δφ_ik²/2σ_ring²} − J_inh) / N_AC`, no self-connection. Dividing by N_AC
+//! keeps the mean lateral drive of a given activity profile independent of N_AC.
+//!
+//! Cue: the bump is asked to have the rates `f_i = f_bump · ²r_i`. The drive that gives cell i
+//! that rate is the inverse f–I curve μ_i = F⁻¹(f_i); the ring already supplies, on average,
+//! `Σ_k W_ik f_k τ_syn`, so the constant drive of the phase (bias plus cue) is the difference.
+//! The ring's mean is compensated, its fluctuations are not: the measured bump is what the
+//! network makes of this (checked against σ_AC and a^x in `tests/spiking_bump.rs`).
+
+use super::lif::LifParams;
+use crate::cells::action::circular_distance;
+use crate::cells::ActionRing;
+
+#[derive(Debug, Clone)]
+pub struct Ring {
+    n: usize,
+    /// W, row k = the targets of cell k (symmetric).
+    w: Vec<f64>,
+}
+
+impl Ring {
+    pub fn new(ring: &ActionRing, excitation_mv: f64, inhibition_mv: f64, width_deg: f64) -> Self {
+        let n = ring.len();
+        let inv = 1.0 / (2.0 * width_deg.to_radians().powi(2));
+        let mut w = vec![0.0; n * n];
+        for k in 0..n {
+            for i in 0..n {
+                if i != k {
+                    let d = circular_distance(ring.preferred(i), ring.preferred(k));
+                    w[k * n + i] = (excitation_mv * (-d * d * inv).exp() - inhibition_mv) / n as f64;
+                }
+            }
+        }
+        Self { n, w }
+    }
+
+    pub fn len(&self) -> usize {
+        self.n
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    /// Add a spike of action cell k to the synaptic currents of the ring.
+    #[inline]
+    pub fn deliver(&self, k: usize, i_syn: &mut [f64]) {
+        for (cur, w) in i_syn.iter_mut().zip(&self.w[k * self.n..(k + 1) * self.n]) {
+            *cur += w;
+        }
+    }
+
+    /// Mean lateral drive (mV) `Σ_k W_ik f_k τ_syn` of the activity `rates_hz`.
+    pub fn mean_drive_mv(&self, rates_hz: &[f64], tau_syn_ms: f64, out: &mut Vec<f64>) {
+        out.clear();
+        out.resize(self.n, 0.0);
+        for (k, &f) in rates_hz.iter().enumerate() {
+            let s = f / 1000.0 * tau_syn_ms;
+            for (o, w) in out.iter_mut().zip(&self.w[k * self.n..(k + 1) * self.n]) {
+                *o += s * w;
+            }
+        }
+    }
+
+    /// Constant drive (mV) per cell for a generalisation phase around `a_x`: the bump rates
+    /// `f_bump · ²r_i` through the inverse f–I curve, minus the ring's mean contribution
+    /// (when `ring_on`). Also returns the target rates in `target_hz`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn bump_drive(
+        &self,
+        geometry: &ActionRing,
+        lif: &LifParams,
+        a_x: f64,
+        f_bump_hz: f64,
+        ring_on: bool,
+        target_hz: &mut Vec<f64>,
+        scratch: &mut Vec<f64>,
+        drive_mv: &mut Vec<f64>,
+    ) {
+        geometry.profile_into(a_x, target_hz);
+        target_hz.iter_mut().for_each(|f| *f *= f_bump_hz);
+        drive_mv.clear();
+        drive_mv.extend(target_hz.iter().map(|&f| lif.drive_for_rate_mv(f)));
+        if ring_on {
+            self.mean_drive_mv(target_hz, lif.tau_syn_ms, scratch);
+            drive_mv.iter_mut().zip(scratch.iter()).for_each(|(d, r)| *d -= r);
+        }
+    }
+}
