@@ -7,6 +7,7 @@
 //! recorder.
 
 pub mod agent;
+pub mod bench;
 pub mod cells;
 pub mod cli;
 pub mod config;

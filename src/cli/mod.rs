@@ -1,5 +1,6 @@
 //! The command line: one subcommand per file.
 
+pub mod bench;
 pub mod run;
 pub mod table;
 
@@ -20,11 +21,14 @@ pub struct Cli {
 pub enum Command {
     /// Run one agent on the navigation task and write its run file.
     Run(run::RunArgs),
+    /// Run the SPEC §7 reference performance workload.
+    Bench(bench::BenchArgs),
 }
 
 pub fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Run(a) => run::run(a),
+        Command::Bench(a) => bench::run(a),
     }
 }

@@ -122,6 +122,11 @@ impl LifParams {
     }
 }
 
+/// Precision of the per-step membrane state. f32 halves the cost of the step (twice the SIMD
+/// lanes); its 1e-7 relative rounding is far below anything the model resolves, and all
+/// parameters, factors, traces, tags and weights stay f64.
+pub type State = f32;
+
 /// A population of LIF cells: membrane potential, synaptic current, refractory counter and the
 /// constant drive of the current phase, one `Vec` each.
 #[derive(Debug, Clone)]
@@ -132,15 +137,15 @@ pub struct LifPopulation {
     d: f64,
     n_ref: u32,
     /// Membrane potential V (mV).
-    pub v: Vec<f64>,
+    pub v: Vec<State>,
     /// Synaptic current I (mV).
-    pub i_syn: Vec<f64>,
+    pub i_syn: Vec<State>,
     /// Steps left in the refractory period, as f64 so that the step vectorises: a cell is free
     /// when this is below 1. A cell that has just fired holds n_ref + ½ for one step (the marker
     /// the spike pass looks for) and is then held for exactly n_ref steps.
-    pub refractory: Vec<f64>,
+    pub refractory: Vec<State>,
     /// V_∞ = V_rest + μ_i of the current phase (mV).
-    v_inf: Vec<f64>,
+    v_inf: Vec<State>,
 }
 
 impl LifPopulation {
@@ -152,10 +157,10 @@ impl LifPopulation {
             b,
             d,
             n_ref,
-            v: vec![params.v_rest_mv; n],
+            v: vec![params.v_rest_mv as State; n],
             i_syn: vec![0.0; n],
             refractory: vec![0.0; n],
-            v_inf: vec![params.v_rest_mv; n],
+            v_inf: vec![params.v_rest_mv as State; n],
             params,
         }
     }
@@ -172,13 +177,13 @@ impl LifPopulation {
     pub fn set_drive(&mut self, drive_mv: &[f64]) {
         let rest = self.params.v_rest_mv;
         for (vi, &mu) in self.v_inf.iter_mut().zip(drive_mv) {
-            *vi = rest + mu;
+            *vi = (rest + mu) as State;
         }
     }
 
     /// Set the same drive μ (mV) for every cell.
     pub fn set_uniform_drive(&mut self, drive_mv: f64) {
-        let v = self.params.v_rest_mv + drive_mv;
+        let v = (self.params.v_rest_mv + drive_mv) as State;
         self.v_inf.iter_mut().for_each(|x| *x = v);
     }
 
@@ -191,11 +196,11 @@ impl LifPopulation {
         for k in 0..self.v.len() {
             if rate > 0.0 {
                 let (v, r) = self.params.state_at_phase(drive_mv, rng.gen::<f64>() * 1000.0 / rate);
-                self.v[k] = v;
-                self.refractory[k] = r as f64;
+                self.v[k] = v as State;
+                self.refractory[k] = r as State;
             } else {
                 let p = &self.params;
-                self.v[k] = p.v_reset_mv + rng.gen::<f64>() * (p.v_threshold_mv - p.v_reset_mv);
+                self.v[k] = (p.v_reset_mv + rng.gen::<f64>() * (p.v_threshold_mv - p.v_reset_mv)) as State;
                 self.refractory[k] = 0.0;
             }
         }
@@ -229,12 +234,12 @@ impl LifPopulation {
     #[inline(always)]
     fn step_impl(&mut self, spiked: &mut Vec<u32>) {
         let k = StepConstants {
-            a: self.a,
-            b: self.b,
-            d: self.d,
-            theta: self.params.v_threshold_mv,
-            reset: self.params.v_reset_mv,
-            n_ref: self.n_ref as f64,
+            a: self.a as State,
+            b: self.b as State,
+            d: self.d as State,
+            theta: self.params.v_threshold_mv as State,
+            reset: self.params.v_reset_mv as State,
+            n_ref: self.n_ref as State,
         };
         let n = self.v.len();
         let fired =
@@ -248,19 +253,19 @@ impl LifPopulation {
 }
 
 struct StepConstants {
-    a: f64,
-    b: f64,
-    d: f64,
-    theta: f64,
-    reset: f64,
-    n_ref: f64,
+    a: State,
+    b: State,
+    d: State,
+    theta: State,
+    reset: State,
+    n_ref: State,
 }
 
 /// The branch-free membrane update of one step (separate slices as arguments, so the compiler
 /// knows they do not overlap and vectorises without run-time checks).
 #[inline(always)]
-fn integrate_cells(v: &mut [f64], isyn: &mut [f64], refr: &mut [f64], vinf: &[f64], c: &StepConstants) -> u64 {
-    let mut fired = 0u64;
+fn integrate_cells(v: &mut [State], isyn: &mut [State], refr: &mut [State], vinf: &[State], c: &StepConstants) -> u64 {
+    let mut fired = 0u32;
     for (((v, isyn), refr), &vinf) in v.iter_mut().zip(isyn.iter_mut()).zip(refr.iter_mut()).zip(vinf) {
         let i = *isyn;
         *isyn = i * c.d;
@@ -271,9 +276,9 @@ fn integrate_cells(v: &mut [f64], isyn: &mut [f64], refr: &mut [f64], vinf: &[f6
         *v = if free & !fire { vn } else { c.reset };
         let left = if free { 0.0 } else { r - 1.0 };
         *refr = if fire { c.n_ref + 0.5 } else { left };
-        fired += fire as u64;
+        fired += fire as u32;
     }
-    fired
+    fired as u64
 }
 
 #[cfg(test)]

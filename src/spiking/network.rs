@@ -88,7 +88,28 @@ impl Network {
     }
 
     /// Run one phase from `now_ms`; afterwards `counts` holds each action cell's spikes.
+    /// Where the CPU has AVX2 the phase loop (with the tag rows and current deliveries inlined
+    /// into it) is compiled for it; without FMA, so the results are bit-identical either way.
     pub fn run_phase<R: Rng>(&mut self, phase: &Phase, rng: &mut R) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2, checked just above.
+                unsafe { self.run_phase_avx2(phase, rng) };
+                return;
+            }
+        }
+        self.run_phase_impl(phase, rng);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn run_phase_avx2<R: Rng>(&mut self, phase: &Phase, rng: &mut R) {
+        self.run_phase_impl(phase, rng);
+    }
+
+    #[inline(always)]
+    fn run_phase_impl<R: Rng>(&mut self, phase: &Phase, rng: &mut R) {
         self.counts.iter_mut().for_each(|c| *c = 0);
         self.log.clear();
         let dt = self.lif.params.dt_ms;

@@ -22,11 +22,39 @@
 //! a tag increment Δĉ at time t also subtracts `η_s G(t) Δĉ` from w̃ so that it earns dopamine
 //! only from then on, and [`PlasticSynapses::flush`] folds G into w̃ at phase boundaries.
 
+use super::lif::State;
 use crate::config::spiking::DopamineMode;
 
 /// When `(t − t_0)/τ` exceeds this, a stored quantity is rescaled to the reference time t,
 /// keeping e^{±exponent} far inside the f64 range (a numerical guard, not a model parameter).
 pub const REBASE_EXPONENT: f64 = 100.0;
+
+/// `y += k · x`, compiled for AVX2 where the CPU has it (no FMA: bit-identical either way).
+/// The dense passes of a dopamine pulse or flush.
+pub fn axpy(k: f64, x: &[f64], y: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            unsafe { axpy_avx2(k, x, y) };
+            return;
+        }
+    }
+    axpy_impl(k, x, y);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn axpy_avx2(k: f64, x: &[f64], y: &mut [f64]) {
+    axpy_impl(k, x, y);
+}
+
+#[inline(always)]
+fn axpy_impl(k: f64, x: &[f64], y: &mut [f64]) {
+    for (y, x) in y.iter_mut().zip(x) {
+        *y += k * x;
+    }
+}
 
 /// A population's exponentially decaying spike traces, `x_k(t) = scaled_k · e^{−(t − t_0)/τ}`.
 #[derive(Debug, Clone)]
@@ -222,7 +250,7 @@ impl PlasticSynapses {
             self.flush(t_ms);
             let k = self.eta_s * self.dopamine_at(t_ms) * self.p.tau_dc_ms() * self.tag_factor(t_ms);
             if k != 0.0 {
-                self.w.iter_mut().zip(&self.tag).for_each(|(w, c)| *w += k * c);
+                axpy(k, &self.tag, &mut self.w);
             }
             self.d_value = 0.0;
             self.d_t0_ms = t_ms;
@@ -233,7 +261,7 @@ impl PlasticSynapses {
 
     /// A spike of place cell j at time t: pre trace, and the LTD tag term when `plastic` and
     /// A_- > 0.
-    #[inline]
+    #[inline(always)]
     pub fn on_pre_spike(&mut self, j: usize, t_ms: f64, plastic: bool) {
         if plastic && self.p.a_minus > 0.0 {
             self.check_rebase(t_ms);
@@ -252,16 +280,15 @@ impl PlasticSynapses {
 
     /// A spike of action cell i at time t: `c_ij += A_+ x_j(t)` for every j when `plastic`
     /// (one row), then the post trace.
-    #[inline]
+    #[inline(always)]
     pub fn on_post_spike(&mut self, i: usize, t_ms: f64, plastic: bool) {
         if plastic {
             self.check_rebase(t_ms);
-            let s = self.p.a_plus * self.pre.factor(t_ms) / self.tag_factor(t_ms);
+            // A_+ · e^{−(t − t_x)/τ_+} · e^{(t − t_c)/τ_c}, as one exponential.
+            let s = self.p.a_plus
+                * (-(t_ms - self.pre.t0_ms) / self.pre.tau_ms + (t_ms - self.tag_t0_ms) * self.p.inv_tau_c()).exp();
             let kw = self.dopamine_correction(t_ms);
-            let row = &mut self.tag[i * self.n_pre..(i + 1) * self.n_pre];
-            for (c, x) in row.iter_mut().zip(&self.pre.scaled) {
-                *c += s * x;
-            }
+            axpy(s, &self.pre.scaled, &mut self.tag[i * self.n_pre..(i + 1) * self.n_pre]);
             if kw != 0.0 {
                 let wrow = &mut self.w[i * self.n_pre..(i + 1) * self.n_pre];
                 for (w, x) in wrow.iter_mut().zip(&self.pre.scaled) {
@@ -274,24 +301,24 @@ impl PlasticSynapses {
 
     /// Add the current of a spike of place cell j at time t to the synaptic currents of the
     /// action cells: `I_i += psp_mv_per_weight · w_ij`.
-    #[inline]
-    pub fn deliver(&mut self, j: usize, t_ms: f64, psp_mv_per_weight: f64, i_syn: &mut [f64]) {
+    #[inline(always)]
+    pub fn deliver(&mut self, j: usize, t_ms: f64, psp_mv_per_weight: f64, i_syn: &mut [State]) {
         let kw = self.dopamine_correction(t_ms);
         self.deliver_frozen(j, psp_mv_per_weight, kw, i_syn);
     }
 
     /// [`Self::deliver`] without touching any state, with the weights as they were at the last
     /// event (`kw` = η_s G of that time; 0 right after a flush). Used by map evaluations.
-    #[inline]
-    pub fn deliver_frozen(&self, j: usize, psp_mv_per_weight: f64, kw: f64, i_syn: &mut [f64]) {
+    #[inline(always)]
+    pub fn deliver_frozen(&self, j: usize, psp_mv_per_weight: f64, kw: f64, i_syn: &mut [State]) {
         let n = self.n_pre;
         if kw == 0.0 {
             for (i, cur) in i_syn.iter_mut().enumerate() {
-                *cur += psp_mv_per_weight * self.w[i * n + j];
+                *cur += (psp_mv_per_weight * self.w[i * n + j]) as State;
             }
         } else {
             for (i, cur) in i_syn.iter_mut().enumerate() {
-                *cur += psp_mv_per_weight * (self.w[i * n + j] + kw * self.tag[i * n + j]);
+                *cur += (psp_mv_per_weight * (self.w[i * n + j] + kw * self.tag[i * n + j])) as State;
             }
         }
     }
@@ -328,7 +355,7 @@ impl PlasticSynapses {
             self.advance_g(t_ms);
             let k = self.eta_s * self.g;
             if k != 0.0 {
-                self.w.iter_mut().zip(&self.tag).for_each(|(w, c)| *w += k * c);
+                axpy(k, &self.tag, &mut self.w);
             }
             self.g = 0.0;
             self.g_t_ms = t_ms;
@@ -341,7 +368,7 @@ impl PlasticSynapses {
         match self.p.dopamine {
             DopamineMode::Pulse => {
                 let k = self.eta_s * delta * self.tag_factor(t_ms);
-                self.w.iter_mut().zip(&self.tag).for_each(|(w, c)| *w += k * c);
+                axpy(k, &self.tag, &mut self.w);
             }
             DopamineMode::Decaying => {
                 self.advance_g(t_ms);

@@ -12,7 +12,7 @@
 //! The ring's mean is compensated, its fluctuations are not: the measured bump is what the
 //! network makes of this (checked against σ_AC and a^x in `tests/spiking_bump.rs`).
 
-use super::lif::LifParams;
+use super::lif::{LifParams, State};
 use crate::cells::action::circular_distance;
 use crate::cells::ActionRing;
 
@@ -21,6 +21,8 @@ pub struct Ring {
     n: usize,
     /// W, row k = the targets of cell k (symmetric).
     w: Vec<f64>,
+    /// W in the precision of the membrane state, for spike delivery.
+    w_state: Vec<State>,
 }
 
 impl Ring {
@@ -36,7 +38,8 @@ impl Ring {
                 }
             }
         }
-        Self { n, w }
+        let w_state = w.iter().map(|&x| x as State).collect();
+        Self { n, w, w_state }
     }
 
     pub fn len(&self) -> usize {
@@ -48,9 +51,9 @@ impl Ring {
     }
 
     /// Add a spike of action cell k to the synaptic currents of the ring.
-    #[inline]
-    pub fn deliver(&self, k: usize, i_syn: &mut [f64]) {
-        for (cur, w) in i_syn.iter_mut().zip(&self.w[k * self.n..(k + 1) * self.n]) {
+    #[inline(always)]
+    pub fn deliver(&self, k: usize, i_syn: &mut [State]) {
+        for (cur, w) in i_syn.iter_mut().zip(&self.w_state[k * self.n..(k + 1) * self.n]) {
             *cur += w;
         }
     }

@@ -1,0 +1,181 @@
+//! The reference performance workload (SPEC §7), open loop so that any simulator can run it:
+//! N_PC Poisson place cells on a grid along a circular path, N_AC LIF action cells with the
+//! lateral ring always on, all-to-all plastic PC→AC synapses with STDP tags, and a dopamine
+//! pulse of random sign every segment. Built from the same modules as the spiking agent.
+//!
+//! Every number of the workload is a field of [`BenchConfig`] (its `Default` is SPEC §7); the
+//! neurons, synapses, ring and STDP come from a spiking model file (`models/spiking.toml` by
+//! default), with τ_c replaced by the workload's.
+
+use crate::cells::{ActionRing, PlaceCells};
+use crate::config::ModelConfig;
+use crate::rng::{stream, Purpose};
+use crate::spiking::agent::{lif_params, stdp_params};
+use crate::spiking::lif::LifPopulation;
+use crate::spiking::network::{Network, Phase};
+use crate::spiking::plasticity::PlasticSynapses;
+use crate::spiking::poisson::PoissonPopulation;
+use crate::spiking::readout::Readout;
+use crate::spiking::ring::Ring;
+use rand::Rng;
+use serde::Serialize;
+use std::time::Instant;
+
+/// The spiking model whose neurons the workload uses when no other file is given.
+pub const DEFAULT_MODEL: &str = include_str!("../models/spiking.toml");
+
+/// SPEC §7, with the values it names as defaults.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BenchConfig {
+    /// Simulated time (s).
+    pub seconds: f64,
+    /// Multiplies N_PC and N_AC: the place-cell grid gets round(√K · 20) cells per side.
+    pub scale: f64,
+    /// Place cells per side at scale 1 (20 × 20 = 400).
+    pub n_pc_per_side: usize,
+    /// Side of the square the place-cell grid covers (cm).
+    pub arena_cm: f64,
+    /// σ_PC of this workload (cm).
+    pub sigma_pc_cm: f64,
+    /// ρ_max (Hz).
+    pub rho_max_hz: f64,
+    /// Action cells at scale 1.
+    pub n_ac: usize,
+    /// Radius of the circular path around the arena centre (cm).
+    pub path_radius_cm: f64,
+    /// Distance moved along the path per segment (cm).
+    pub path_step_cm: f64,
+    /// Segment length (ms): the position advances and one dopamine pulse is given per segment.
+    pub segment_ms: f64,
+    /// Tag time constant τ_c (ms).
+    pub tau_c_ms: f64,
+    /// |δ| of the random-sign dopamine pulses (rate-model units of reward).
+    pub dopamine_delta: f64,
+    /// Wanted action-cell rate (Hz), SPEC §7: 25–30 Hz; the uniform bias is the inverse f–I
+    /// curve of it minus the ring's mean drive at that rate.
+    pub ac_rate_hz: f64,
+    /// Learning rate η; the pulses use η_s = η/κ with κ the expected tag per pair at these rates.
+    pub eta: f64,
+    pub seed: u64,
+}
+
+impl Default for BenchConfig {
+    fn default() -> Self {
+        Self {
+            seconds: 20.0,
+            scale: 1.0,
+            n_pc_per_side: 20,
+            arena_cm: 80.0,
+            sigma_pc_cm: 5.0,
+            rho_max_hz: 100.0,
+            n_ac: 72,
+            path_radius_cm: 25.0,
+            path_step_cm: 5.0,
+            segment_ms: 100.0,
+            tau_c_ms: 500.0,
+            dopamine_delta: 0.1,
+            ac_rate_hz: 27.5,
+            eta: 0.03,
+            seed: 1,
+        }
+    }
+}
+
+/// What one bench run measured. Rates per wall second unless named per simulated second.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchReport {
+    pub n_pc: usize,
+    pub n_ac: usize,
+    pub sim_s: f64,
+    pub wall_s: f64,
+    /// Simulated seconds per wall-clock second.
+    pub realtime_factor: f64,
+    /// PC + AC spikes per wall second.
+    pub spikes_per_s: f64,
+    /// (PC spikes × N_AC + AC spikes × N_PC) per wall second.
+    pub synaptic_events_per_s: f64,
+    pub synaptic_events_per_sim_s: f64,
+    pub pc_spikes_per_sim_s: f64,
+    pub ac_spikes_per_sim_s: f64,
+    /// Mean rate of one action cell (Hz).
+    pub ac_rate_hz: f64,
+    /// Mean rate of one place cell (Hz).
+    pub pc_rate_hz: f64,
+}
+
+/// Run the workload with the neurons of `model` (a spiking model).
+pub fn run(cfg: &BenchConfig, model: &ModelConfig) -> anyhow::Result<BenchReport> {
+    let s = model.spiking.as_ref().ok_or_else(|| anyhow::anyhow!("the bench needs a spiking model"))?;
+    anyhow::ensure!(cfg.scale > 0.0, "--scale {} is out of range: allowed > 0", cfg.scale);
+    anyhow::ensure!(cfg.seconds > 0.0, "--seconds {} is out of range: allowed > 0", cfg.seconds);
+    let side = ((cfg.n_pc_per_side as f64) * cfg.scale.sqrt()).round().max(1.0) as usize;
+    let spacing = cfg.arena_cm / side as f64;
+    let centres = (0..side * side)
+        .map(|k| [((k % side) as f64 + 0.5) * spacing, ((k / side) as f64 + 0.5) * spacing])
+        .collect();
+    let place = PlaceCells::from_centres(centres, cfg.sigma_pc_cm);
+    let n_ac = ((cfg.n_ac as f64) * cfg.scale).round().max(3.0) as usize;
+    let geometry = ActionRing::new(n_ac, model.action_cells.sigma_ac_deg);
+    let lif = lif_params(s);
+    let mut stdp = stdp_params(model);
+    stdp.tau_c_ms = cfg.tau_c_ms;
+    let readout = Readout::new(&lif, &geometry, model.theta.evaluation_ms, s.baseline_rate_hz, s.gain_hz_per_q, 1.0, false);
+    let psp = readout.mv_per_q() / (cfg.rho_max_hz / 1000.0 * s.tau_syn_ms);
+    let ring = Ring::new(&geometry, s.ring_excitation_mv, s.ring_inhibition_mv, s.ring_width_deg);
+    let mut syn = PlasticSynapses::new(stdp.clone(), n_ac, place.len());
+    // κ at the workload's rates: a pulse moves a pair by about η δ ²r r, as in the agent.
+    let pair = stdp.a_plus * stdp.tau_plus_ms - stdp.a_minus * stdp.tau_minus_ms;
+    let kappa = pair * cfg.rho_max_hz / 1000.0 * cfg.ac_rate_hz / 1000.0 * cfg.tau_c_ms;
+    syn.eta_s = cfg.eta / kappa;
+    let mut net = Network::new(LifPopulation::new(lif.clone(), n_ac), PoissonPopulation::new(place.len()), syn, ring, psp);
+
+    let mut ring_mean = Vec::new();
+    net.ring.mean_drive_mv(&vec![cfg.ac_rate_hz; n_ac], lif.tau_syn_ms, &mut ring_mean);
+    let mu = lif.drive_for_rate_mv(cfg.ac_rate_hz);
+    let drive: Vec<f64> = ring_mean.iter().map(|r| mu - r).collect();
+    let mut rng = stream(cfg.seed, 0, Purpose::Spikes);
+    let mut signs = stream(cfg.seed, 0, Purpose::Aux);
+    net.lif.reset_phases(mu, &mut rng);
+    net.lif.set_drive(&drive);
+
+    let phase = Phase {
+        steps: (cfg.segment_ms / lif.dt_ms).round() as usize,
+        pc_current: true,
+        ring: true,
+        plastic: true,
+    };
+    let segments = (cfg.seconds * 1000.0 / cfg.segment_ms).round().max(1.0) as usize;
+    let centre = cfg.arena_cm / 2.0;
+    let dtheta = cfg.path_step_cm / cfg.path_radius_cm;
+    let mut r = Vec::new();
+    let t0 = Instant::now();
+    for k in 0..segments {
+        let th = k as f64 * dtheta;
+        let pos = [centre + cfg.path_radius_cm * th.cos(), centre + cfg.path_radius_cm * th.sin()];
+        place.rates_into(pos, &mut r);
+        let now = net.now_ms;
+        net.pcs.set_rates(now, r.iter().map(|x| cfg.rho_max_hz * x), &mut rng);
+        net.run_phase(&phase, &mut rng);
+        let delta = if signs.gen::<bool>() { cfg.dopamine_delta } else { -cfg.dopamine_delta };
+        let now = net.now_ms;
+        net.syn.dopamine(now, delta);
+    }
+    let wall_s = t0.elapsed().as_secs_f64();
+    let sim_s = net.now_ms / 1000.0;
+    let (pc, ac) = (net.total_pc_spikes as f64, net.total_ac_spikes as f64);
+    let events = pc * n_ac as f64 + ac * place.len() as f64;
+    Ok(BenchReport {
+        n_pc: place.len(),
+        n_ac,
+        sim_s,
+        wall_s,
+        realtime_factor: sim_s / wall_s,
+        spikes_per_s: (pc + ac) / wall_s,
+        synaptic_events_per_s: events / wall_s,
+        synaptic_events_per_sim_s: events / sim_s,
+        pc_spikes_per_sim_s: pc / sim_s,
+        ac_spikes_per_sim_s: ac / sim_s,
+        ac_rate_hz: ac / sim_s / n_ac as f64,
+        pc_rate_hz: pc / sim_s / place.len() as f64,
+    })
+}

@@ -1,0 +1,47 @@
+//! `spikenav bench`: the SPEC §7 reference workload ([`crate::bench`]).
+
+use crate::bench::{self, BenchConfig};
+use crate::config::ModelConfig;
+use anyhow::Result;
+use clap::Args;
+use std::path::PathBuf;
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Simulated seconds.
+    #[arg(long, default_value_t = BenchConfig::default().seconds)]
+    pub seconds: f64,
+    /// Multiply N_PC and N_AC by K.
+    #[arg(long, default_value_t = 1.0, value_name = "K")]
+    pub scale: f64,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Spiking model file for the neuron, synapse and ring parameters (default: the built-in
+    /// copy of models/spiking.toml).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
+pub fn run(a: BenchArgs) -> Result<()> {
+    let model = match &a.model {
+        Some(p) => ModelConfig::load(p, &[])?,
+        None => ModelConfig::from_toml_str(bench::DEFAULT_MODEL, &[])?,
+    };
+    let cfg = BenchConfig { seconds: a.seconds, scale: a.scale, seed: a.seed, ..BenchConfig::default() };
+    let r = bench::run(&cfg, &model)?;
+    if a.json {
+        println!("{}", serde_json::to_string(&r)?);
+    } else {
+        println!("spikenav bench (SPEC §7): {} place cells, {} action cells, {:.1} s simulated", r.n_pc, r.n_ac, r.sim_s);
+        println!("  wall time           {:.3} s", r.wall_s);
+        println!("  sim s per wall s    {:.0}", r.realtime_factor);
+        println!("  spikes/s            {:.3e}", r.spikes_per_s);
+        println!("  synaptic events/s   {:.3e}  ({:.3e} per simulated s)", r.synaptic_events_per_s, r.synaptic_events_per_sim_s);
+        println!("  AC rate             {:.1} Hz  ({:.0} spikes per simulated s)", r.ac_rate_hz, r.ac_spikes_per_sim_s);
+        println!("  PC rate             {:.2} Hz  ({:.0} spikes per simulated s)", r.pc_rate_hz, r.pc_spikes_per_sim_s);
+    }
+    Ok(())
+}
