@@ -44,10 +44,16 @@ pub struct SpikingConfig {
     pub smooth_q: bool,
     /// Zero synaptic currents and redraw membrane phases at the start of each evaluation phase.
     pub reset_at_evaluation: bool,
+    /// Zero synaptic currents and redraw each membrane at a random phase of its own bump-rate
+    /// firing at the start of each generalisation phase.
+    pub reset_at_generalisation: bool,
     /// Whether PC→AC current flows during the generalisation phase (pre traces always run).
     pub pc_current_in_generalisation: bool,
     /// Peak rate of the generalisation bump (Hz).
     pub bump_rate_hz: f64,
+    /// Bump cells with a target rate below this (Hz) get no compensation of the ring's mean
+    /// drive (see `spiking::ring`).
+    pub bump_min_rate_hz: f64,
     /// Lateral ring: peak local excitation, summed over the ring (mV per spike · N_AC).
     pub ring_excitation_mv: f64,
     /// Lateral ring: uniform inhibition, summed over the ring (mV per spike · N_AC).
@@ -130,6 +136,7 @@ impl SpikingConfig {
             self.readout_floor_spikes > 0.0,
             "> 0",
         )?;
+        check("spiking.bump_min_rate_hz", self.bump_min_rate_hz, self.bump_min_rate_hz >= 0.0, "≥ 0")?;
         check("spiking.ring_width_deg", self.ring_width_deg, self.ring_width_deg > 0.0, "> 0")?;
         check("spiking.ring_excitation_mv", self.ring_excitation_mv, self.ring_excitation_mv >= 0.0, "≥ 0")?;
         check("spiking.ring_inhibition_mv", self.ring_inhibition_mv, self.ring_inhibition_mv >= 0.0, "≥ 0")?;

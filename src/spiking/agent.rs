@@ -54,11 +54,13 @@ pub struct SpikingAgent {
     map_q: Vec<f64>,
     rho_max_hz: f64,
     bump_rate_hz: f64,
+    bump_min_rate_hz: f64,
     t_gen_ms: f64,
     gamma: f64,
     eta: f64,
     eta_from_kappa: bool,
     reset_at_evaluation: bool,
+    reset_at_generalisation: bool,
     /// τ_c = 0: tags hold only the current cycle.
     no_trace: bool,
     eval_phase: Phase,
@@ -139,11 +141,13 @@ impl SpikingAgent {
             rng: run.stream(Purpose::Spikes),
             rho_max_hz: cfg.place_cells.rho_max_hz,
             bump_rate_hz: s.bump_rate_hz,
+            bump_min_rate_hz: s.bump_min_rate_hz,
             t_gen_ms: cfg.theta.generalisation_ms,
             gamma: cfg.learning.gamma,
             eta: cfg.learning.eta,
             eta_from_kappa: s.eta_from_kappa,
             reset_at_evaluation: s.reset_at_evaluation,
+            reset_at_generalisation: s.reset_at_generalisation,
             no_trace: cfg.learning.tau_c_ms <= 0.0,
             eval_phase,
             gen_phase,
@@ -298,11 +302,15 @@ impl Agent for SpikingAgent {
             &self.net.lif.params,
             a_x,
             self.bump_rate_hz,
+            self.bump_min_rate_hz,
             self.gen_phase.ring,
             &mut self.target_hz,
             &mut self.scratch,
             &mut self.drive_mv,
         );
+        if self.reset_at_generalisation {
+            self.net.lif.reset_phases_each(&self.drive_mv, &mut self.rng);
+        }
         self.net.lif.set_drive(&self.drive_mv);
         self.net.log_spikes = self.recording;
         self.net.run_phase(&self.gen_phase, &mut self.rng);

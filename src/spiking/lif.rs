@@ -192,17 +192,31 @@ impl LifPopulation {
     /// below rheobase), so that no state carries over from the previous phase.
     pub fn reset_phases<R: Rng>(&mut self, drive_mv: f64, rng: &mut R) {
         self.i_syn.iter_mut().for_each(|x| *x = 0.0);
-        let rate = self.params.rate_hz(drive_mv);
         for k in 0..self.v.len() {
-            if rate > 0.0 {
-                let (v, r) = self.params.state_at_phase(drive_mv, rng.gen::<f64>() * 1000.0 / rate);
-                self.v[k] = v as State;
-                self.refractory[k] = r as State;
-            } else {
-                let p = &self.params;
-                self.v[k] = (p.v_reset_mv + rng.gen::<f64>() * (p.v_threshold_mv - p.v_reset_mv)) as State;
-                self.refractory[k] = 0.0;
-            }
+            self.redraw(k, drive_mv, rng);
+        }
+    }
+
+    /// [`Self::reset_phases`] with a drive of its own for each cell: each cell starts at a
+    /// uniformly random phase of its own firing cycle, so its expected count in a window of
+    /// length T is exactly f_i·T (without input).
+    pub fn reset_phases_each<R: Rng>(&mut self, drive_mv: &[f64], rng: &mut R) {
+        self.i_syn.iter_mut().for_each(|x| *x = 0.0);
+        for (k, &mu) in drive_mv.iter().enumerate() {
+            self.redraw(k, mu, rng);
+        }
+    }
+
+    fn redraw<R: Rng>(&mut self, k: usize, drive_mv: f64, rng: &mut R) {
+        let rate = self.params.rate_hz(drive_mv);
+        let p = &self.params;
+        if rate > 0.0 {
+            let (v, r) = p.state_at_phase(drive_mv, rng.gen::<f64>() * 1000.0 / rate);
+            self.v[k] = v as State;
+            self.refractory[k] = r as State;
+        } else {
+            self.v[k] = (p.v_reset_mv + rng.gen::<f64>() * (p.v_threshold_mv - p.v_reset_mv)) as State;
+            self.refractory[k] = 0.0;
         }
     }
 

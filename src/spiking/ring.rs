@@ -80,6 +80,7 @@ impl Ring {
         lif: &LifParams,
         a_x: f64,
         f_bump_hz: f64,
+        min_rate_hz: f64,
         ring_on: bool,
         target_hz: &mut Vec<f64>,
         scratch: &mut Vec<f64>,
@@ -91,7 +92,11 @@ impl Ring {
         drive_mv.extend(target_hz.iter().map(|&f| lif.drive_for_rate_mv(f)));
         if ring_on {
             self.mean_drive_mv(target_hz, lif.tau_syn_ms, scratch);
-            drive_mv.iter_mut().zip(scratch.iter()).for_each(|(d, r)| *d -= r);
+            for ((d, r), &f) in drive_mv.iter_mut().zip(scratch.iter()).zip(target_hz.iter()) {
+                if f >= min_rate_hz {
+                    *d -= r;
+                }
+            }
         }
     }
 }

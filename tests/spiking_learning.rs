@@ -1,0 +1,74 @@
+//! End-to-end learning of the spiking model (V4 in small), determinism, and the independence
+//! of the trajectory from navigation maps.
+
+mod common;
+
+use rayon::prelude::*;
+use spikenav::record::MemoryRecorder;
+use spikenav::rng::RunId;
+use spikenav::simulation::run_model;
+
+#[test]
+fn spiking_agent_learns_the_task_over_ten_seeds() {
+    let cfg = common::spiking_model(&["recording.map_trials=[]"]);
+    let trials = 30;
+    let runs: Vec<_> = (1..=10u64)
+        .into_par_iter()
+        .map(|seed| {
+            let mut rec = MemoryRecorder::new();
+            run_model(&cfg, RunId::new(seed, 0), trials, &mut rec, |_| {}).expect("run").trials
+        })
+        .collect();
+    let mean = |lo: usize, hi: usize, f: &dyn Fn(&spikenav::record::TrialRecord) -> f64| {
+        let v: Vec<f64> = runs.iter().flat_map(|r| r[lo - 1..hi].iter().map(f)).collect();
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    let early = mean(1, 3, &|t| t.latency as f64);
+    let late = mean(20, 30, &|t| t.latency as f64);
+    let optimal = mean(20, 30, &|t| t.optimal_latency as f64);
+    eprintln!("latency trials 1–3: {early:.1}, trials 20–30: {late:.1}, optimal {optimal:.1}");
+    assert!(late <= 3.0 * optimal, "late latency {late:.1} > 3 × optimal {optimal:.1}");
+    assert!(early >= 4.0 * late, "early latency {early:.1} not ≥ 4 × late {late:.1}");
+}
+
+#[test]
+fn same_seed_gives_bit_identical_runs_and_maps_do_not_change_the_trajectory() {
+    let run = |map_trials: &str| {
+        let cfg = common::spiking_model(&[map_trials]);
+        let mut rec = MemoryRecorder::new();
+        let s = run_model(&cfg, RunId::new(7, 3), 3, &mut rec, |_| {}).expect("run");
+        (rec, s)
+    };
+    let (a, sa) = run("recording.map_trials=[1, 2]");
+    let (b, sb) = run("recording.map_trials=[1, 2]");
+    let (c, _) = run("recording.map_trials=[]");
+    // Compared through their printed form: bit-identical, and NaN (undefined a^o) equal to NaN.
+    let same = |x: &dyn std::fmt::Debug, y: &dyn std::fmt::Debug| format!("{x:?}") == format!("{y:?}");
+    assert!(same(&a.steps, &b.steps));
+    assert!(same(&a.step_values, &b.step_values));
+    assert_eq!(sa.final_map_error_deg.to_bits(), sb.final_map_error_deg.to_bits());
+    assert!(same(&a.matrices, &b.matrices));
+    // Maps use their own stream and cells: the steps do not change.
+    assert!(same(&a.steps, &c.steps));
+    assert_eq!(a.matrices["weights/final"], c.matrices["weights/final"]);
+}
+
+#[test]
+fn phase_boundaries_are_recorded_once_per_step_in_order() {
+    let cfg = common::spiking_model(&["recording.map_trials=[]"]);
+    let mut rec = MemoryRecorder::new();
+    run_model(&cfg, RunId::new(2, 0), 3, &mut rec, |_| {}).expect("run");
+    let n = rec.steps.len();
+    let e = &rec.step_values["steps/eval_start_ms"];
+    let g = &rec.step_values["steps/generalisation_start_ms"];
+    let c = &rec.step_values["steps/cycle_end_ms"];
+    assert_eq!((e.len(), g.len(), c.len()), (n, n, n));
+    let (t_eval, t_gen) = (cfg.theta.evaluation_ms, cfg.theta.generalisation_ms);
+    for k in 0..n {
+        assert!((g[k] - e[k] - t_eval).abs() < 1e-6, "step {k}: evaluation lasts T_eval");
+        assert!((c[k] - g[k] - t_gen).abs() < 1e-6, "step {k}: generalisation lasts T_gen");
+        if k > 0 {
+            assert!(e[k] >= c[k - 1] - 1e-9, "step {k} starts after step {} ends", k - 1);
+        }
+    }
+}
