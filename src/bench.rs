@@ -110,16 +110,16 @@ pub fn run(cfg: &BenchConfig, model: &ModelConfig) -> anyhow::Result<BenchReport
     anyhow::ensure!(cfg.seconds > 0.0, "--seconds {} is out of range: allowed > 0", cfg.seconds);
     let side = ((cfg.n_pc_per_side as f64) * cfg.scale.sqrt()).round().max(1.0) as usize;
     let spacing = cfg.arena_cm / side as f64;
-    let centres = (0..side * side)
-        .map(|k| [((k % side) as f64 + 0.5) * spacing, ((k / side) as f64 + 0.5) * spacing])
-        .collect();
+    let centres =
+        (0..side * side).map(|k| [((k % side) as f64 + 0.5) * spacing, ((k / side) as f64 + 0.5) * spacing]).collect();
     let place = PlaceCells::from_centres(centres, cfg.sigma_pc_cm);
     let n_ac = ((cfg.n_ac as f64) * cfg.scale).round().max(3.0) as usize;
     let geometry = ActionRing::new(n_ac, model.action_cells.sigma_ac_deg);
     let lif = lif_params(s);
     let mut stdp = stdp_params(model);
     stdp.tau_c_ms = cfg.tau_c_ms;
-    let readout = Readout::new(&lif, &geometry, model.theta.evaluation_ms, s.baseline_rate_hz, s.gain_hz_per_q, 1.0, false);
+    let readout =
+        Readout::new(&lif, &geometry, model.theta.evaluation_ms, s.baseline_rate_hz, s.gain_hz_per_q, 1.0, false);
     let psp = readout.mv_per_q() / (cfg.rho_max_hz / 1000.0 * s.tau_syn_ms);
     let ring = Ring::new(&geometry, s.ring_excitation_mv, s.ring_inhibition_mv, s.ring_width_deg);
     let mut syn = PlasticSynapses::new(stdp.clone(), n_ac, place.len());
@@ -127,7 +127,8 @@ pub fn run(cfg: &BenchConfig, model: &ModelConfig) -> anyhow::Result<BenchReport
     let pair = stdp.a_plus * stdp.tau_plus_ms - stdp.a_minus * stdp.tau_minus_ms;
     let kappa = pair * cfg.rho_max_hz / 1000.0 * cfg.ac_rate_hz / 1000.0 * cfg.tau_c_ms;
     syn.eta_s = cfg.eta / kappa;
-    let mut net = Network::new(LifPopulation::new(lif.clone(), n_ac), PoissonPopulation::new(place.len()), syn, ring, psp);
+    let mut net =
+        Network::new(LifPopulation::new(lif.clone(), n_ac), PoissonPopulation::new(place.len()), syn, ring, psp);
 
     let mut ring_mean = Vec::new();
     net.ring.mean_drive_mv(&vec![cfg.ac_rate_hz; n_ac], lif.tau_syn_ms, &mut ring_mean);
@@ -138,12 +139,8 @@ pub fn run(cfg: &BenchConfig, model: &ModelConfig) -> anyhow::Result<BenchReport
     net.lif.reset_phases(mu, &mut rng);
     net.lif.set_drive(&drive);
 
-    let phase = Phase {
-        steps: (cfg.segment_ms / lif.dt_ms).round() as usize,
-        pc_current: true,
-        ring: true,
-        plastic: true,
-    };
+    let phase =
+        Phase { steps: (cfg.segment_ms / lif.dt_ms).round() as usize, pc_current: true, ring: true, plastic: true };
     let segments = (cfg.seconds * 1000.0 / cfg.segment_ms).round().max(1.0) as usize;
     let centre = cfg.arena_cm / 2.0;
     let dtheta = cfg.path_step_cm / cfg.path_radius_cm;

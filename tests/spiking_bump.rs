@@ -59,9 +59,18 @@ fn bump_centre_and_width_match_a_x_and_sigma_ac() {
     // Rounding a^x to the nearest cell spreads the aligned profile by Δφ/√12 in quadrature.
     let dphi = TAU / n as f64;
     let width = (w * w - dphi * dphi / 12.0).sqrt();
-    eprintln!("bump: centre error {centre_err:.2}°, width {:.2}° vs σ_AC {:.1}°", width.to_degrees(), sigma.to_degrees());
+    eprintln!(
+        "bump: centre error {centre_err:.2}°, width {:.2}° vs σ_AC {:.1}°",
+        width.to_degrees(),
+        sigma.to_degrees()
+    );
     assert!(centre_err < 1.5, "mean bump centre off by {centre_err:.2}°");
-    assert!((width - sigma).abs() < 0.08 * sigma, "bump width {:.1}° vs σ_AC {:.1}°", width.to_degrees(), sigma.to_degrees());
+    assert!(
+        (width - sigma).abs() < 0.08 * sigma,
+        "bump width {:.1}° vs σ_AC {:.1}°",
+        width.to_degrees(),
+        sigma.to_degrees()
+    );
     // Peak near bump_rate_hz.
     let peak = mean.iter().cloned().fold(0.0, f64::max);
     let want = cfg.spiking.as_ref().unwrap().bump_rate_hz;

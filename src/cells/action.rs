@@ -72,9 +72,9 @@ impl ActionRing {
     pub fn population_vector(&self, values: &[f64]) -> Option<f64> {
         debug_assert_eq!(values.len(), self.n);
         let (mut sx, mut sy) = (0.0, 0.0);
-        for i in 0..self.n {
-            sx += values[i] * self.cos[i];
-            sy += values[i] * self.sin[i];
+        for ((v, c), s) in values.iter().zip(&self.cos).zip(&self.sin) {
+            sx += v * c;
+            sy += v * s;
         }
         let norm: f64 = values.iter().map(|v| v.abs()).sum();
         // Relative threshold: the vector is zero up to rounding of its terms.

@@ -35,11 +35,17 @@ pub fn run(a: BenchArgs) -> Result<()> {
     if a.json {
         println!("{}", serde_json::to_string(&r)?);
     } else {
-        println!("spikenav bench (SPEC §7): {} place cells, {} action cells, {:.1} s simulated", r.n_pc, r.n_ac, r.sim_s);
+        println!(
+            "spikenav bench (SPEC §7): {} place cells, {} action cells, {:.1} s simulated",
+            r.n_pc, r.n_ac, r.sim_s
+        );
         println!("  wall time           {:.3} s", r.wall_s);
         println!("  sim s per wall s    {:.0}", r.realtime_factor);
         println!("  spikes/s            {:.3e}", r.spikes_per_s);
-        println!("  synaptic events/s   {:.3e}  ({:.3e} per simulated s)", r.synaptic_events_per_s, r.synaptic_events_per_sim_s);
+        println!(
+            "  synaptic events/s   {:.3e}  ({:.3e} per simulated s)",
+            r.synaptic_events_per_s, r.synaptic_events_per_sim_s
+        );
         println!("  AC rate             {:.1} Hz  ({:.0} spikes per simulated s)", r.ac_rate_hz, r.ac_spikes_per_sim_s);
         println!("  PC rate             {:.2} Hz  ({:.0} spikes per simulated s)", r.pc_rate_hz, r.pc_spikes_per_sim_s);
     }

@@ -130,19 +130,20 @@ impl SpikingConfig {
             self.a_minus * self.tau_minus_ms < self.a_plus * self.tau_plus_ms,
             "< a_plus·tau_plus_ms/tau_minus_ms (the mean tag must grow: κ > 0)",
         )?;
-        check(
-            "spiking.readout_floor_spikes",
-            self.readout_floor_spikes,
-            self.readout_floor_spikes > 0.0,
-            "> 0",
-        )?;
+        check("spiking.readout_floor_spikes", self.readout_floor_spikes, self.readout_floor_spikes > 0.0, "> 0")?;
         check("spiking.bump_min_rate_hz", self.bump_min_rate_hz, self.bump_min_rate_hz >= 0.0, "≥ 0")?;
         check("spiking.ring_width_deg", self.ring_width_deg, self.ring_width_deg > 0.0, "> 0")?;
         check("spiking.ring_excitation_mv", self.ring_excitation_mv, self.ring_excitation_mv >= 0.0, "≥ 0")?;
         check("spiking.ring_inhibition_mv", self.ring_inhibition_mv, self.ring_inhibition_mv >= 0.0, "≥ 0")?;
-        for (field, v) in [("theta.evaluation_ms", th.evaluation_ms), ("theta.generalisation_ms", th.generalisation_ms)] {
+        for (field, v) in [("theta.evaluation_ms", th.evaluation_ms), ("theta.generalisation_ms", th.generalisation_ms)]
+        {
             let steps = v / self.dt_ms;
-            check(field, v, (steps - steps.round()).abs() < 1e-6, &format!("a whole number of spiking.dt_ms = {}", self.dt_ms))?;
+            check(
+                field,
+                v,
+                (steps - steps.round()).abs() < 1e-6,
+                &format!("a whole number of spiking.dt_ms = {}", self.dt_ms),
+            )?;
         }
         Ok(())
     }
