@@ -71,6 +71,11 @@ pub fn run(a: RunArgs) -> Result<()> {
         println!("map error after trial {k}: {e:.1}°");
     }
     println!("final map error: {:.1}°", summary.final_map_error_deg);
+    if cfg.spiking.is_some() {
+        let steps: u64 = summary.trials.iter().map(|t| t.latency as u64).sum();
+        let sim_s = steps as f64 * cfg.theta.cycle_ms() / 1000.0;
+        println!("simulated {sim_s:.1} s ({steps} theta cycles): {:.0}× real time", sim_s / wall);
+    }
     println!("wrote {}", path.display());
     Ok(())
 }

@@ -140,10 +140,13 @@ pub struct LifPopulation {
     pub v: Vec<State>,
     /// Synaptic current I (mV).
     pub i_syn: Vec<State>,
-    /// Steps left in the refractory period, as f64 so that the step vectorises: a cell is free
-    /// when this is below 1. A cell that has just fired holds n_ref + ½ for one step (the marker
-    /// the spike pass looks for) and is then held for exactly n_ref steps.
-    pub refractory: Vec<State>,
+    /// Index of the first step in which the cell integrates again after a spike (it is held at
+    /// V_reset before). A whole number in the precision of the state, so the step vectorises and
+    /// needs no per-step countdown; counted from `step_index`.
+    refractory_until: Vec<State>,
+    /// Index of the next step, rebased with `refractory_until` long before it leaves the range
+    /// of whole numbers the state's float holds exactly.
+    step_index: State,
     /// V_∞ = V_rest + μ_i of the current phase (mV).
     v_inf: Vec<State>,
 }
@@ -159,7 +162,8 @@ impl LifPopulation {
             n_ref,
             v: vec![params.v_rest_mv as State; n],
             i_syn: vec![0.0; n],
-            refractory: vec![0.0; n],
+            refractory_until: vec![0.0; n],
+            step_index: 0.0,
             v_inf: vec![params.v_rest_mv as State; n],
             params,
         }
@@ -213,10 +217,10 @@ impl LifPopulation {
         if rate > 0.0 {
             let (v, r) = p.state_at_phase(drive_mv, rng.gen::<f64>() * 1000.0 / rate);
             self.v[k] = v as State;
-            self.refractory[k] = r as State;
+            self.refractory_until[k] = self.step_index + r as State;
         } else {
             self.v[k] = (p.v_reset_mv + rng.gen::<f64>() * (p.v_threshold_mv - p.v_reset_mv)) as State;
-            self.refractory[k] = 0.0;
+            self.refractory_until[k] = self.step_index;
         }
     }
 
@@ -247,24 +251,41 @@ impl LifPopulation {
 
     #[inline(always)]
     fn step_impl(&mut self, spiked: &mut Vec<u32>) {
+        // Keep the step counter well inside f32's exact integers (2^24).
+        if self.step_index >= REBASE_STEPS {
+            let shift = self.step_index;
+            self.refractory_until.iter_mut().for_each(|r| *r = (*r - shift).max(0.0));
+            self.step_index = 0.0;
+        }
+        let now = self.step_index;
         let k = StepConstants {
             a: self.a as State,
             b: self.b as State,
             d: self.d as State,
             theta: self.params.v_threshold_mv as State,
             reset: self.params.v_reset_mv as State,
-            n_ref: self.n_ref as State,
+            now,
+            until_if_fired: now + self.n_ref as State + 1.0,
         };
         let n = self.v.len();
-        let fired =
-            integrate_cells(&mut self.v[..n], &mut self.i_syn[..n], &mut self.refractory[..n], &self.v_inf[..n], &k);
-        // Only a cell that fired in this step holds more than n_ref − ½.
-        let refr = &self.refractory[..n];
+        let fired = integrate_cells(
+            &mut self.v[..n],
+            &mut self.i_syn[..n],
+            &mut self.refractory_until[..n],
+            &self.v_inf[..n],
+            &k,
+        );
         if fired > 0 {
-            spiked.extend((0..n as u32).filter(|&i| refr[i as usize] > k.n_ref));
+            // A cell fired in this step exactly when it is now held until now + n_ref + 1.
+            let until = &self.refractory_until[..n];
+            spiked.extend((0..n as u32).filter(|&i| until[i as usize] == k.until_if_fired));
         }
+        self.step_index = now + 1.0;
     }
 }
+
+/// Step counts at which the refractory clock is rebased (2^23).
+const REBASE_STEPS: State = 8_388_608.0;
 
 struct StepConstants {
     a: State,
@@ -272,24 +293,25 @@ struct StepConstants {
     d: State,
     theta: State,
     reset: State,
-    n_ref: State,
+    /// Index of this step.
+    now: State,
+    /// `refractory_until` of a cell that fires in this step.
+    until_if_fired: State,
 }
 
 /// The branch-free membrane update of one step (separate slices as arguments, so the compiler
-/// knows they do not overlap and vectorises without run-time checks).
+/// knows they do not overlap and vectorises without run-time checks). Returns the spike count.
 #[inline(always)]
-fn integrate_cells(v: &mut [State], isyn: &mut [State], refr: &mut [State], vinf: &[State], c: &StepConstants) -> u64 {
+fn integrate_cells(v: &mut [State], isyn: &mut [State], until: &mut [State], vinf: &[State], c: &StepConstants) -> u64 {
     let mut fired = 0u32;
-    for (((v, isyn), refr), &vinf) in v.iter_mut().zip(isyn.iter_mut()).zip(refr.iter_mut()).zip(vinf) {
+    for (((v, isyn), until), &vinf) in v.iter_mut().zip(isyn.iter_mut()).zip(until.iter_mut()).zip(vinf) {
         let i = *isyn;
         *isyn = i * c.d;
-        let r = *refr;
         let vn = vinf + (*v - vinf) * c.a + i * c.b;
-        let free = r < 1.0;
+        let free = *until <= c.now;
         let fire = free & (vn >= c.theta);
         *v = if free & !fire { vn } else { c.reset };
-        let left = if free { 0.0 } else { r - 1.0 };
-        *refr = if fire { c.n_ref + 0.5 } else { left };
+        *until = if fire { c.until_if_fired } else { *until };
         fired += fire as u32;
     }
     fired as u64

@@ -296,7 +296,10 @@ impl PlasticSynapses {
                 }
             }
         }
-        self.post.spike(i, t_ms);
+        // The post trace y only serves the LTD term: kept only when A_- > 0.
+        if self.p.a_minus > 0.0 {
+            self.post.spike(i, t_ms);
+        }
     }
 
     /// Add the current of a spike of place cell j at time t to the synaptic currents of the

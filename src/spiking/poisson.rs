@@ -38,16 +38,19 @@ impl PoissonPopulation {
 
     /// Rates (Hz) from time `t_ms` on: `rates_hz[j] = ρ_max · r_j`. Redraws every next spike.
     pub fn set_rates<R: Rng>(&mut self, t_ms: f64, rates_hz: impl IntoIterator<Item = f64>, rng: &mut R) {
-        self.heap.clear();
+        let mut keys = std::mem::take(&mut self.heap).into_vec();
+        keys.clear();
         for (j, (slot, r)) in self.rate_per_ms.iter_mut().zip(rates_hz).enumerate() {
             *slot = r / 1000.0;
             if *slot > 0.0 {
                 let next = t_ms + <Exp1 as Distribution<f64>>::sample(&Exp1, rng) / *slot;
                 if next.is_finite() {
-                    self.heap.push(Reverse(Key(next.to_bits(), j as u32)));
+                    keys.push(Reverse(Key(next.to_bits(), j as u32)));
                 }
             }
         }
+        // O(n) heapify rather than n pushes.
+        self.heap = BinaryHeap::from(keys);
     }
 
     /// Every spike before `t_end_ms`, in time order, as (time ms, cell) into `out`.
