@@ -297,6 +297,7 @@ impl Agent for SpikingAgent {
         if self.no_trace {
             self.net.syn.clear_tags(t);
         }
+        self.net.syn.restart_post_trace(t);
         self.net.ring.bump_drive(
             &self.geometry,
             &self.net.lif.params,

@@ -127,21 +127,31 @@ impl StdpParams {
     }
 
     /// κ: the expected tag c_ij, per unit of ²r_i · r_j, `delay_ms` after the end of one
-    /// generalisation phase of length `t_gen_ms` in which place cell j fires at `ρ_max r_j` and
-    /// action cell i at `f_bump ²r_i`, independently (the PC→AC current is off there).
-    /// For independent Poisson-like trains the mean tag rate is `(A_+ τ_+ − A_- τ_-) ν_pre ν_post`,
-    /// and the part added at time t has decayed by `e^{−(t_D − t)/τ_c}` at the dopamine time t_D:
+    /// generalisation phase of length T = `t_gen_ms` in which place cell j fires at `ρ_max r_j` and
+    /// action cell i at `f_bump ²r_i`, independently (the PC→AC current is off there). Analytic,
+    /// not calibrated (checked against simulated tags in `tests/spiking_kappa.rs`).
     ///
-    /// `κ = (A_+ τ_+ − A_- τ_-) ρ_max f_bump · τ_c (1 − e^{−T_gen/τ_c}) e^{−delay/τ_c}`
-    /// (`· T_gen` for τ_c = 0). Analytic, not calibrated.
+    /// For independent trains the LTP rate is `A_+ ν_pre ⟨x⟩ = A_+ τ_+ ν_pre ν_post` (the pre
+    /// trace runs through the evaluation phase, so it is stationary); the part added at time t
+    /// has decayed by `e^{−(t_D − t)/τ_c}` at the dopamine time t_D, which gives the window
+    /// `W = τ_c (1 − e^{−T/τ_c}) e^{−delay/τ_c}` (T for τ_c = 0). The post trace restarts at each
+    /// generalisation phase ([`PlasticSynapses::restart_post_trace`]), so the LTD term sees
+    /// `⟨y(s)⟩ = τ_- ν_post (1 − e^{−s/τ_-})`:
+    ///
+    /// `κ = ρ_max f_bump · (A_+ τ_+ W − A_- τ_- (W − V))`,
+    /// `V = e^{−(T + delay)/τ_c} (1 − e^{−kT})/k`, `k = 1/τ_- − 1/τ_c`.
     pub fn expected_tag_per_unit(&self, rho_max_hz: f64, f_bump_hz: f64, t_gen_ms: f64, delay_ms: f64) -> f64 {
-        let pair = self.a_plus * self.tau_plus_ms - self.a_minus * self.tau_minus_ms;
-        let window = if self.tau_c_ms > 0.0 {
+        let inv_c = self.inv_tau_c();
+        let w = if self.tau_c_ms > 0.0 {
             self.tau_c_ms * (1.0 - (-t_gen_ms / self.tau_c_ms).exp()) * (-delay_ms / self.tau_c_ms).exp()
         } else {
             t_gen_ms
         };
-        pair * (rho_max_hz / 1000.0) * (f_bump_hz / 1000.0) * window
+        let k = 1.0 / self.tau_minus_ms - inv_c;
+        let v = (-(t_gen_ms + delay_ms) * inv_c).exp()
+            * if k.abs() < 1e-12 { t_gen_ms } else { (1.0 - (-k * t_gen_ms).exp()) / k };
+        let pair = self.a_plus * self.tau_plus_ms * w - self.a_minus * self.tau_minus_ms * (w - v);
+        pair * (rho_max_hz / 1000.0) * (f_bump_hz / 1000.0)
     }
 }
 
@@ -257,6 +267,14 @@ impl PlasticSynapses {
         }
         self.tag.iter_mut().for_each(|c| *c = 0.0);
         self.tag_t0_ms = t_ms;
+    }
+
+    /// Restart the post traces (y = 0) at time t: the agent does this at the start of each
+    /// generalisation phase, so that LTD pairs place-cell spikes only with action-cell spikes
+    /// of the phase in which tags may change, not with the evaluation phase's baseline firing.
+    pub fn restart_post_trace(&mut self, t_ms: f64) {
+        self.post.scaled.iter_mut().for_each(|y| *y = 0.0);
+        self.post.t0_ms = t_ms;
     }
 
     /// A spike of place cell j at time t: pre trace, and the LTD tag term when `plastic` and
