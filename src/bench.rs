@@ -54,7 +54,9 @@ pub struct BenchConfig {
     /// Wanted action-cell rate (Hz), SPEC §7: 25–30 Hz; the uniform bias is the inverse f–I
     /// curve of it minus the ring's mean drive at that rate.
     pub ac_rate_hz: f64,
-    /// Learning rate η; the pulses use η_s = η/κ with κ the expected tag per pair at these rates.
+    /// Learning rate η; the pulses use η_s = η/(κ·K) with κ the expected tag per pair at these
+    /// rates and K the scale: K times more place cells are active at each position, so the
+    /// division keeps the drive's random walk (and with it the AC rate) the same at every scale.
     pub eta: f64,
     pub seed: u64,
 }
@@ -126,7 +128,7 @@ pub fn run(cfg: &BenchConfig, model: &ModelConfig) -> anyhow::Result<BenchReport
     // κ at the workload's rates: a pulse moves a pair by about η δ ²r r, as in the agent.
     let pair = stdp.a_plus * stdp.tau_plus_ms - stdp.a_minus * stdp.tau_minus_ms;
     let kappa = pair * cfg.rho_max_hz / 1000.0 * cfg.ac_rate_hz / 1000.0 * cfg.tau_c_ms;
-    syn.eta_s = cfg.eta / kappa;
+    syn.eta_s = cfg.eta / (kappa * cfg.scale);
     let mut net =
         Network::new(LifPopulation::new(lif.clone(), n_ac), PoissonPopulation::new(place.len()), syn, ring, psp);
 
