@@ -59,10 +59,15 @@ fn main() -> anyhow::Result<()> {
         let (l2030, o2030) = block(20, trials);
         let cens: usize = runs.iter().map(|(r, _)| r.trials.iter().filter(|t| t.censored).count()).sum();
         let maps: f64 = runs.iter().map(|(r, _)| r.final_map_error_deg).sum::<f64>() / n;
+        let map10: f64 = runs
+            .iter()
+            .map(|(r, _)| r.map_errors_deg.iter().find(|(k, _)| *k == 10).map_or(f64::NAN, |m| m.1))
+            .sum::<f64>()
+            / n;
         let steps: usize = runs.iter().map(|(_, s)| s).sum();
         let sim_s = steps as f64 * cfg.theta.cycle_ms() / 1000.0;
         println!(
-            "  ratio 20-{trials}: {:.2}x optimal; trials 1-3 / 20-{trials}: {:.1}x; censored {cens}; final map error {maps:.1} deg; {steps} steps, {sim_s:.0} sim s in {wall:.1} wall s",
+            "  ratio 20-{trials}: {:.2}x optimal; trials 1-3 / 20-{trials}: {:.1}x; censored {cens}; map error after trial 10 {map10:.1} deg, final {maps:.1} deg; {steps} steps, {sim_s:.0} sim s in {wall:.1} wall s",
             l2030 / o2030,
             (l13 / 3.0) / (l2030 / (trials - 19) as f64),
         );

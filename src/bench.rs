@@ -120,8 +120,15 @@ pub fn run(cfg: &BenchConfig, model: &ModelConfig) -> anyhow::Result<BenchReport
     let lif = lif_params(s);
     let mut stdp = stdp_params(model);
     stdp.tau_c_ms = cfg.tau_c_ms;
-    let readout =
-        Readout::new(&lif, &geometry, model.theta.evaluation_ms, s.baseline_rate_hz, s.gain_hz_per_q, 1.0, false);
+    let readout = Readout::new(
+        &lif,
+        &geometry,
+        model.theta.evaluation_ms,
+        s.baseline_rate_hz,
+        s.gain_hz_per_q,
+        s.readout_floor_spikes,
+        false,
+    );
     let psp = readout.mv_per_q() / (cfg.rho_max_hz / 1000.0 * s.tau_syn_ms);
     let ring = Ring::new(&geometry, s.ring_excitation_mv, s.ring_inhibition_mv, s.ring_width_deg);
     let mut syn = PlasticSynapses::new(stdp.clone(), n_ac, place.len());
