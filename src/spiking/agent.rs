@@ -180,7 +180,9 @@ impl SpikingAgent {
     pub fn now_ms(&self) -> f64 {
         self.net.now_ms
     }
-    /// The tags c_ij brought up to the current time (row-major N_AC × N_PC).
+    /// The tags c_ij brought up to the current time (row-major N_AC × N_PC). Takes `&mut self`
+    /// because bringing them up to date rescales the stored matrix to the present (a cheap
+    /// closed-form step, see [`super::plasticity`]); the values the agent learns from do not change.
     pub fn tags(&mut self) -> &[f64] {
         let t = self.net.now_ms;
         self.net.syn.tags_at(t)

@@ -12,6 +12,22 @@
 //! | [`network`] | one phase of the theta cycle, step by step |
 //! | [`agent`] | [`SpikingAgent`]: the theta cycle as an [`crate::agent::Agent`] |
 
+//!
+//! SPEC §4's list of what a spiking implementation needs, and where each lives (all options of
+//! `[spiking]` in `models/spiking.toml`, with their measured figures there):
+//!
+//! - evaluation baseline ≈100 Hz and gain ≈150 Hz per unit of Q: `baseline_rate_hz`,
+//!   `gain_hz_per_q`; the bias is the closed-form inverse f–I curve of the baseline ([`lif`]);
+//! - Q̂ by the analytic inverse f–I curve, then σ_AC smoothing: [`readout`], `smooth_q`;
+//! - synaptic currents zeroed and membrane phases redrawn at each evaluation:
+//!   `reset_at_evaluation` (and `reset_at_generalisation` for the bump phase);
+//! - PC→AC current off in the generalisation phase, pre traces still running:
+//!   `pc_current_in_generalisation`; tags grow only in that phase ([`network::Phase`]);
+//! - η_s = η/κ with κ analytic ([`plasticity::StdpParams::expected_tag_per_unit`]), checked
+//!   against simulated tags in `tests/spiking_kappa.rs`: `eta_from_kappa`;
+//! - signed weights in rate-model units (mapping in [`agent`]); dopamine pulse or decaying
+//!   (`dopamine`, `tau_d_ms`); τ_c = 0 gives tags that hold only the current cycle.
+
 pub mod agent;
 pub mod lif;
 pub mod network;
