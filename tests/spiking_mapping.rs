@@ -32,7 +32,10 @@ fn rate_weights_read_out_by_the_spiking_agent_give_the_rate_directions() {
         }
     }
     let mean = errs.iter().sum::<f64>() / errs.len() as f64;
-    eprintln!("mean angle between rate and spiking read-out of the same weights: {mean:.1}° over {} points", errs.len());
+    eprintln!(
+        "mean angle between rate and spiking read-out of the same weights: {mean:.1}° over {} points",
+        errs.len()
+    );
     assert!(errs.len() == pts.len());
     assert!(mean < 15.0, "mean angle {mean:.1}°");
 }
