@@ -63,6 +63,7 @@ fn phase_boundaries_are_recorded_once_per_step_in_order() {
     let g = &rec.step_values["steps/generalisation_start_ms"];
     let c = &rec.step_values["steps/cycle_end_ms"];
     assert_eq!((e.len(), g.len(), c.len()), (n, n, n));
+    assert_eq!(rec.step_values["steps/q_taken"].len(), n);
     let (t_eval, t_gen) = (cfg.theta.evaluation_ms, cfg.theta.generalisation_ms);
     for k in 0..n {
         assert!((g[k] - e[k] - t_eval).abs() < 1e-6, "step {k}: evaluation lasts T_eval");

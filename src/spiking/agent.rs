@@ -294,6 +294,7 @@ impl Agent for SpikingAgent {
 
     fn act(&mut self, a_x: f64, rec: &mut dyn Recorder) {
         self.q_taken = self.geometry.interpolate(&self.q_hat, a_x);
+        rec.step_value("steps/q_taken", self.q_taken);
         let t = self.net.now_ms;
         rec.step_value("steps/generalisation_start_ms", t);
         if self.no_trace {
