@@ -249,8 +249,10 @@ impl LifPopulation {
         self.step_impl(spiked);
     }
 
+    /// [`Self::step`] without the CPU-feature dispatch, for callers that did it once for a
+    /// whole phase (it is then compiled with their features).
     #[inline(always)]
-    fn step_impl(&mut self, spiked: &mut Vec<u32>) {
+    pub(crate) fn step_impl(&mut self, spiked: &mut Vec<u32>) {
         // Keep the step counter well inside f32's exact integers (2^24).
         if self.step_index >= REBASE_STEPS {
             let shift = self.step_index;

@@ -130,7 +130,7 @@ impl Network {
                 self.log.pc_ids.extend(self.pc_buf.iter().map(|s| s.1 as u64));
             }
             self.spiked.clear();
-            self.lif.step(&mut self.spiked);
+            self.lif.step_impl(&mut self.spiked);
             for &i in &self.spiked {
                 let i = i as usize;
                 self.counts[i] += 1;
