@@ -54,6 +54,42 @@ fn same_seed_gives_bit_identical_runs_and_maps_do_not_change_the_trajectory() {
 }
 
 #[test]
+fn looking_at_the_tags_every_step_changes_nothing() {
+    use spikenav::agent::{Agent, Outcome};
+    use spikenav::record::NullRecorder;
+    use spikenav::spiking::SpikingAgent;
+    let cfg = common::spiking_model(&[]);
+    let steps = |look: bool| {
+        let mut a = SpikingAgent::new(&cfg, RunId::new(9, 0));
+        let mut rec = NullRecorder;
+        a.begin_trial(1, false, &mut rec);
+        let mut pos = [20.0, 20.0];
+        let mut out = vec![];
+        for k in 0..40 {
+            let a_o = a.evaluate(pos, &mut rec).unwrap_or(0.0);
+            a.act(a_o, &mut rec);
+            if look {
+                let _ = a.tags().iter().sum::<f64>();
+            }
+            let next = [pos[0] + 5.0 * a_o.cos(), pos[1] + 5.0 * a_o.sin()];
+            let o = Outcome {
+                position: next,
+                reward: if k % 7 == 0 { -0.2 } else { 0.0 },
+                terminal: false,
+                direct_reward: k % 7 == 0,
+            };
+            out.push(a.learn(&o, &mut rec).to_bits());
+            pos = [next[0].clamp(1.0, 79.0), next[1].clamp(1.0, 79.0)];
+        }
+        (out, a.weights().data.to_vec())
+    };
+    let (d1, w1) = steps(false);
+    let (d2, w2) = steps(true);
+    assert_eq!(d1, d2);
+    assert!(w1.iter().zip(&w2).all(|(a, b)| a.to_bits() == b.to_bits()));
+}
+
+#[test]
 fn phase_boundaries_are_recorded_once_per_step_in_order() {
     let cfg = common::spiking_model(&["recording.map_trials=[]"]);
     let mut rec = MemoryRecorder::new();

@@ -73,6 +73,7 @@ pub struct SpikingAgent {
     learning_frozen: bool,
     attributes_written: bool,
     bump_rates_hz: Vec<f64>,
+    tag_view: Vec<f64>,
     r: Vec<f64>,
     target_hz: Vec<f64>,
     scratch: Vec<f64>,
@@ -159,6 +160,7 @@ impl SpikingAgent {
             learning_frozen: false,
             attributes_written: false,
             bump_rates_hz: vec![0.0; n_ac],
+            tag_view: Vec::new(),
             r: Vec::new(),
             target_hz: Vec::new(),
             scratch: Vec::new(),
@@ -180,12 +182,13 @@ impl SpikingAgent {
     pub fn now_ms(&self) -> f64 {
         self.net.now_ms
     }
-    /// The tags c_ij brought up to the current time (row-major N_AC × N_PC). Takes `&mut self`
-    /// because bringing them up to date rescales the stored matrix to the present (a cheap
-    /// closed-form step, see [`super::plasticity`]); the values the agent learns from do not change.
+    /// The tags c_ij brought up to the current time (row-major N_AC × N_PC), in a buffer of
+    /// the agent's (hence `&mut self`): the stored tags are not touched, so a run that looks at
+    /// its tags every step (shadow mode) stays bit-identical to one that does not.
     pub fn tags(&mut self) -> &[f64] {
         let t = self.net.now_ms;
-        self.net.syn.tags_at(t)
+        self.net.syn.tags_at_into(t, &mut self.tag_view);
+        &self.tag_view
     }
     /// Q̂ of the last evaluation phase (the agent's own, not a map's).
     pub fn q_hat(&self) -> &[f64] {

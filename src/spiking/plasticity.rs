@@ -246,7 +246,16 @@ impl PlasticSynapses {
         }
     }
 
-    /// The tags c_ij at time t, row-major N_AC × N_PC.
+    /// The tags c_ij at time t, row-major N_AC × N_PC, written into `out`. Reads only: the
+    /// stored tags keep their reference time, so observing them changes nothing, not even the
+    /// rounding of what the agent learns from.
+    pub fn tags_at_into(&self, t_ms: f64, out: &mut Vec<f64>) {
+        let f = self.tag_factor(t_ms);
+        out.clear();
+        out.extend(self.tag.iter().map(|c| c * f));
+    }
+
+    /// The tags c_ij at time t (rescales the stored tags to t; tests and tools).
     pub fn tags_at(&mut self, t_ms: f64) -> &[f64] {
         self.rebase_tags(t_ms);
         &self.tag
