@@ -7,6 +7,7 @@
 //! recorder.
 
 pub mod agent;
+pub mod bench;
 pub mod cells;
 pub mod cli;
 pub mod config;
@@ -15,5 +16,6 @@ pub mod rate;
 pub mod record;
 pub mod rng;
 pub mod simulation;
+pub mod spiking;
 pub mod stats;
 pub mod task;

@@ -1,5 +1,6 @@
 //! The command line: one subcommand per file.
 
+pub mod bench;
 pub mod experiment;
 pub mod merge;
 pub mod run;
@@ -29,6 +30,8 @@ pub enum Command {
     /// Compare two summary files dataset by dataset (reproducibility checks).
     #[command(hide = true)]
     CompareSummaries(merge::CompareArgs),
+    /// Run the SPEC §7 reference performance workload.
+    Bench(bench::BenchArgs),
 }
 
 pub fn main() -> anyhow::Result<()> {
@@ -38,5 +41,6 @@ pub fn main() -> anyhow::Result<()> {
         Command::Experiment(a) => experiment::run(a),
         Command::Merge(a) => merge::run(a),
         Command::CompareSummaries(a) => merge::compare(a),
+        Command::Bench(a) => bench::run(a),
     }
 }

@@ -1,5 +1,5 @@
-//! Helpers shared by the experiment tests: a scratch folder, a small rate-model experiment
-//! and the binary under test.
+//! Helpers shared by the integration tests: a scratch folder, a small rate-model experiment,
+//! the binary under test and the shipped models.
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
@@ -77,4 +77,18 @@ pub fn s(p: &Path) -> &str {
 pub fn assert_same_summary(a: &Path, b: &Path) {
     let diffs = spikenav::experiment::compare::compare_files(a, b).unwrap();
     assert!(diffs.is_empty(), "{} vs {}:\n{}", a.display(), b.display(), diffs.join("\n"));
+}
+
+/// The repository's spiking model with `overrides`.
+pub fn spiking_model(overrides: &[&str]) -> spikenav::config::ModelConfig {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/models/spiking.toml");
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    spikenav::config::ModelConfig::load(std::path::Path::new(path), &o).expect("models/spiking.toml loads")
+}
+
+/// The repository's rate model with `overrides`, parsed.
+pub fn rate_model_config(overrides: &[&str]) -> spikenav::config::ModelConfig {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/models/rate.toml");
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    spikenav::config::ModelConfig::load(std::path::Path::new(path), &o).expect("models/rate.toml loads")
 }
