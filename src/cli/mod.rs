@@ -2,6 +2,7 @@
 
 pub mod run;
 pub mod table;
+pub mod validate;
 
 use clap::{Parser, Subcommand};
 
@@ -20,11 +21,19 @@ pub struct Cli {
 pub enum Command {
     /// Run one agent on the navigation task and write its run file.
     Run(run::RunArgs),
+    /// Validate the spiking model against the rate model (V1–V5); non-zero exit on failure.
+    Validate(validate::ValidateArgs),
 }
 
 pub fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Run(a) => run::run(a),
+        Command::Validate(a) => {
+            if !validate::run(a)? {
+                std::process::exit(1);
+            }
+            Ok(())
+        }
     }
 }

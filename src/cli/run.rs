@@ -1,6 +1,8 @@
 //! `spikenav run MODEL.toml`: one agent, one run file.
 
-use crate::config::ModelConfig;
+use crate::config::{ModelConfig, ModelKind};
+use crate::task::run_trials;
+use crate::validate::ShadowAgent;
 use crate::record::RunFile;
 use crate::rng::RunId;
 use crate::simulation::run_model;
@@ -32,6 +34,10 @@ pub struct RunArgs {
     /// Trials whose spikes are recorded: a list such as `1,10,50`, or `all` (spiking model).
     #[arg(long, value_name = "LIST|all")]
     pub record_spikes: Option<String>,
+    /// Run the rate model alongside on the spiking agent's own experience (spiking model only)
+    /// and record tag–trace correlation, greedy-angle difference and both Q per step.
+    #[arg(long)]
+    pub shadow: bool,
 }
 
 /// `--record-spikes 1,10,50` / `all` as `recording.*` overrides.

@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# The whole test suite, on a fresh Debian machine with the Rust toolchain: installs what is
+# missing (libhdf5-dev and pkg-config via apt, the analysis venv via pip; the SLURM test
+# installs slurm-wlm and munge itself), then runs formatting, lints and every test in release
+# mode (the statistical and learning tests need optimised code).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/ensure-system.sh
+scripts/ensure-venv.sh >/dev/null
+cargo fmt --check
+cargo clippy --release --all-targets -- -D warnings
+cargo test --release -- --include-ignored

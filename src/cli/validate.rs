@@ -1,0 +1,43 @@
+//! `spikenav validate [--quick] [--out FILE.h5]`: V1–V5 as a table with tolerances; exit status
+//! non-zero when a figure is outside its tolerance.
+
+use crate::config::{ModelConfig, ModelKind};
+use crate::validate::{output, validate, ValidationPlan};
+use anyhow::Result;
+use clap::Args;
+use std::path::PathBuf;
+use std::time::Instant;
+
+#[derive(Args, Debug)]
+pub struct ValidateArgs {
+    /// The spiking model to validate (its rate twin shares every shared section).
+    #[arg(long, default_value = "models/spiking.toml")]
+    pub model: PathBuf,
+    /// The reduced plan that fits in a minute (part of the test suite).
+    #[arg(long)]
+    pub quick: bool,
+    /// Write the figures and series to this HDF5 file.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Override a model parameter (repeatable).
+    #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+    pub set: Vec<String>,
+}
+
+/// Returns whether every figure passed.
+pub fn run(a: ValidateArgs) -> Result<bool> {
+    let cfg = ModelConfig::load(&a.model, &a.set)?;
+    anyhow::ensure!(cfg.model.kind == ModelKind::Spiking, "{}: validate needs a spiking model (model.kind = \"spiking\")", a.model.display());
+    let plan = if a.quick { ValidationPlan::quick() } else { ValidationPlan::full() };
+    let t0 = Instant::now();
+    let (report, series) = validate(&cfg, &plan, |stage| eprintln!("[{:6.1} s] {stage}", t0.elapsed().as_secs_f64()));
+    println!("validation ({}) of {} in {:.1} s", if a.quick { "quick" } else { "full" }, a.model.display(), t0.elapsed().as_secs_f64());
+    print!("{}", report.table());
+    if let Some(out) = &a.out {
+        output::write(out, &report, &series, &cfg.to_toml_string(), a.quick)?;
+        println!("wrote {}", out.display());
+    }
+    let ok = report.all_pass();
+    println!("{}", if ok { "all figures within tolerance" } else { "SOME FIGURES OUTSIDE TOLERANCE" });
+    Ok(ok)
+}

@@ -1,0 +1,282 @@
+//! Validation of the spiking model against the rate model it implements (SPEC §4, V1–V5).
+//! Each figure is computed from real runs, printed beside its tolerance and stored as an
+//! attribute of `/validation`, with the curves and per-step series as datasets (layout in
+//! `analysis/VALIDATION_LAYOUT.md`).
+//!
+//! It reaches the models through their public interface only: the [`Agent`] trait, the
+//! shadow pair and the spiking agent's read-outs (tags, bump rates, frozen weights).
+
+pub mod figures;
+pub mod output;
+pub mod shadow;
+
+pub use figures::{Figure, ValidationReport};
+pub use shadow::ShadowAgent;
+
+use crate::agent::Agent;
+use crate::config::ModelConfig;
+use crate::rate::RateAgent;
+use crate::record::{MemoryRecorder, NullRecorder};
+use crate::rng::{Purpose, RunId};
+use crate::spiking::SpikingAgent;
+use crate::stats::{mean, quantile};
+use crate::task::map::sample_points;
+use crate::task::{run_trials, Arena, NavigationMap, TrialSummary};
+use crate::cells::action::{angle_diff, circular_distance};
+use rand::Rng;
+use rayon::prelude::*;
+use std::f64::consts::TAU;
+
+/// How much work each figure gets.
+#[derive(Debug, Clone)]
+pub struct ValidationPlan {
+    /// Base seed; replicate r uses the streams of (seed, r).
+    pub seed: u64,
+    /// V1: shadow runs (seeds × trials).
+    pub v1_seeds: u64,
+    pub v1_trials: usize,
+    /// V2: rate-trained weight matrices frozen into both models, and the trials that train them.
+    pub v2_seeds: u64,
+    pub v2_training_trials: usize,
+    /// V3: generalisation phases sampled at random positions and actions.
+    pub v3_samples: usize,
+    /// V4/V5: learning runs per model (seeds × trials); maps after `v5_trials`.
+    pub v4_seeds: u64,
+    pub v4_trials: usize,
+    pub v5_trials: [usize; 2],
+}
+
+impl ValidationPlan {
+    /// Fits in a minute on two cores; part of the test suite.
+    pub fn quick() -> Self {
+        Self {
+            seed: 2003,
+            v1_seeds: 4,
+            v1_trials: 10,
+            v2_seeds: 3,
+            v2_training_trials: 30,
+            v3_samples: 300,
+            v4_seeds: 10,
+            v4_trials: 50,
+            v5_trials: [10, 50],
+        }
+    }
+
+    /// What the README cites.
+    pub fn full() -> Self {
+        Self {
+            seed: 2003,
+            v1_seeds: 20,
+            v1_trials: 30,
+            v2_seeds: 10,
+            v2_training_trials: 30,
+            v3_samples: 3000,
+            v4_seeds: 40,
+            v4_trials: 50,
+            v5_trials: [10, 50],
+        }
+    }
+}
+
+/// Per-step and per-point series behind the figures (for `--out` and `analysis/compare.py`).
+#[derive(Debug, Clone, Default)]
+pub struct ValidationSeries {
+    pub v1_corr: Vec<f64>,
+    pub v2_angle_deg: Vec<f64>,
+    /// Mean bump rate (Hz) vs offset from a^x (deg), and the fitted curve.
+    pub v3_offset_deg: Vec<f64>,
+    pub v3_rate_hz: Vec<f64>,
+    pub v3_centre_err_deg: Vec<f64>,
+    /// seeds × trials, row-major.
+    pub v4_latency_rate: Vec<f64>,
+    pub v4_latency_spiking: Vec<f64>,
+    pub v4_optimal: Vec<f64>,
+    pub v4_shape: (usize, usize),
+    /// Final maps of replicate 0 of each model.
+    pub v5_map_rate: Option<NavigationMap>,
+    pub v5_map_spiking: Option<NavigationMap>,
+}
+
+/// V1: correlation of tags and traces along the spiking agent's own trajectories.
+pub fn v1_tags_vs_traces(cfg: &ModelConfig, plan: &ValidationPlan) -> Vec<f64> {
+    let per_seed: Vec<Vec<f64>> = (0..plan.v1_seeds)
+        .into_par_iter()
+        .map(|r| {
+            let run = RunId::new(plan.seed, r);
+            let mut agent = ShadowAgent::new(cfg, run);
+            let mut rec = MemoryRecorder::new();
+            run_trials(cfg, run, plan.v1_trials, &mut agent, &mut rec, |_| {});
+            rec.step_values.remove("shadow/corr_tag_trace").unwrap_or_default()
+        })
+        .collect();
+    per_seed.into_iter().flatten().filter(|c| c.is_finite()).collect()
+}
+
+/// V2: the same rate-trained weights frozen into both models; angle between their greedy
+/// directions over the navigation-map grid.
+pub fn v2_readout(cfg: &ModelConfig, plan: &ValidationPlan) -> Vec<f64> {
+    let arena = Arena::new(&cfg.task);
+    let points = sample_points(&arena, cfg.navigation_map.n_per_side);
+    let per_seed: Vec<Vec<f64>> = (0..plan.v2_seeds)
+        .into_par_iter()
+        .map(|r| {
+            let run = RunId::new(plan.seed, 1000 + r);
+            let mut rate = RateAgent::new(cfg, run);
+            run_trials(cfg, run, plan.v2_training_trials, &mut rate, &mut NullRecorder, |_| {});
+            let mut spiking = SpikingAgent::new(cfg, run);
+            spiking.set_weights(rate.weights().data);
+            spiking.set_frozen(true);
+            points
+                .iter()
+                .map(|&p| match (rate.greedy_direction(p), spiking.greedy_direction(p)) {
+                    (Some(a), Some(b)) => circular_distance(a, b).to_degrees(),
+                    _ => 90.0,
+                })
+                .collect()
+        })
+        .collect();
+    per_seed.into_iter().flatten().collect()
+}
+
+/// V3: the generalisation bump. Returns (offsets deg, mean rate Hz per offset bin, per-sample
+/// centre errors deg).
+pub fn v3_bump(cfg: &ModelConfig, plan: &ValidationPlan) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let run = RunId::new(plan.seed, 2000);
+    let mut agent = SpikingAgent::new(cfg, run);
+    agent.set_frozen(true);
+    let mut rng = run.stream(Purpose::Aux);
+    let arena = Arena::new(&cfg.task);
+    let n = cfg.action_cells.n_ac;
+    let bin = TAU / n as f64;
+    let mut sum = vec![0.0; n];
+    let mut count = vec![0usize; n];
+    let mut centre_err = Vec::with_capacity(plan.v3_samples);
+    let ring = crate::cells::ActionRing::new(n, cfg.action_cells.sigma_ac_deg);
+    let mut rec = NullRecorder;
+    for k in 0..plan.v3_samples {
+        agent.begin_trial(k + 1, false, &mut rec);
+        let pos = arena.random_start(&mut rng);
+        agent.evaluate(pos, &mut rec);
+        let a_x = rng.gen::<f64>() * TAU;
+        agent.act(a_x, &mut rec);
+        let rates = agent.last_bump_rates();
+        if let Some(c) = ring.population_vector(rates) {
+            centre_err.push(circular_distance(c, a_x).to_degrees());
+        } else {
+            centre_err.push(180.0);
+        }
+        for (i, &r) in rates.iter().enumerate() {
+            let d = angle_diff(ring.preferred(i), a_x);
+            let b = (((d + std::f64::consts::PI) / bin).round() as usize) % n;
+            sum[b] += r;
+            count[b] += 1;
+        }
+    }
+    let offsets: Vec<f64> = (0..n).map(|b| (b as f64 * bin - std::f64::consts::PI).to_degrees()).collect();
+    let profile: Vec<f64> = sum.iter().zip(&count).map(|(s, &c)| if c > 0 { s / c as f64 } else { 0.0 }).collect();
+    (offsets, profile, centre_err)
+}
+
+/// Fit `b + A·exp(−Δ²/2σ²)` to a profile: grid search over σ (0.1° steps), (b, A) by linear
+/// least squares. Returns (σ in deg, centre offset in deg from a moment of the fit residual-free
+/// peak, b, A).
+pub fn fit_gaussian(offsets_deg: &[f64], rates: &[f64]) -> (f64, f64, f64) {
+    let mut best = (f64::INFINITY, f64::NAN, 0.0, 0.0);
+    let mut sigma = 2.0;
+    while sigma <= 120.0 {
+        let g: Vec<f64> = offsets_deg.iter().map(|d| (-d * d / (2.0 * sigma * sigma)).exp()).collect();
+        // Normal equations for rates ≈ b + A g.
+        let n = g.len() as f64;
+        let (sg, sgg) = (g.iter().sum::<f64>(), g.iter().map(|x| x * x).sum::<f64>());
+        let (sr, sgr) = (rates.iter().sum::<f64>(), g.iter().zip(rates).map(|(a, b)| a * b).sum::<f64>());
+        let det = n * sgg - sg * sg;
+        if det.abs() > 1e-12 {
+            let a = (n * sgr - sg * sr) / det;
+            let b = (sr - a * sg) / n;
+            let sse: f64 = g.iter().zip(rates).map(|(gi, ri)| (b + a * gi - ri).powi(2)).sum();
+            if sse < best.0 {
+                best = (sse, sigma, b, a);
+            }
+        }
+        sigma += 0.1;
+    }
+    (best.1, best.2, best.3)
+}
+
+/// V4/V5: both models learning over seeds, with maps after the trials of `plan.v5_trials`;
+/// each run's final navigation map comes along.
+pub fn v4_learning(cfg: &ModelConfig, plan: &ValidationPlan) -> (Vec<(TrialSummary, NavigationMap)>, Vec<(TrialSummary, NavigationMap)>) {
+    let mut cfg = cfg.clone();
+    cfg.recording.map_trials = plan.v5_trials.to_vec();
+    cfg.recording.spike_trials.clear();
+    cfg.recording.spike_all_trials = false;
+    let jobs: Vec<(bool, u64)> = (0..plan.v4_seeds).flat_map(|r| [(false, r), (true, r)]).collect();
+    let results: Vec<(bool, (TrialSummary, NavigationMap))> = jobs
+        .into_par_iter()
+        .map(|(spiking, r)| {
+            let run = RunId::new(plan.seed, r);
+            let mut agent: Box<dyn Agent> =
+                if spiking { Box::new(SpikingAgent::new(&cfg, run)) } else { Box::new(RateAgent::new(&cfg, run)) };
+            let mut rec = MemoryRecorder::new();
+            let summary = run_trials(&cfg, run, plan.v4_trials, agent.as_mut(), &mut rec, |_| {});
+            let map = rec.maps.remove(&(String::new(), None)).expect("run_trials records the final map");
+            (spiking, (summary, map))
+        })
+        .collect();
+    let (mut rate, mut spiking) = (vec![], vec![]);
+    for (s, t) in results {
+        if s {
+            spiking.push(t)
+        } else {
+            rate.push(t)
+        }
+    }
+    (rate, spiking)
+}
+
+/// Mean map error (deg) after `trial` over runs.
+fn map_error_after(runs: &[(TrialSummary, NavigationMap)], trial: usize) -> f64 {
+    mean(&runs.iter().filter_map(|(r, _)| r.map_errors_deg.iter().find(|(k, _)| *k == trial).map(|x| x.1)).collect::<Vec<_>>())
+}
+
+/// Run V1–V5 on the spiking model `cfg` (its rate twin shares every shared section).
+pub fn validate(cfg: &ModelConfig, plan: &ValidationPlan, mut progress: impl FnMut(&str)) -> (ValidationReport, ValidationSeries) {
+    let mut s = ValidationSeries::default();
+    progress("V1 tags vs traces");
+    s.v1_corr = v1_tags_vs_traces(cfg, plan);
+    progress("V2 read-out");
+    s.v2_angle_deg = v2_readout(cfg, plan);
+    progress("V3 bump");
+    let (off, prof, cerr) = v3_bump(cfg, plan);
+    let (sigma, _, _) = fit_gaussian(&off, &prof);
+    s.v3_offset_deg = off;
+    s.v3_rate_hz = prof;
+    s.v3_centre_err_deg = cerr;
+    progress("V4/V5 learning");
+    let (rate, spiking) = v4_learning(cfg, plan);
+    let t = plan.v4_trials;
+    s.v4_shape = (rate.len(), t);
+    s.v4_latency_rate = rate.iter().flat_map(|r| r.0.trials.iter().map(|x| x.latency as f64)).collect();
+    s.v4_latency_spiking = spiking.iter().flat_map(|r| r.0.trials.iter().map(|x| x.latency as f64)).collect();
+    s.v4_optimal = spiking.iter().flat_map(|r| r.0.trials.iter().map(|x| x.optimal_latency as f64)).collect();
+    let ttc_rate = figures::trials_to_criterion(&rate.iter().map(|r| r.0.clone()).collect::<Vec<_>>());
+    let ttc_spiking = figures::trials_to_criterion(&spiking.iter().map(|r| r.0.clone()).collect::<Vec<_>>());
+    let [k1, k2] = plan.v5_trials;
+    let report = ValidationReport::new(vec![
+        Figure::at_least("v1_corr_mean", "V1 tag–trace correlation, mean", mean(&s.v1_corr), 0.9),
+        Figure::at_least("v1_corr_p5", "V1 tag–trace correlation, 5th percentile", quantile(&s.v1_corr, 0.05), 0.75),
+        Figure::at_most("v2_angle_mean_deg", "V2 read-out angle, mean (deg)", mean(&s.v2_angle_deg), 10.0),
+        Figure::at_most("v2_angle_p95_deg", "V2 read-out angle, 95th pct (deg)", quantile(&s.v2_angle_deg, 0.95), 30.0),
+        Figure::within("v3_width_ratio", "V3 bump width / σ_AC", sigma / cfg.action_cells.sigma_ac_deg, 0.75, 1.25),
+        Figure::at_most("v3_centre_err_deg", "V3 bump centre error, mean (deg)", mean(&s.v3_centre_err_deg), 5.0),
+        Figure::at_most("v4_trials_to_criterion_rate", "V4 trials to criterion, rate", ttc_rate, 15.0),
+        Figure::at_most("v4_trials_to_criterion_spiking", "V4 trials to criterion, spiking", ttc_spiking, 25.0),
+        Figure::report(&format!("v5_map_err_rate_deg_{k1}"), &format!("V5 map error after {k1}, rate (deg)"), map_error_after(&rate, k1)),
+        Figure::report(&format!("v5_map_err_spiking_deg_{k1}"), &format!("V5 map error after {k1}, spiking (deg)"), map_error_after(&spiking, k1)),
+        Figure::at_most("v5_map_err_rate_deg", &format!("V5 map error after {k2}, rate (deg)"), map_error_after(&rate, k2), 30.0),
+        Figure::at_most("v5_map_err_spiking_deg", &format!("V5 map error after {k2}, spiking (deg)"), map_error_after(&spiking, k2), 30.0),
+    ]);
+    s.v5_map_rate = rate.first().map(|r| r.1.clone());
+    s.v5_map_spiking = spiking.first().map(|r| r.1.clone());
+    (report, s)
+}

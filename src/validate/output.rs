@@ -1,0 +1,58 @@
+//! `spikenav validate --out FILE.h5`: the figures as attributes of `/validation` and the
+//! series behind them as datasets (layout: `analysis/VALIDATION_LAYOUT.md`). Written to a
+//! temporary name and renamed when complete.
+
+use super::{ValidationReport, ValidationSeries};
+use crate::record::runfile::{ensure_group, temp_path, write_attr, write_str_attr, write_vec};
+use crate::task::NavigationMap;
+use anyhow::{Context, Result};
+use ndarray::Array2;
+use std::path::Path;
+
+pub fn write(path: &Path, report: &ValidationReport, s: &ValidationSeries, model_toml: &str, quick: bool) -> Result<()> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)?;
+    }
+    let tmp = temp_path(path);
+    {
+        let f = hdf5::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+        write_str_attr(&f, "spikenav_version", env!("CARGO_PKG_VERSION"))?;
+        write_str_attr(&f, "model", model_toml)?;
+        let v = f.create_group("validation")?;
+        write_attr(&v, "quick", u8::from(quick))?;
+        write_attr(&v, "all_pass", u8::from(report.all_pass()))?;
+        for fig in &report.figures {
+            write_attr(&v, &fig.key, fig.value)?;
+        }
+        write_vec(&ensure_group(&f, "validation/v1")?, "corr", &s.v1_corr)?;
+        write_vec(&ensure_group(&f, "validation/v2")?, "angle_deg", &s.v2_angle_deg)?;
+        let g3 = ensure_group(&f, "validation/v3")?;
+        write_vec(&g3, "offset_deg", &s.v3_offset_deg)?;
+        write_vec(&g3, "rate_hz", &s.v3_rate_hz)?;
+        write_vec(&g3, "centre_err_deg", &s.v3_centre_err_deg)?;
+        let g4 = ensure_group(&f, "validation/v4")?;
+        let (rows, cols) = s.v4_shape;
+        for (name, data) in
+            [("latency_rate", &s.v4_latency_rate), ("latency_spiking", &s.v4_latency_spiking), ("optimal_latency", &s.v4_optimal)]
+        {
+            let arr = Array2::from_shape_vec((rows, cols), data.clone())?;
+            g4.new_dataset_builder().with_data(&arr).create(name)?;
+        }
+        for (name, map) in [("map_rate", &s.v5_map_rate), ("map_spiking", &s.v5_map_spiking)] {
+            if let Some(m) = map {
+                write_map(&f, &format!("validation/v5/{name}"), m)?;
+            }
+        }
+        f.flush()?;
+    }
+    std::fs::rename(&tmp, path)?;
+    Ok(())
+}
+
+fn write_map(f: &hdf5::File, group: &str, m: &NavigationMap) -> Result<()> {
+    let g = ensure_group(f, group)?;
+    write_vec(&g, "x_cm", &m.x_cm)?;
+    write_vec(&g, "y_cm", &m.y_cm)?;
+    write_vec(&g, "angle_rad", &m.angle_rad)?;
+    Ok(())
+}
