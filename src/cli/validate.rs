@@ -34,7 +34,7 @@ pub fn run(a: ValidateArgs) -> Result<bool> {
     println!("validation ({}) of {} in {:.1} s", if a.quick { "quick" } else { "full" }, a.model.display(), t0.elapsed().as_secs_f64());
     print!("{}", report.table());
     if let Some(out) = &a.out {
-        output::write(out, &report, &series, &cfg.to_toml_string(), a.quick)?;
+        output::write(out, &report, &series, &cfg, a.quick)?;
         println!("wrote {}", out.display());
     }
     let ok = report.all_pass();

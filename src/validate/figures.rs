@@ -119,3 +119,10 @@ pub fn trials_to_criterion(runs: &[TrialSummary]) -> f64 {
         None => f64::NAN,
     }
 }
+
+/// How the criterion is defined, in words (stored with the figures).
+pub fn trials_to_criterion_text() -> String {
+    format!(
+        "first trial from which the {CRITERION_WINDOW}-trial trailing mean latency (over seeds) stays ≤ {CRITERION_RATIO} × the mean optimal latency"
+    )
+}

@@ -82,6 +82,10 @@ impl ValidationPlan {
 #[derive(Debug, Clone, Default)]
 pub struct ValidationSeries {
     pub v1_corr: Vec<f64>,
+    /// Trial number of each V1 step.
+    pub v1_trial: Vec<f64>,
+    /// The trial after which V5's judged map error is taken.
+    pub v5_after_trial: usize,
     pub v2_angle_deg: Vec<f64>,
     /// Mean bump rate (Hz) vs offset from a^x (deg), and the fitted curve.
     pub v3_offset_deg: Vec<f64>,
@@ -98,18 +102,20 @@ pub struct ValidationSeries {
 }
 
 /// V1: correlation of tags and traces along the spiking agent's own trajectories.
-pub fn v1_tags_vs_traces(cfg: &ModelConfig, plan: &ValidationPlan) -> Vec<f64> {
-    let per_seed: Vec<Vec<f64>> = (0..plan.v1_seeds)
+/// Returns (correlation, trial) per step with a finite correlation.
+pub fn v1_tags_vs_traces(cfg: &ModelConfig, plan: &ValidationPlan) -> (Vec<f64>, Vec<f64>) {
+    let per_seed: Vec<Vec<(f64, f64)>> = (0..plan.v1_seeds)
         .into_par_iter()
         .map(|r| {
             let run = RunId::new(plan.seed, r);
             let mut agent = ShadowAgent::new(cfg, run);
             let mut rec = MemoryRecorder::new();
             run_trials(cfg, run, plan.v1_trials, &mut agent, &mut rec, |_| {});
-            rec.step_values.remove("shadow/corr_tag_trace").unwrap_or_default()
+            let corr = rec.step_values.remove("shadow/corr_tag_trace").unwrap_or_default();
+            corr.into_iter().zip(rec.steps.iter().map(|s| s.trial as f64)).collect()
         })
         .collect();
-    per_seed.into_iter().flatten().filter(|c| c.is_finite()).collect()
+    per_seed.into_iter().flatten().filter(|c| c.0.is_finite()).unzip()
 }
 
 /// V2: the same rate-trained weights frozen into both models; angle between their greedy
@@ -243,7 +249,8 @@ fn map_error_after(runs: &[(TrialSummary, NavigationMap)], trial: usize) -> f64 
 pub fn validate(cfg: &ModelConfig, plan: &ValidationPlan, mut progress: impl FnMut(&str)) -> (ValidationReport, ValidationSeries) {
     let mut s = ValidationSeries::default();
     progress("V1 tags vs traces");
-    s.v1_corr = v1_tags_vs_traces(cfg, plan);
+    (s.v1_corr, s.v1_trial) = v1_tags_vs_traces(cfg, plan);
+    s.v5_after_trial = plan.v5_trials[1];
     progress("V2 read-out");
     s.v2_angle_deg = v2_readout(cfg, plan);
     progress("V3 bump");

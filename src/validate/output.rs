@@ -2,14 +2,16 @@
 //! series behind them as datasets (layout: `analysis/VALIDATION_LAYOUT.md`). Written to a
 //! temporary name and renamed when complete.
 
+use super::figures::trials_to_criterion_text;
 use super::{ValidationReport, ValidationSeries};
+use crate::config::ModelConfig;
 use crate::record::runfile::{ensure_group, temp_path, write_attr, write_str_attr, write_vec};
 use crate::task::NavigationMap;
 use anyhow::{Context, Result};
 use ndarray::Array2;
 use std::path::Path;
 
-pub fn write(path: &Path, report: &ValidationReport, s: &ValidationSeries, model_toml: &str, quick: bool) -> Result<()> {
+pub fn write(path: &Path, report: &ValidationReport, s: &ValidationSeries, cfg: &ModelConfig, quick: bool) -> Result<()> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)?;
     }
@@ -17,14 +19,29 @@ pub fn write(path: &Path, report: &ValidationReport, s: &ValidationSeries, model
     {
         let f = hdf5::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
         write_str_attr(&f, "spikenav_version", env!("CARGO_PKG_VERSION"))?;
-        write_str_attr(&f, "model", model_toml)?;
+        write_str_attr(&f, "model", &cfg.to_toml_string())?;
+        let task = f.create_group("task")?;
+        let t = &cfg.task;
+        for (name, v) in [
+            ("arena_cm", t.arena_cm),
+            ("goal_x_cm", t.goal_x_cm),
+            ("goal_y_cm", t.goal_y_cm),
+            ("goal_radius_cm", t.goal_radius_cm),
+            ("step_cm", t.step_cm),
+        ] {
+            write_attr(&task, name, v)?;
+        }
         let v = f.create_group("validation")?;
         write_attr(&v, "quick", u8::from(quick))?;
         write_attr(&v, "all_pass", u8::from(report.all_pass()))?;
         for fig in &report.figures {
             write_attr(&v, &fig.key, fig.value)?;
         }
-        write_vec(&ensure_group(&f, "validation/v1")?, "corr", &s.v1_corr)?;
+        write_attr(&v, "v5_after_trial", s.v5_after_trial as u64)?;
+        write_str_attr(&v, "v4_criterion", &trials_to_criterion_text())?;
+        let g1 = ensure_group(&f, "validation/v1")?;
+        write_vec(&g1, "corr", &s.v1_corr)?;
+        write_vec(&g1, "trial", &s.v1_trial)?;
         write_vec(&ensure_group(&f, "validation/v2")?, "angle_deg", &s.v2_angle_deg)?;
         let g3 = ensure_group(&f, "validation/v3")?;
         write_vec(&g3, "offset_deg", &s.v3_offset_deg)?;
