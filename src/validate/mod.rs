@@ -131,7 +131,7 @@ pub fn v2_readout(cfg: &ModelConfig, plan: &ValidationPlan) -> Vec<f64> {
             run_trials(cfg, run, plan.v2_training_trials, &mut rate, &mut NullRecorder, |_| {});
             let mut spiking = SpikingAgent::new(cfg, run);
             spiking.set_weights(rate.weights().data);
-            spiking.set_frozen(true);
+            spiking.set_learning_frozen(true);
             points
                 .iter()
                 .map(|&p| match (rate.greedy_direction(p), spiking.greedy_direction(p)) {
@@ -149,7 +149,7 @@ pub fn v2_readout(cfg: &ModelConfig, plan: &ValidationPlan) -> Vec<f64> {
 pub fn v3_bump(cfg: &ModelConfig, plan: &ValidationPlan) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let run = RunId::new(plan.seed, 2000);
     let mut agent = SpikingAgent::new(cfg, run);
-    agent.set_frozen(true);
+    agent.set_learning_frozen(true);
     let mut rng = run.stream(Purpose::Aux);
     let arena = Arena::new(&cfg.task);
     let n = cfg.action_cells.n_ac;
