@@ -1,5 +1,7 @@
 //! The command line: one subcommand per file.
 
+pub mod experiment;
+pub mod merge;
 pub mod run;
 pub mod table;
 pub mod validate;
@@ -21,6 +23,13 @@ pub struct Cli {
 pub enum Command {
     /// Run one agent on the navigation task and write its run file.
     Run(run::RunArgs),
+    /// Run an experiment (experiments/*.toml), or one shard of it, into an output folder.
+    Experiment(experiment::ExperimentArgs),
+    /// Build DIR/summary.h5 from the run files of a (sharded) experiment; fails if runs are missing.
+    Merge(merge::MergeArgs),
+    /// Compare two summary files dataset by dataset (reproducibility checks).
+    #[command(hide = true)]
+    CompareSummaries(merge::CompareArgs),
     /// Validate the spiking model against the rate model (V1–V5); non-zero exit on failure.
     Validate(validate::ValidateArgs),
 }
@@ -29,6 +38,9 @@ pub fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Run(a) => run::run(a),
+        Command::Experiment(a) => experiment::run(a),
+        Command::Merge(a) => merge::run(a),
+        Command::CompareSummaries(a) => merge::compare(a),
         Command::Validate(a) => {
             if !validate::run(a)? {
                 std::process::exit(1);

@@ -89,40 +89,28 @@ impl ValidationReport {
     }
 }
 
-/// Latency ratio (mean latency / mean optimal latency over runs) of trial k, smoothed over a
-/// trailing window of this many trials, that defines the criterion.
+/// Window (trials) and factor of the criterion; the same as an experiment's defaults.
 pub const CRITERION_WINDOW: usize = 5;
-/// The criterion: latency at most this multiple of the optimal straight-line latency.
 pub const CRITERION_RATIO: f64 = 2.0;
 
-/// Trials to criterion of a set of runs: the first trial k (1-based) from which the mean
-/// latency over runs, averaged over a trailing window of [`CRITERION_WINDOW`] trials, stays at
-/// or below [`CRITERION_RATIO`] × the mean optimal latency until the last trial. NaN if never.
+/// Mean trials to criterion over runs (per run as [`crate::experiment::stats::trials_to_criterion`]
+/// defines it; a run that never reaches it counts as trials + 1, as experiment summaries do).
 pub fn trials_to_criterion(runs: &[TrialSummary]) -> f64 {
-    let n = runs.iter().map(|r| r.trials.len()).min().unwrap_or(0);
-    if n == 0 {
-        return f64::NAN;
-    }
-    let mean_at = |k: usize, f: &dyn Fn(&crate::record::TrialRecord) -> f64| -> f64 {
-        runs.iter().map(|r| f(&r.trials[k])).sum::<f64>() / runs.len() as f64
-    };
-    let ok: Vec<bool> = (0..n)
-        .map(|k| {
-            let lo = (k + 1).saturating_sub(CRITERION_WINDOW);
-            let lat: f64 = (lo..=k).map(|j| mean_at(j, &|t| t.latency as f64)).sum();
-            let opt: f64 = (lo..=k).map(|j| mean_at(j, &|t| t.optimal_latency as f64)).sum();
-            lat <= CRITERION_RATIO * opt
+    let per_run: Vec<f64> = runs
+        .iter()
+        .map(|r| {
+            let lat: Vec<f64> = r.trials.iter().map(|t| t.latency as f64).collect();
+            let opt: Vec<f64> = r.trials.iter().map(|t| t.optimal_latency as f64).collect();
+            crate::experiment::stats::trials_to_criterion(&lat, &opt, CRITERION_WINDOW, CRITERION_RATIO)
+                .map_or((lat.len() + 1) as f64, |k| k as f64)
         })
         .collect();
-    match (0..n).rev().take_while(|&k| ok[k]).last() {
-        Some(k) => (k + 1) as f64,
-        None => f64::NAN,
-    }
+    crate::stats::mean(&per_run)
 }
 
 /// How the criterion is defined, in words (stored with the figures).
 pub fn trials_to_criterion_text() -> String {
     format!(
-        "first trial from which the {CRITERION_WINDOW}-trial trailing mean latency (over seeds) stays ≤ {CRITERION_RATIO} × the mean optimal latency"
+        "mean over seeds of the first trial k from which every {CRITERION_WINDOW}-trial window has mean latency ≤ {CRITERION_RATIO} × its mean optimal latency (never: trials + 1)"
     )
 }
