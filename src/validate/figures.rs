@@ -93,7 +93,7 @@ impl ValidationReport {
 pub const CRITERION_WINDOW: usize = 5;
 pub const CRITERION_RATIO: f64 = 2.0;
 
-/// Mean trials to criterion over runs (per run as [`crate::experiment::stats::trials_to_criterion`]
+/// Mean trials to criterion over runs (per run as [`crate::stats::trials_to_criterion`]
 /// defines it; a run that never reaches it counts as trials + 1, as experiment summaries do).
 pub fn trials_to_criterion(runs: &[TrialSummary]) -> f64 {
     let per_run: Vec<f64> = runs
@@ -101,7 +101,7 @@ pub fn trials_to_criterion(runs: &[TrialSummary]) -> f64 {
         .map(|r| {
             let lat: Vec<f64> = r.trials.iter().map(|t| t.latency as f64).collect();
             let opt: Vec<f64> = r.trials.iter().map(|t| t.optimal_latency as f64).collect();
-            crate::experiment::stats::trials_to_criterion(&lat, &opt, CRITERION_WINDOW, CRITERION_RATIO)
+            crate::stats::trials_to_criterion(&lat, &opt, CRITERION_WINDOW, CRITERION_RATIO)
                 .map_or((lat.len() + 1) as f64, |k| k as f64)
         })
         .collect();
