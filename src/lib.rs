@@ -19,3 +19,4 @@ pub mod simulation;
 pub mod spiking;
 pub mod stats;
 pub mod task;
+pub mod validate;

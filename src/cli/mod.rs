@@ -5,6 +5,7 @@ pub mod experiment;
 pub mod merge;
 pub mod run;
 pub mod table;
+pub mod validate;
 
 use clap::{Parser, Subcommand};
 
@@ -30,6 +31,8 @@ pub enum Command {
     /// Compare two summary files dataset by dataset (reproducibility checks).
     #[command(hide = true)]
     CompareSummaries(merge::CompareArgs),
+    /// Validate the spiking model against the rate model (V1–V5); non-zero exit on failure.
+    Validate(validate::ValidateArgs),
     /// Run the SPEC §7 reference performance workload.
     Bench(bench::BenchArgs),
 }
@@ -41,6 +44,12 @@ pub fn main() -> anyhow::Result<()> {
         Command::Experiment(a) => experiment::run(a),
         Command::Merge(a) => merge::run(a),
         Command::CompareSummaries(a) => merge::compare(a),
+        Command::Validate(a) => {
+            if !validate::run(a)? {
+                std::process::exit(1);
+            }
+            Ok(())
+        }
         Command::Bench(a) => bench::run(a),
     }
 }

@@ -1,9 +1,11 @@
 //! `spikenav run MODEL.toml`: one agent, one run file.
 
-use crate::config::ModelConfig;
+use crate::config::{ModelConfig, ModelKind};
 use crate::record::RunFile;
 use crate::rng::RunId;
 use crate::simulation::run_model;
+use crate::task::run_trials;
+use crate::validate::ShadowAgent;
 use anyhow::Result;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -32,6 +34,10 @@ pub struct RunArgs {
     /// Trials whose spikes are recorded: a list such as `1,10,50`, or `all` (spiking model).
     #[arg(long, value_name = "LIST|all")]
     pub record_spikes: Option<String>,
+    /// Run the rate model alongside on the spiking agent's own experience (spiking model only)
+    /// and record tag–trace correlation, greedy-angle difference and both Q per step.
+    #[arg(long)]
+    pub shadow: bool,
 }
 
 /// Apply `--record-spikes 1,10,50` / `all` to the model's recording section (model files may
@@ -63,8 +69,20 @@ pub fn run(a: RunArgs) -> Result<()> {
         ProgressStyle::with_template("{bar:40} trial {pos}/{len} [{elapsed} < {eta}]").expect("valid template"),
     );
     let t0 = Instant::now();
-    let summary =
-        run_model(&cfg, RunId::new(a.seed, a.run_index), a.trials, &mut file, |k| bar.set_position(k as u64))?;
+    let run_id = RunId::new(a.seed, a.run_index);
+    let progress = |k: usize| bar.set_position(k as u64);
+    let summary = if a.shadow {
+        anyhow::ensure!(
+            cfg.model.kind == ModelKind::Spiking,
+            "--shadow runs the rate model alongside a spiking model; {} is a {} model",
+            a.model.display(),
+            cfg.kind_name()
+        );
+        let mut agent = ShadowAgent::new(&cfg, run_id);
+        run_trials(&cfg, run_id, a.trials, &mut agent, &mut file, progress)
+    } else {
+        run_model(&cfg, run_id, a.trials, &mut file, progress)?
+    };
     bar.finish_and_clear();
     let wall = t0.elapsed().as_secs_f64();
     let path = file.finish()?;

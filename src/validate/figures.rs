@@ -1,0 +1,116 @@
+//! Validation figures with their tolerances, the printed table, and trials to criterion.
+
+use crate::task::TrialSummary;
+
+/// How a figure is judged.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Tolerance {
+    AtLeast(f64),
+    AtMost(f64),
+    Within(f64, f64),
+    /// Reported, not judged.
+    None,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    /// Attribute name under `/validation`.
+    pub key: String,
+    pub label: String,
+    pub value: f64,
+    pub tolerance: Tolerance,
+}
+
+impl Figure {
+    pub fn at_least(key: &str, label: &str, value: f64, min: f64) -> Self {
+        Self { key: key.into(), label: label.into(), value, tolerance: Tolerance::AtLeast(min) }
+    }
+    pub fn at_most(key: &str, label: &str, value: f64, max: f64) -> Self {
+        Self { key: key.into(), label: label.into(), value, tolerance: Tolerance::AtMost(max) }
+    }
+    pub fn within(key: &str, label: &str, value: f64, lo: f64, hi: f64) -> Self {
+        Self { key: key.into(), label: label.into(), value, tolerance: Tolerance::Within(lo, hi) }
+    }
+    pub fn report(key: &str, label: &str, value: f64) -> Self {
+        Self { key: key.into(), label: label.into(), value, tolerance: Tolerance::None }
+    }
+
+    /// Within tolerance (a NaN never is).
+    pub fn passes(&self) -> bool {
+        let v = self.value;
+        match self.tolerance {
+            Tolerance::AtLeast(m) => v >= m,
+            Tolerance::AtMost(m) => v <= m,
+            Tolerance::Within(lo, hi) => (lo..=hi).contains(&v),
+            Tolerance::None => true,
+        }
+    }
+
+    fn tolerance_text(&self) -> String {
+        match self.tolerance {
+            Tolerance::AtLeast(m) => format!("≥ {m}"),
+            Tolerance::AtMost(m) => format!("≤ {m}"),
+            Tolerance::Within(lo, hi) => format!("in [{lo}, {hi}]"),
+            Tolerance::None => "(reported)".into(),
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct ValidationReport {
+    pub figures: Vec<Figure>,
+}
+
+impl ValidationReport {
+    pub fn new(figures: Vec<Figure>) -> Self {
+        Self { figures }
+    }
+
+    pub fn all_pass(&self) -> bool {
+        self.figures.iter().all(Figure::passes)
+    }
+
+    pub fn get(&self, key: &str) -> Option<&Figure> {
+        self.figures.iter().find(|f| f.key == key)
+    }
+
+    /// The table `spikenav validate` prints.
+    pub fn table(&self) -> String {
+        let mut s = format!("{:<44} {:>10}  {:<14} {}\n", "figure", "value", "tolerance", "");
+        for f in &self.figures {
+            let mark = match (f.tolerance, f.passes()) {
+                (Tolerance::None, _) => "",
+                (_, true) => "pass",
+                (_, false) => "FAIL",
+            };
+            s.push_str(&format!("{:<44} {:>10.3}  {:<14} {}\n", f.label, f.value, f.tolerance_text(), mark));
+        }
+        s
+    }
+}
+
+/// Window (trials) and factor of the criterion; the same as an experiment's defaults.
+pub const CRITERION_WINDOW: usize = 5;
+pub const CRITERION_RATIO: f64 = 2.0;
+
+/// Mean trials to criterion over runs (per run as [`crate::stats::trials_to_criterion`]
+/// defines it; a run that never reaches it counts as trials + 1, as experiment summaries do).
+pub fn trials_to_criterion(runs: &[TrialSummary]) -> f64 {
+    let per_run: Vec<f64> = runs
+        .iter()
+        .map(|r| {
+            let lat: Vec<f64> = r.trials.iter().map(|t| t.latency as f64).collect();
+            let opt: Vec<f64> = r.trials.iter().map(|t| t.optimal_latency as f64).collect();
+            crate::stats::trials_to_criterion(&lat, &opt, CRITERION_WINDOW, CRITERION_RATIO)
+                .map_or((lat.len() + 1) as f64, |k| k as f64)
+        })
+        .collect();
+    crate::stats::mean(&per_run)
+}
+
+/// How the criterion is defined, in words (stored with the figures).
+pub fn trials_to_criterion_text() -> String {
+    format!(
+        "mean over seeds of the first trial k from which every {CRITERION_WINDOW}-trial window has mean latency ≤ {CRITERION_RATIO} × its mean optimal latency (never: trials + 1)"
+    )
+}
