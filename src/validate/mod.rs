@@ -51,12 +51,12 @@ impl ValidationPlan {
     pub fn quick() -> Self {
         Self {
             seed: 2003,
-            v1_seeds: 4,
-            v1_trials: 10,
-            v2_seeds: 3,
+            v1_seeds: 6,
+            v1_trials: 15,
+            v2_seeds: 5,
             v2_training_trials: 30,
-            v3_samples: 300,
-            v4_seeds: 10,
+            v3_samples: 1000,
+            v4_seeds: 20,
             v4_trials: 50,
             v5_trials: [10, 50],
         }
@@ -66,12 +66,12 @@ impl ValidationPlan {
     pub fn full() -> Self {
         Self {
             seed: 2003,
-            v1_seeds: 20,
-            v1_trials: 30,
-            v2_seeds: 10,
+            v1_seeds: 50,
+            v1_trials: 50,
+            v2_seeds: 20,
             v2_training_trials: 30,
-            v3_samples: 3000,
-            v4_seeds: 40,
+            v3_samples: 10000,
+            v4_seeds: 100,
             v4_trials: 50,
             v5_trials: [10, 50],
         }
@@ -243,6 +243,18 @@ pub fn v4_learning(cfg: &ModelConfig, plan: &ValidationPlan) -> (Vec<LearningRun
     (rate, spiking)
 }
 
+/// Mean latency over runs and trials `lo..=hi` (1-based) divided by the mean optimal latency.
+fn latency_ratio(runs: &[LearningRun], lo: usize, hi: usize) -> f64 {
+    let (mut lat, mut opt) = (0.0, 0.0);
+    for (r, _) in runs {
+        for t in r.trials.iter().take(hi).skip(lo - 1) {
+            lat += t.latency as f64;
+            opt += t.optimal_latency as f64;
+        }
+    }
+    lat / opt
+}
+
 /// Mean map error (deg) after `trial` over runs.
 fn map_error_after(runs: &[LearningRun], trial: usize) -> f64 {
     mean(
@@ -283,13 +295,26 @@ pub fn validate(
     let [k1, k2] = plan.v5_trials;
     let report = ValidationReport::new(vec![
         Figure::at_least("v1_corr_mean", "V1 tag–trace correlation, mean", mean(&s.v1_corr), 0.9),
-        Figure::at_least("v1_corr_p5", "V1 tag–trace correlation, 5th percentile", quantile(&s.v1_corr, 0.05), 0.75),
+        Figure::at_least("v1_corr_p5", "V1 tag–trace correlation, 5th percentile", quantile(&s.v1_corr, 0.05), 0.85),
         Figure::at_most("v2_angle_mean_deg", "V2 read-out angle, mean (deg)", mean(&s.v2_angle_deg), 10.0),
         Figure::at_most("v2_angle_p95_deg", "V2 read-out angle, 95th pct (deg)", quantile(&s.v2_angle_deg, 0.95), 30.0),
         Figure::within("v3_width_ratio", "V3 bump width / σ_AC", sigma / cfg.action_cells.sigma_ac_deg, 0.75, 1.25),
         Figure::at_most("v3_centre_err_deg", "V3 bump centre error, mean (deg)", mean(&s.v3_centre_err_deg), 5.0),
         Figure::at_most("v4_trials_to_criterion_rate", "V4 trials to criterion, rate", ttc_rate, 15.0),
-        Figure::at_most("v4_trials_to_criterion_spiking", "V4 trials to criterion, spiking", ttc_spiking, 25.0),
+        Figure::at_most("v4_trials_to_criterion_spiking", "V4 trials to criterion, spiking", ttc_spiking, 15.0),
+        Figure::at_most("v4_criterion_ratio", "V4 trials to criterion, spiking / rate", ttc_spiking / ttc_rate, 1.5),
+        Figure::at_most(
+            "v4_latency_ratio_rate",
+            "V4 latency / optimal, trials 21-30, rate",
+            latency_ratio(&rate, 21, 30),
+            2.0,
+        ),
+        Figure::at_most(
+            "v4_latency_ratio_spiking",
+            "V4 latency / optimal, trials 21-30, spiking",
+            latency_ratio(&spiking, 21, 30),
+            2.0,
+        ),
         Figure::report(
             &format!("v5_map_err_rate_deg_{k1}"),
             &format!("V5 map error after {k1}, rate (deg)"),
