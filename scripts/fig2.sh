@@ -11,5 +11,5 @@ out="${1:-results/fig2}"
 resume=()
 [ -e "$out/experiment.toml" ] && resume=(--resume)
 target/release/spikenav experiment experiments/fig2.toml --out "$out" --jobs "$(nproc)" "${resume[@]}"
-"$py" analysis/fig2.py "$out" -o "$out/fig2.png"
+"$py" analysis/fig2.py "$out" -o "$out/fig2.png" --map-trial 10
 echo "Fig. 2: $out/fig2.png"

@@ -108,6 +108,15 @@ fn rate_run_file_meets_the_contract_in_h5py() {
 }
 
 #[test]
+fn spiking_run_file_with_spikes_meets_the_contract_and_draws_a_raster() {
+    let dir = Scratch::new("h5py-spiking");
+    let run = spikenav_run("models/spiking.toml", 3, 7, &dir.0.join("spiking.h5"), &["--record-spikes", "1,3"]);
+    // SONATA groups, the enum `sorting`, sorted timestamps, phase times: all checked by h5py.
+    check_with_h5py(&run);
+    assert_draws_png("raster.py", &[&run], &["--trial", "3"], &dir.0.join("raster.png"));
+}
+
+#[test]
 fn fig2_draws_a_png_from_rate_run_files() {
     let dir = Scratch::new("fig2-rate");
     let runs = dir.0.join("exp/runs");

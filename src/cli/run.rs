@@ -97,6 +97,16 @@ pub fn run(a: RunArgs) -> Result<()> {
         let sim_s = steps as f64 * cfg.theta.cycle_ms() / 1000.0;
         println!("simulated {sim_s:.1} s ({steps} theta cycles): {:.0}× real time", sim_s / wall);
     }
+    if let Some(kib) = peak_memory_kib() {
+        println!("peak memory {:.1} MiB", kib as f64 / 1024.0);
+    }
     println!("wrote {}", path.display());
     Ok(())
+}
+
+/// Peak resident memory of this process (Linux `VmHWM`), to show that spike recording streams.
+pub fn peak_memory_kib() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
 }
