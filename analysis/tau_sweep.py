@@ -91,6 +91,8 @@ def main(argv=None) -> int:
     ap.add_argument("summary", type=Path, help="DIR/summary.h5 (or DIR)")
     ap.add_argument("-o", "--out", required=True)
     ap.add_argument("--param", default="learning.tau_c_ms", help="swept key under /runs/param")
+    ap.add_argument("--latency-trials", type=int, default=20,
+                    help="panel b: mean latency over trials 1..N (default 20, as the paper's learning-speed measure)")
     a = ap.parse_args(argv)
     path = a.summary / "summary.h5" if a.summary.is_dir() else a.summary
     try:
@@ -108,7 +110,8 @@ def main(argv=None) -> int:
         sio.die(f"{path}: /runs/param/{a.param} has no positive values to put on a log axis")
     x_zero = pos.min() / 10 ** 0.8
     n_trials = d["latency"].shape[1]
-    mean_lat = np.nanmean(d["latency"], axis=1)
+    k = min(a.latency_trials, n_trials)
+    mean_lat = np.nanmean(d["latency"][:, :k], axis=1)
     never = ~np.isfinite(d["ttc"])
     ttc = np.where(never, n_trials + 1, d["ttc"])
 
@@ -118,7 +121,7 @@ def main(argv=None) -> int:
                             gridspec_kw={"width_ratios": [1, 1, 0.8]})
     kinds = list(dict.fromkeys(d["kind"].tolist()))
     for ax, y, ylabel in ((axs[0], ttc, "trials to criterion"),
-                          (axs[1], mean_lat, f"mean escape latency, trials 1–{n_trials} (steps)"),
+                          (axs[1], mean_lat, f"mean escape latency, trials 1–{k} (steps)"),
                           (axs[2], 100.0 * (~never), "runs reaching the criterion (%)")):
         for i, k in enumerate(kinds):
             c = sio.kind_colour(k, i)
