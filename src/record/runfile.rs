@@ -45,6 +45,20 @@ pub fn write_attr<T: hdf5::H5Type>(loc: &Location, name: &str, value: T) -> Resu
     Ok(())
 }
 
+/// The `/task` attributes every file with results carries: arena, goal and step (SPEC §6).
+pub fn write_task_attrs(task: &Group, t: &crate::config::TaskConfig) -> Result<()> {
+    for (name, v) in [
+        ("arena_cm", t.arena_cm),
+        ("goal_x_cm", t.goal_x_cm),
+        ("goal_y_cm", t.goal_y_cm),
+        ("goal_radius_cm", t.goal_radius_cm),
+        ("step_cm", t.step_cm),
+    ] {
+        write_attr(task, name, v)?;
+    }
+    Ok(())
+}
+
 /// Write a 1-D dataset.
 pub fn write_vec<T: hdf5::H5Type>(g: &Group, name: &str, data: &[T]) -> Result<()> {
     g.new_dataset_builder().with_data(data).create(name).with_context(|| format!("dataset {name}"))?;
@@ -109,17 +123,7 @@ impl RunFile {
         write_attr(&file, "run_index", run_index)?;
         write_attr(&file, "magic", SONATA_MAGIC)?;
         file.new_attr_builder().with_data(&SONATA_VERSION[..]).create("version")?;
-        let task = file.create_group("task")?;
-        let t = &cfg.task;
-        for (name, v) in [
-            ("arena_cm", t.arena_cm),
-            ("goal_x_cm", t.goal_x_cm),
-            ("goal_y_cm", t.goal_y_cm),
-            ("goal_radius_cm", t.goal_radius_cm),
-            ("step_cm", t.step_cm),
-        ] {
-            write_attr(&task, name, v)?;
-        }
+        write_task_attrs(&file.create_group("task")?, &cfg.task)?;
         let spikes_group = file.create_group("spikes")?;
         let mut spikes = BTreeMap::new();
         if cfg.spiking.is_some() {

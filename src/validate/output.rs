@@ -5,7 +5,7 @@
 use super::figures::trials_to_criterion_text;
 use super::{ValidationReport, ValidationSeries};
 use crate::config::ModelConfig;
-use crate::record::runfile::{ensure_group, temp_path, write_attr, write_str_attr, write_vec};
+use crate::record::runfile::{ensure_group, temp_path, write_attr, write_str_attr, write_task_attrs, write_vec};
 use crate::task::NavigationMap;
 use anyhow::{Context, Result};
 use ndarray::Array2;
@@ -26,17 +26,7 @@ pub fn write(
         let f = hdf5::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
         write_str_attr(&f, "spikenav_version", env!("CARGO_PKG_VERSION"))?;
         write_str_attr(&f, "model", &cfg.to_toml_string())?;
-        let task = f.create_group("task")?;
-        let t = &cfg.task;
-        for (name, v) in [
-            ("arena_cm", t.arena_cm),
-            ("goal_x_cm", t.goal_x_cm),
-            ("goal_y_cm", t.goal_y_cm),
-            ("goal_radius_cm", t.goal_radius_cm),
-            ("step_cm", t.step_cm),
-        ] {
-            write_attr(&task, name, v)?;
-        }
+        write_task_attrs(&f.create_group("task")?, &cfg.task)?;
         let v = f.create_group("validation")?;
         write_attr(&v, "quick", u8::from(quick))?;
         write_attr(&v, "all_pass", u8::from(report.all_pass()))?;
