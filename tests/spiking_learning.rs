@@ -9,10 +9,10 @@ use spikenav::rng::RunId;
 use spikenav::simulation::run_model;
 
 #[test]
-fn spiking_agent_learns_the_task_over_ten_seeds() {
+fn spiking_agent_learns_the_task_over_twenty_seeds() {
     let cfg = common::spiking_model(&["recording.map_trials=[]"]);
     let trials = 30;
-    let runs: Vec<_> = (1..=10u64)
+    let runs: Vec<_> = (1..=20u64)
         .into_par_iter()
         .map(|seed| {
             let mut rec = MemoryRecorder::new();
