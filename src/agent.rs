@@ -10,6 +10,7 @@
 //! 3. The arena executes the move; [`Agent::learn`] gets the outcome and returns δ.
 
 use crate::record::Recorder;
+use std::borrow::Cow;
 
 /// What the move of this step did, as the agent needs it to learn.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -24,12 +25,13 @@ pub struct Outcome {
     pub direct_reward: bool,
 }
 
-/// Weights of the PC→AC projection as a dense row-major N_AC × N_PC matrix.
-#[derive(Debug, Clone, Copy)]
+/// Weights of the PC→AC projection as a dense row-major N_AC × N_PC matrix: borrowed where the
+/// model stores them so, a copy where it does not (the spiking model stores them PC-major).
+#[derive(Debug, Clone)]
 pub struct WeightsView<'a> {
     pub n_ac: usize,
     pub n_pc: usize,
-    pub data: &'a [f64],
+    pub data: Cow<'a, [f64]>,
 }
 
 pub trait Agent {

@@ -21,7 +21,7 @@ fn rate_weights_read_out_by_the_spiking_agent_give_the_rate_directions() {
 
     let cfg = common::spiking_model(&[]);
     let mut spiking = SpikingAgent::new(&cfg, run);
-    spiking.set_weights(rate.weights().data);
+    spiking.set_weights(&rate.weights().data);
     let arena = Arena::new(&cfg.task);
     let pts = sample_points(&arena, cfg.navigation_map.n_per_side);
     let mut errs = Vec::new();

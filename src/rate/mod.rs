@@ -14,6 +14,7 @@ use crate::cells::{ActionRing, PlaceCells};
 use crate::config::ModelConfig;
 use crate::record::Recorder;
 use crate::rng::{Purpose, RunId};
+use std::borrow::Cow;
 
 /// `Q_i = Σ_j w_ij r_j` for the row-major N_AC × N_PC matrix `w`.
 pub fn action_values(w: &[f64], r: &[f64], q: &mut Vec<f64>) {
@@ -177,7 +178,7 @@ impl Agent for RateAgent {
     }
 
     fn weights(&self) -> WeightsView<'_> {
-        WeightsView { n_ac: self.ring.len(), n_pc: self.place.len(), data: &self.w }
+        WeightsView { n_ac: self.ring.len(), n_pc: self.place.len(), data: Cow::Borrowed(&self.w) }
     }
 }
 

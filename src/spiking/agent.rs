@@ -30,6 +30,7 @@ use crate::config::{ModelConfig, SpikingConfig};
 use crate::rate;
 use crate::record::{Population, Recorder};
 use crate::rng::{Purpose, RunId, SimRng};
+use std::borrow::Cow;
 
 /// An evaluation already run at s' by `learn`, handed to the next `evaluate` at s'.
 #[derive(Debug, Clone, Copy)]
@@ -372,6 +373,6 @@ impl Agent for SpikingAgent {
     }
 
     fn weights(&self) -> WeightsView<'_> {
-        WeightsView { n_ac: self.geometry.len(), n_pc: self.place.len(), data: self.net.syn.weights() }
+        WeightsView { n_ac: self.geometry.len(), n_pc: self.place.len(), data: Cow::Owned(self.net.syn.weights()) }
     }
 }

@@ -155,19 +155,71 @@ impl StdpParams {
     }
 }
 
-/// Dense row-major N_AC × N_PC weights and tags with their traces.
+/// Tag of a log entry that is a place-cell spike (pre-trace increment), not a post spike.
+const PRE: u32 = 1 << 31;
+
+/// Entries the log holds at most before the deferred tag rows are applied (bounds its size;
+/// the results do not depend on it).
+const LOG_CAP: usize = 1 << 16;
+
+/// Bytes of tags (all action cells × a block of place cells) a block of the deferred replay
+/// keeps in cache.
+const BLOCK_BYTES: usize = 1 << 20;
+
+/// `w_t[j · n_post + i] += k · c[i · n_pre + j]` for j in `j0..j1`: the dopamine axpy from the
+/// row-major tags into the PC-major weights, in tiles that stay in cache. Elementwise, so the
+/// order of the walk changes no result.
+#[inline(always)]
+fn axpy_transposed(k: f64, c: &[f64], w_t: &mut [f64], n_post: usize, n_pre: usize, j0: usize, j1: usize) {
+    const TILE: usize = 16;
+    let mut i0 = 0;
+    while i0 < n_post {
+        let i1 = (i0 + TILE).min(n_post);
+        for j in j0..j1 {
+            let w = &mut w_t[j * n_post + i0..j * n_post + i1];
+            for (ii, w) in w.iter_mut().enumerate() {
+                *w += k * c[(i0 + ii) * n_pre + j];
+            }
+        }
+        i0 = i1;
+    }
+}
+
+/// N_AC × N_PC weights and tags with their traces. The tags are row-major (a post spike updates
+/// one contiguous row), the weights PC-major, `w[j · n_post + i]` (the delivery of a spike of
+/// place cell j reads one contiguous row); a dopamine pulse walks both in cache-sized tiles.
+///
+/// In pulse mode without LTD (A_- = 0, the default) nothing reads a tag between dopamine
+/// pulses, so the tag rows of post spikes are deferred: post spikes and place-cell spikes (the
+/// pre-trace increments) are logged, and at the next pulse (or anything else that needs the
+/// tags) the log is replayed over one block of place cells at a time, with that block's pre
+/// traces rebuilt from the log, followed by the pulse for that block. Each synapse sees the same
+/// operations in the same order as an eager update, so results are bit-identical; the tags
+/// stream through memory once per pulse instead of once per post spike.
 #[derive(Debug, Clone)]
 pub struct PlasticSynapses {
     p: StdpParams,
     n_post: usize,
     n_pre: usize,
-    /// Weights w_ij (rate-model units; w̃ in the decaying-dopamine mode, see the module doc).
+    /// Weights w_ij at `w[j · n_post + i]` (rate-model units; w̃ in the decaying-dopamine mode,
+    /// see the module doc).
     w: Vec<f64>,
-    /// Scaled tags ĉ_ij: `c_ij(t) = ĉ_ij e^{−(t − tag_t0)/τ_c}`.
+    /// Scaled tags ĉ_ij at `tag[i · n_pre + j]`: `c_ij(t) = ĉ_ij e^{−(t − tag_t0)/τ_c}`, up to
+    /// date except for the logged post spikes.
     tag: Vec<f64>,
     tag_t0_ms: f64,
     pre: ExpTrace,
     post: ExpTrace,
+    /// Post spikes are deferred (pulse mode, A_- = 0).
+    defer: bool,
+    /// Log of deferred events in order: post cell i with s (`c_ij += s x_j` for every j), or
+    /// `PRE | j` with the increment of the scaled pre trace of place cell j.
+    log_code: Vec<u32>,
+    log_val: Vec<f64>,
+    /// Post spikes in the log.
+    log_posts: usize,
+    /// Scaled pre traces when the log started.
+    x0: Vec<f64>,
     /// Learning rate η_s of the dopamine update (set by the agent from κ).
     pub eta_s: f64,
     /// Decaying dopamine: D(d_t0) and its reference time.
@@ -180,6 +232,7 @@ pub struct PlasticSynapses {
 
 impl PlasticSynapses {
     pub fn new(params: StdpParams, n_post: usize, n_pre: usize) -> Self {
+        let defer = params.dopamine == DopamineMode::Pulse && params.a_minus == 0.0;
         Self {
             pre: ExpTrace::new(n_pre, params.tau_plus_ms),
             post: ExpTrace::new(n_post, params.tau_minus_ms),
@@ -189,6 +242,11 @@ impl PlasticSynapses {
             w: vec![0.0; n_post * n_pre],
             tag: vec![0.0; n_post * n_pre],
             tag_t0_ms: 0.0,
+            defer,
+            log_code: Vec::new(),
+            log_val: Vec::new(),
+            log_posts: 0,
+            x0: vec![0.0; n_pre],
             eta_s: 0.0,
             d_value: 0.0,
             d_t0_ms: 0.0,
@@ -207,20 +265,108 @@ impl PlasticSynapses {
         self.n_post
     }
 
-    /// The weights as stored: exact after [`Self::flush`] (always exact in pulse mode).
-    pub fn weights(&self) -> &[f64] {
-        &self.w
+    /// The weights as stored, row-major N_AC × N_PC (a copy: the storage is PC-major): exact
+    /// after [`Self::flush`] (always exact in pulse mode).
+    pub fn weights(&self) -> Vec<f64> {
+        let (n_post, n_pre) = (self.n_post, self.n_pre);
+        let mut out = vec![0.0; n_post * n_pre];
+        for j in 0..n_pre {
+            for i in 0..n_post {
+                out[i * n_pre + j] = self.w[j * n_post + i];
+            }
+        }
+        out
     }
 
-    /// Replace the weights (rate-model units).
+    /// Replace the weights (rate-model units, row-major N_AC × N_PC).
     pub fn set_weights(&mut self, t_ms: f64, w: &[f64]) {
+        let (n_post, n_pre) = (self.n_post, self.n_pre);
+        assert_eq!(w.len(), n_post * n_pre, "weights: {} values for {n_post} × {n_pre}", w.len());
         self.flush(t_ms);
-        self.w.copy_from_slice(w);
+        for i in 0..n_post {
+            for j in 0..n_pre {
+                self.w[j * n_post + i] = w[i * n_pre + j];
+            }
+        }
     }
 
-    /// Mutable weights (for open-loop workloads that initialise them).
-    pub fn weights_mut(&mut self) -> &mut [f64] {
-        &mut self.w
+    /// Apply the deferred post spikes to the tags, then (pulse) `w += k c` for `Some(k)`.
+    /// Changes no value, only when the deferred operations run.
+    fn sync(&mut self, pulse: Option<f64>) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2, checked just above.
+                unsafe { self.sync_avx2(pulse) };
+                return;
+            }
+        }
+        self.sync_impl(pulse);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn sync_avx2(&mut self, pulse: Option<f64>) {
+        self.sync_impl(pulse);
+    }
+
+    #[inline(always)]
+    fn sync_impl(&mut self, pulse: Option<f64>) {
+        let (n_post, n_pre) = (self.n_post, self.n_pre);
+        if self.log_posts == 0 {
+            if let Some(k) = pulse {
+                axpy_transposed(k, &self.tag, &mut self.w, n_post, n_pre, 0, n_pre);
+            }
+        } else {
+            let block = (BLOCK_BYTES / (8 * n_post)).max(8) / 8 * 8;
+            let mut x = vec![0.0; block.min(n_pre)];
+            let mut j0 = 0;
+            while j0 < n_pre {
+                let j1 = (j0 + block).min(n_pre);
+                let xb = &mut x[..j1 - j0];
+                xb.copy_from_slice(&self.x0[j0..j1]);
+                for (&code, &v) in self.log_code.iter().zip(&self.log_val) {
+                    if code & PRE != 0 {
+                        let j = (code & !PRE) as usize;
+                        if (j0..j1).contains(&j) {
+                            xb[j - j0] += v;
+                        }
+                    } else {
+                        let i = code as usize;
+                        axpy_impl(v, xb, &mut self.tag[i * n_pre + j0..i * n_pre + j1]);
+                    }
+                }
+                debug_assert_eq!(xb, &self.pre.scaled[j0..j1]);
+                if let Some(k) = pulse {
+                    axpy_transposed(k, &self.tag, &mut self.w, n_post, n_pre, j0, j1);
+                }
+                j0 = j1;
+            }
+        }
+        self.reset_log();
+    }
+
+    fn reset_log(&mut self) {
+        self.log_code.clear();
+        self.log_val.clear();
+        self.log_posts = 0;
+        self.x0.copy_from_slice(&self.pre.scaled);
+    }
+
+    /// Apply the deferred post spikes (nothing pending afterwards).
+    fn sync_tags(&mut self) {
+        if !self.log_code.is_empty() {
+            self.sync(None);
+        }
+    }
+
+    #[inline(always)]
+    fn log(&mut self, code: u32, v: f64) {
+        if self.log_code.len() >= LOG_CAP {
+            self.sync_tags();
+        }
+        self.log_code.push(code);
+        self.log_val.push(v);
     }
 
     /// e^{−(t − tag_t0)/τ_c}.
@@ -232,6 +378,7 @@ impl PlasticSynapses {
     /// Bring the stored tags to time t (and G into the weights), so that `ĉ = c(t)`.
     fn rebase_tags(&mut self, t_ms: f64) {
         self.flush(t_ms);
+        self.sync_tags();
         let f = self.tag_factor(t_ms);
         if f != 1.0 {
             self.tag.iter_mut().for_each(|c| *c *= f);
@@ -247,12 +394,25 @@ impl PlasticSynapses {
     }
 
     /// The tags c_ij at time t, row-major N_AC × N_PC, written into `out`. Reads only: the
-    /// stored tags keep their reference time, so observing them changes nothing, not even the
-    /// rounding of what the agent learns from.
+    /// stored tags keep their reference time (and the deferred post spikes stay deferred), so
+    /// observing them changes nothing, not even the rounding of what the agent learns from.
     pub fn tags_at_into(&self, t_ms: f64, out: &mut Vec<f64>) {
         let f = self.tag_factor(t_ms);
         out.clear();
-        out.extend(self.tag.iter().map(|c| c * f));
+        out.extend_from_slice(&self.tag);
+        if self.log_posts > 0 {
+            let n = self.n_pre;
+            let mut x = self.x0.clone();
+            for (&code, &v) in self.log_code.iter().zip(&self.log_val) {
+                if code & PRE != 0 {
+                    x[(code & !PRE) as usize] += v;
+                } else {
+                    let i = code as usize;
+                    axpy(v, &x, &mut out[i * n..(i + 1) * n]);
+                }
+            }
+        }
+        out.iter_mut().for_each(|c| *c *= f);
     }
 
     /// The tags c_ij at time t (rescales the stored tags to t; tests and tools).
@@ -269,11 +429,13 @@ impl PlasticSynapses {
             self.flush(t_ms);
             let k = self.eta_s * self.dopamine_at(t_ms) * self.p.tau_dc_ms() * self.tag_factor(t_ms);
             if k != 0.0 {
-                axpy(k, &self.tag, &mut self.w);
+                self.sync(Some(k));
             }
             self.d_value = 0.0;
             self.d_t0_ms = t_ms;
         }
+        // Deferred post spikes would only add to tags that are about to be zero.
+        self.sync_tags();
         self.tag.iter_mut().for_each(|c| *c = 0.0);
         self.tag_t0_ms = t_ms;
     }
@@ -298,15 +460,30 @@ impl PlasticSynapses {
                 let dc = s * self.post.scaled[i];
                 self.tag[i * self.n_pre + j] += dc;
                 if kw != 0.0 {
-                    self.w[i * self.n_pre + j] -= kw * dc;
+                    self.w[j * self.n_post + i] -= kw * dc;
                 }
             }
         }
-        self.pre.spike(j, t_ms);
+        if self.defer {
+            if (t_ms - self.pre.t0_ms) / self.pre.tau_ms > REBASE_EXPONENT {
+                // The spike rescales every pre trace: apply the log with the old ones first.
+                self.sync_tags();
+                self.pre.spike(j, t_ms);
+                self.reset_log();
+            } else {
+                // ExpTrace::spike's increment, logged so the replay rebuilds x_j.
+                // (Logged first: a full log is applied with the traces it saw.)
+                let inc = ((t_ms - self.pre.t0_ms) / self.pre.tau_ms).exp();
+                self.log(PRE | j as u32, inc);
+                self.pre.scaled[j] += inc;
+            }
+        } else {
+            self.pre.spike(j, t_ms);
+        }
     }
 
     /// A spike of action cell i at time t: `c_ij += A_+ x_j(t)` for every j when `plastic`
-    /// (one row), then the post trace.
+    /// (one row, or a log entry when deferred), then the post trace.
     #[inline(always)]
     pub fn on_post_spike(&mut self, i: usize, t_ms: f64, plastic: bool) {
         if plastic {
@@ -315,11 +492,16 @@ impl PlasticSynapses {
             let s = self.p.a_plus
                 * (-(t_ms - self.pre.t0_ms) / self.pre.tau_ms + (t_ms - self.tag_t0_ms) * self.p.inv_tau_c()).exp();
             let kw = self.dopamine_correction(t_ms);
-            axpy(s, &self.pre.scaled, &mut self.tag[i * self.n_pre..(i + 1) * self.n_pre]);
-            if kw != 0.0 {
-                let wrow = &mut self.w[i * self.n_pre..(i + 1) * self.n_pre];
-                for (w, x) in wrow.iter_mut().zip(&self.pre.scaled) {
-                    *w -= kw * s * x;
+            if self.defer {
+                debug_assert_eq!(kw, 0.0);
+                self.log(i as u32, s);
+                self.log_posts += 1;
+            } else {
+                axpy(s, &self.pre.scaled, &mut self.tag[i * self.n_pre..(i + 1) * self.n_pre]);
+                if kw != 0.0 {
+                    for (j, x) in self.pre.scaled.iter().enumerate() {
+                        self.w[j * self.n_post + i] -= kw * s * x;
+                    }
                 }
             }
         }
@@ -341,14 +523,16 @@ impl PlasticSynapses {
     /// event (`kw` = η_s G of that time; 0 right after a flush). Used by map evaluations.
     #[inline(always)]
     pub fn deliver_frozen(&self, j: usize, psp_mv_per_weight: f64, kw: f64, i_syn: &mut [State]) {
-        let n = self.n_pre;
+        let n = self.n_post;
+        let w = &self.w[j * n..(j + 1) * n];
         if kw == 0.0 {
-            for (i, cur) in i_syn.iter_mut().enumerate() {
-                *cur += (psp_mv_per_weight * self.w[i * n + j]) as State;
+            for (cur, &w) in i_syn.iter_mut().zip(w) {
+                *cur += (psp_mv_per_weight * w) as State;
             }
         } else {
-            for (i, cur) in i_syn.iter_mut().enumerate() {
-                *cur += (psp_mv_per_weight * (self.w[i * n + j] + kw * self.tag[i * n + j])) as State;
+            // Decaying mode only, where nothing is deferred.
+            for (i, (cur, &w)) in i_syn.iter_mut().zip(w).enumerate() {
+                *cur += (psp_mv_per_weight * (w + kw * self.tag[i * self.n_pre + j])) as State;
             }
         }
     }
@@ -385,7 +569,7 @@ impl PlasticSynapses {
             self.advance_g(t_ms);
             let k = self.eta_s * self.g;
             if k != 0.0 {
-                axpy(k, &self.tag, &mut self.w);
+                self.sync(Some(k));
             }
             self.g = 0.0;
             self.g_t_ms = t_ms;
@@ -398,7 +582,7 @@ impl PlasticSynapses {
         match self.p.dopamine {
             DopamineMode::Pulse => {
                 let k = self.eta_s * delta * self.tag_factor(t_ms);
-                axpy(k, &self.tag, &mut self.w);
+                self.sync(Some(k));
             }
             DopamineMode::Decaying => {
                 self.advance_g(t_ms);

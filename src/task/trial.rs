@@ -97,6 +97,6 @@ pub fn run_trials(
     let map = NavigationMap::compute(&arena, cfg.navigation_map.n_per_side, |p| agent.greedy_direction(p));
     rec.navigation_map("", None, &map);
     let w = agent.weights();
-    rec.matrix("weights/final", w.n_ac, w.n_pc, w.data);
+    rec.matrix("weights/final", w.n_ac, w.n_pc, &w.data);
     TrialSummary { trials, final_map_error_deg: map.error_deg(&arena), map_errors_deg: map_errors }
 }

@@ -130,7 +130,7 @@ pub fn v2_readout(cfg: &ModelConfig, plan: &ValidationPlan) -> Vec<f64> {
             let mut rate = RateAgent::new(cfg, run);
             run_trials(cfg, run, plan.v2_training_trials, &mut rate, &mut NullRecorder, |_| {});
             let mut spiking = SpikingAgent::new(cfg, run);
-            spiking.set_weights(rate.weights().data);
+            spiking.set_weights(&rate.weights().data);
             spiking.set_learning_frozen(true);
             points
                 .iter()

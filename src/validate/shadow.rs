@@ -89,7 +89,7 @@ impl Agent for ShadowAgent {
     fn finish(&mut self, rec: &mut dyn Recorder) {
         self.spiking.finish(rec);
         let w = self.rate.weights();
-        rec.matrix("shadow/rate/weights_final", w.n_ac, w.n_pc, w.data);
+        rec.matrix("shadow/rate/weights_final", w.n_ac, w.n_pc, &w.data);
         let rate = &mut self.rate;
         let map = NavigationMap::compute(&self.arena, self.map_n, |p| rate.greedy_direction(p));
         rec.navigation_map("shadow/rate", None, &map);
