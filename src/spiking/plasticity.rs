@@ -166,22 +166,88 @@ const LOG_CAP: usize = 1 << 16;
 /// keeps in cache.
 const BLOCK_BYTES: usize = 1 << 20;
 
-/// `w_t[j · n_post + i] += k · c[i · n_pre + j]` for j in `j0..j1`: the dopamine axpy from the
-/// row-major tags into the PC-major weights, in tiles that stay in cache. Elementwise, so the
-/// order of the walk changes no result.
-#[inline(always)]
-fn axpy_transposed(k: f64, c: &[f64], w_t: &mut [f64], n_post: usize, n_pre: usize, j0: usize, j1: usize) {
-    const TILE: usize = 16;
-    let mut i0 = 0;
-    while i0 < n_post {
-        let i1 = (i0 + TILE).min(n_post);
-        for j in j0..j1 {
-            let w = &mut w_t[j * n_post + i0..j * n_post + i1];
-            for (ii, w) in w.iter_mut().enumerate() {
-                *w += k * c[(i0 + ii) * n_pre + j];
-            }
+/// `w_t[j · n_post + i] += k · c[i · ld + j]` for j in `j0..j1`: the dopamine axpy from the
+/// row-major tags (row stride `ld`) into the PC-major weights. Elementwise (`w + k·c`, no FMA),
+/// so the order of the walk changes no result: with AVX2, 4 × 4 tiles transposed in registers.
+fn axpy_transposed(k: f64, c: &[f64], w_t: &mut [f64], n_post: usize, ld: usize, j0: usize, j1: usize) {
+    assert!(c.len() >= n_post * ld && w_t.len() >= j1 * n_post && j1 <= ld);
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above; bounds asserted above.
+            unsafe { axpy_transposed_avx2(k, c, w_t, n_post, ld, j0, j1) };
+            return;
         }
-        i0 = i1;
+    }
+    axpy_transposed_scalar(k, c, w_t, n_post, ld, j0, j1, 0);
+}
+
+/// The scalar walk of [`axpy_transposed`], for rows `i_from..n_post`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn axpy_transposed_scalar(
+    k: f64,
+    c: &[f64],
+    w_t: &mut [f64],
+    n_post: usize,
+    ld: usize,
+    j0: usize,
+    j1: usize,
+    i_from: usize,
+) {
+    for j in j0..j1 {
+        let w = &mut w_t[j * n_post + i_from..(j + 1) * n_post];
+        for (ii, w) in w.iter_mut().enumerate() {
+            *w += k * c[(i_from + ii) * ld + j];
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn axpy_transposed_avx2(k: f64, c: &[f64], w_t: &mut [f64], n_post: usize, ld: usize, j0: usize, j1: usize) {
+    use std::arch::x86_64::*;
+    let kv = _mm256_set1_pd(k);
+    let (cp, wp) = (c.as_ptr(), w_t.as_mut_ptr());
+    let i4 = n_post / 4 * 4;
+    let mut j = j0;
+    while j + 4 <= j1 {
+        let mut i = 0;
+        while i < i4 {
+            let r0 = _mm256_loadu_pd(cp.add(i * ld + j));
+            let r1 = _mm256_loadu_pd(cp.add((i + 1) * ld + j));
+            let r2 = _mm256_loadu_pd(cp.add((i + 2) * ld + j));
+            let r3 = _mm256_loadu_pd(cp.add((i + 3) * ld + j));
+            let t0 = _mm256_unpacklo_pd(r0, r1);
+            let t1 = _mm256_unpackhi_pd(r0, r1);
+            let t2 = _mm256_unpacklo_pd(r2, r3);
+            let t3 = _mm256_unpackhi_pd(r2, r3);
+            let cols = [
+                _mm256_permute2f128_pd(t0, t2, 0x20),
+                _mm256_permute2f128_pd(t1, t3, 0x20),
+                _mm256_permute2f128_pd(t0, t2, 0x31),
+                _mm256_permute2f128_pd(t1, t3, 0x31),
+            ];
+            for (q, col) in cols.into_iter().enumerate() {
+                let wq = wp.add((j + q) * n_post + i);
+                _mm256_storeu_pd(wq, _mm256_add_pd(_mm256_loadu_pd(wq), _mm256_mul_pd(kv, col)));
+            }
+            i += 4;
+        }
+        axpy_transposed_scalar(k, c, w_t, n_post, ld, j, j + 4, i4);
+        j += 4;
+    }
+    axpy_transposed_scalar(k, c, w_t, n_post, ld, j, j1, 0);
+}
+
+/// Row stride of the tags: at least n_pre, a whole number of cache lines, and an odd one, so
+/// that the rows of a block do not all fall into the same few cache sets.
+fn tag_stride(n_pre: usize) -> usize {
+    let ld = n_pre.div_ceil(8) * 8;
+    if (ld / 8) % 2 == 0 {
+        ld + 8
+    } else {
+        ld
     }
 }
 
@@ -204,7 +270,9 @@ pub struct PlasticSynapses {
     /// Weights w_ij at `w[j · n_post + i]` (rate-model units; w̃ in the decaying-dopamine mode,
     /// see the module doc).
     w: Vec<f64>,
-    /// Scaled tags ĉ_ij at `tag[i · n_pre + j]`: `c_ij(t) = ĉ_ij e^{−(t − tag_t0)/τ_c}`, up to
+    /// Row stride of `tag` ([`tag_stride`]; the padding stays 0).
+    ld: usize,
+    /// Scaled tags ĉ_ij at `tag[i · ld + j]`: `c_ij(t) = ĉ_ij e^{−(t − tag_t0)/τ_c}`, up to
     /// date except for the logged post spikes.
     tag: Vec<f64>,
     tag_t0_ms: f64,
@@ -220,6 +288,8 @@ pub struct PlasticSynapses {
     log_posts: usize,
     /// Scaled pre traces when the log started.
     x0: Vec<f64>,
+    /// Row-major, unpadded tags for [`Self::tags_at`].
+    view: Vec<f64>,
     /// Learning rate η_s of the dopamine update (set by the agent from κ).
     pub eta_s: f64,
     /// Decaying dopamine: D(d_t0) and its reference time.
@@ -240,9 +310,11 @@ impl PlasticSynapses {
             n_post,
             n_pre,
             w: vec![0.0; n_post * n_pre],
-            tag: vec![0.0; n_post * n_pre],
+            ld: tag_stride(n_pre),
+            tag: vec![0.0; n_post * tag_stride(n_pre)],
             tag_t0_ms: 0.0,
             defer,
+            view: Vec::new(),
             log_code: Vec::new(),
             log_val: Vec::new(),
             log_posts: 0,
@@ -312,10 +384,10 @@ impl PlasticSynapses {
 
     #[inline(always)]
     fn sync_impl(&mut self, pulse: Option<f64>) {
-        let (n_post, n_pre) = (self.n_post, self.n_pre);
+        let (n_post, n_pre, ld) = (self.n_post, self.n_pre, self.ld);
         if self.log_posts == 0 {
             if let Some(k) = pulse {
-                axpy_transposed(k, &self.tag, &mut self.w, n_post, n_pre, 0, n_pre);
+                axpy_transposed(k, &self.tag, &mut self.w, n_post, ld, 0, n_pre);
             }
         } else {
             let block = (BLOCK_BYTES / (8 * n_post)).max(8) / 8 * 8;
@@ -333,12 +405,12 @@ impl PlasticSynapses {
                         }
                     } else {
                         let i = code as usize;
-                        axpy_impl(v, xb, &mut self.tag[i * n_pre + j0..i * n_pre + j1]);
+                        axpy_impl(v, xb, &mut self.tag[i * ld + j0..i * ld + j1]);
                     }
                 }
                 debug_assert_eq!(xb, &self.pre.scaled[j0..j1]);
                 if let Some(k) = pulse {
-                    axpy_transposed(k, &self.tag, &mut self.w, n_post, n_pre, j0, j1);
+                    axpy_transposed(k, &self.tag, &mut self.w, n_post, ld, j0, j1);
                 }
                 j0 = j1;
             }
@@ -398,10 +470,12 @@ impl PlasticSynapses {
     /// observing them changes nothing, not even the rounding of what the agent learns from.
     pub fn tags_at_into(&self, t_ms: f64, out: &mut Vec<f64>) {
         let f = self.tag_factor(t_ms);
+        let n = self.n_pre;
         out.clear();
-        out.extend_from_slice(&self.tag);
+        for row in self.tag.chunks_exact(self.ld) {
+            out.extend_from_slice(&row[..n]);
+        }
         if self.log_posts > 0 {
-            let n = self.n_pre;
             let mut x = self.x0.clone();
             for (&code, &v) in self.log_code.iter().zip(&self.log_val) {
                 if code & PRE != 0 {
@@ -418,7 +492,12 @@ impl PlasticSynapses {
     /// The tags c_ij at time t (rescales the stored tags to t; tests and tools).
     pub fn tags_at(&mut self, t_ms: f64) -> &[f64] {
         self.rebase_tags(t_ms);
-        &self.tag
+        let n = self.n_pre;
+        self.view.clear();
+        for row in self.tag.chunks_exact(self.ld) {
+            self.view.extend_from_slice(&row[..n]);
+        }
+        &self.view
     }
 
     /// Clear all tags (direct reward, start of a trial). In the decaying mode the dopamine still
@@ -458,7 +537,7 @@ impl PlasticSynapses {
             let kw = self.dopamine_correction(t_ms);
             for i in 0..self.n_post {
                 let dc = s * self.post.scaled[i];
-                self.tag[i * self.n_pre + j] += dc;
+                self.tag[i * self.ld + j] += dc;
                 if kw != 0.0 {
                     self.w[j * self.n_post + i] -= kw * dc;
                 }
@@ -497,7 +576,7 @@ impl PlasticSynapses {
                 self.log(i as u32, s);
                 self.log_posts += 1;
             } else {
-                axpy(s, &self.pre.scaled, &mut self.tag[i * self.n_pre..(i + 1) * self.n_pre]);
+                axpy(s, &self.pre.scaled, &mut self.tag[i * self.ld..i * self.ld + self.n_pre]);
                 if kw != 0.0 {
                     for (j, x) in self.pre.scaled.iter().enumerate() {
                         self.w[j * self.n_post + i] -= kw * s * x;
@@ -532,7 +611,7 @@ impl PlasticSynapses {
         } else {
             // Decaying mode only, where nothing is deferred.
             for (i, (cur, &w)) in i_syn.iter_mut().zip(w).enumerate() {
-                *cur += (psp_mv_per_weight * (w + kw * self.tag[i * self.n_pre + j])) as State;
+                *cur += (psp_mv_per_weight * (w + kw * self.tag[i * self.ld + j])) as State;
             }
         }
     }
