@@ -244,7 +244,7 @@ unsafe fn axpy_transposed_avx2(k: f64, c: &[f64], w_t: &mut [f64], n_post: usize
 /// that the rows of a block do not all fall into the same few cache sets.
 fn tag_stride(n_pre: usize) -> usize {
     let ld = n_pre.div_ceil(8) * 8;
-    if (ld / 8) % 2 == 0 {
+    if (ld / 8).is_multiple_of(2) {
         ld + 8
     } else {
         ld
