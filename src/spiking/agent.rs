@@ -359,6 +359,8 @@ impl Agent for SpikingAgent {
         let mu_b = self.readout.baseline_drive_mv();
         self.map_lif.reset_phases(mu_b, &mut self.map_rng);
         self.map_lif.set_uniform_drive(mu_b);
+        // Map evaluations read the weights of every place cell: nothing may be deferred.
+        self.net.syn.sync();
         frozen_evaluation(
             &mut self.map_lif,
             &mut self.map_pcs,

@@ -162,6 +162,7 @@ pub fn frozen_evaluation<R: Rng>(
     rng: &mut R,
     counts: &mut Vec<u32>,
 ) {
+    assert!(syn.is_synced(), "frozen_evaluation needs the synapses synced (PlasticSynapses::sync)");
     counts.clear();
     counts.resize(lif.len(), 0);
     let dt = lif.params.dt_ms;

@@ -158,13 +158,49 @@ impl StdpParams {
 /// Tag of a log entry that is a place-cell spike (pre-trace increment), not a post spike.
 const PRE: u32 = 1 << 31;
 
-/// Entries the log holds at most before the deferred tag rows are applied (bounds its size;
-/// the results do not depend on it).
-const LOG_CAP: usize = 1 << 16;
+/// Code of a log entry that is a dopamine pulse `w += k c` (value k).
+const PULSE: u32 = PRE - 1;
 
-/// Bytes of tags (all action cells × a block of place cells) a block of the deferred replay
-/// keeps in cache.
-const BLOCK_BYTES: usize = 1 << 20;
+/// Entries the log holds at most before every block is brought up to date (bounds its size;
+/// the results do not depend on it).
+const LOG_CAP: usize = 1 << 17;
+
+/// Place cells per block of the deferred replay (a multiple of 4, for the 4 × 4 transposes).
+const BLOCK: usize = 16;
+
+/// Replay log entries over the block `j0..j1` of place cells: `PRE | j` adds to `xb` (the
+/// block's scaled pre traces, starting as they were at the first entry), a post cell i adds
+/// `s · xb` to its tag row segment, and [`PULSE`] adds `k · c` to the block's weights (when `w`
+/// is given). The operations of the eager update, per synapse in the same order.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn replay_block(
+    codes: &[u32],
+    vals: &[f64],
+    tag: &mut [f64],
+    ld: usize,
+    mut w: Option<&mut [f64]>,
+    n_post: usize,
+    j0: usize,
+    j1: usize,
+    xb: &mut [f64],
+) {
+    for (&code, &v) in codes.iter().zip(vals) {
+        if code & PRE != 0 {
+            let j = (code & !PRE) as usize;
+            if (j0..j1).contains(&j) {
+                xb[j - j0] += v;
+            }
+        } else if code == PULSE {
+            if let Some(w) = w.as_deref_mut() {
+                axpy_transposed(v, tag, w, n_post, ld, j0, j1);
+            }
+        } else {
+            let i = code as usize;
+            axpy_impl(v, xb, &mut tag[i * ld + j0..i * ld + j1]);
+        }
+    }
+}
 
 /// `w_t[j · n_post + i] += k · c[i · ld + j]` for j in `j0..j1`: the dopamine axpy from the
 /// row-major tags (row stride `ld`) into the PC-major weights. Elementwise (`w + k·c`, no FMA),
@@ -255,13 +291,15 @@ fn tag_stride(n_pre: usize) -> usize {
 /// one contiguous row), the weights PC-major, `w[j · n_post + i]` (the delivery of a spike of
 /// place cell j reads one contiguous row); a dopamine pulse walks both in cache-sized tiles.
 ///
-/// In pulse mode without LTD (A_- = 0, the default) nothing reads a tag between dopamine
-/// pulses, so the tag rows of post spikes are deferred: post spikes and place-cell spikes (the
-/// pre-trace increments) are logged, and at the next pulse (or anything else that needs the
-/// tags) the log is replayed over one block of place cells at a time, with that block's pre
-/// traces rebuilt from the log, followed by the pulse for that block. Each synapse sees the same
-/// operations in the same order as an eager update, so results are bit-identical; the tags
-/// stream through memory once per pulse instead of once per post spike.
+/// In pulse mode without LTD (A_- = 0, the default) the simulation reads a weight only when
+/// its place cell spikes, and a tag only through a pulse, so both are updated lazily per block
+/// of [`BLOCK`] place cells: post spikes, place-cell spikes (pre-trace increments) and pulses
+/// are logged, and a block replays the entries it has not seen yet (with its pre traces
+/// rebuilt from the log) when one of its place cells spikes after a pulse, and every block
+/// when the log is full or anything needs all of them (rebases, clears, new weights, maps).
+/// Each synapse sees the same operations in the same order as an eager update, so results are
+/// bit-identical; blocks of silent place cells are not touched for many pulses, so the
+/// matrices stream through memory once per log, not once per pulse or post spike.
 #[derive(Debug, Clone)]
 pub struct PlasticSynapses {
     p: StdpParams,
@@ -280,14 +318,16 @@ pub struct PlasticSynapses {
     post: ExpTrace,
     /// Post spikes are deferred (pulse mode, A_- = 0).
     defer: bool,
-    /// Log of deferred events in order: post cell i with s (`c_ij += s x_j` for every j), or
-    /// `PRE | j` with the increment of the scaled pre trace of place cell j.
+    /// Log of deferred events in order: post cell i with s (`c_ij += s x_j` for every j),
+    /// `PRE | j` with the increment of the scaled pre trace of place cell j, or [`PULSE`] with k.
     log_code: Vec<u32>,
     log_val: Vec<f64>,
-    /// Post spikes in the log.
-    log_posts: usize,
-    /// Scaled pre traces when the log started.
-    x0: Vec<f64>,
+    /// Log length just after its last pulse (0: none).
+    last_pulse_end: usize,
+    /// Per block of place cells: log entries already applied to it.
+    done: Vec<u32>,
+    /// Per place cell: its scaled pre trace at its block's `done` entry.
+    xc: Vec<f64>,
     /// Row-major, unpadded tags for [`Self::tags_at`].
     view: Vec<f64>,
     /// Learning rate η_s of the dopamine update (set by the agent from κ).
@@ -317,8 +357,9 @@ impl PlasticSynapses {
             view: Vec::new(),
             log_code: Vec::new(),
             log_val: Vec::new(),
-            log_posts: 0,
-            x0: vec![0.0; n_pre],
+            last_pulse_end: 0,
+            done: vec![0; n_pre.div_ceil(BLOCK)],
+            xc: vec![0.0; n_pre],
             eta_s: 0.0,
             d_value: 0.0,
             d_t0_ms: 0.0,
@@ -341,10 +382,21 @@ impl PlasticSynapses {
     /// after [`Self::flush`] (always exact in pulse mode).
     pub fn weights(&self) -> Vec<f64> {
         let (n_post, n_pre) = (self.n_post, self.n_pre);
+        let mut w = self.w.clone();
+        if self.last_pulse_end > 0 {
+            let mut tag = self.tag.clone();
+            for b in 0..self.done.len() {
+                let (j0, j1) = (b * BLOCK, ((b + 1) * BLOCK).min(n_pre));
+                let from = self.done[b] as usize;
+                let mut xb = self.xc[j0..j1].to_vec();
+                let (codes, vals) = (&self.log_code[from..], &self.log_val[from..]);
+                replay_block(codes, vals, &mut tag, self.ld, Some(&mut w), n_post, j0, j1, &mut xb);
+            }
+        }
         let mut out = vec![0.0; n_post * n_pre];
         for j in 0..n_pre {
             for i in 0..n_post {
-                out[i * n_pre + j] = self.w[j * n_post + i];
+                out[i * n_pre + j] = w[j * n_post + i];
             }
         }
         out
@@ -355,6 +407,7 @@ impl PlasticSynapses {
         let (n_post, n_pre) = (self.n_post, self.n_pre);
         assert_eq!(w.len(), n_post * n_pre, "weights: {} values for {n_post} × {n_pre}", w.len());
         self.flush(t_ms);
+        self.sync();
         for i in 0..n_post {
             for j in 0..n_pre {
                 self.w[j * n_post + i] = w[i * n_pre + j];
@@ -362,83 +415,77 @@ impl PlasticSynapses {
         }
     }
 
-    /// Apply the deferred post spikes to the tags, then (pulse) `w += k c` for `Some(k)`.
-    /// Changes no value, only when the deferred operations run.
-    fn sync(&mut self, pulse: Option<f64>) {
+    /// Bring block b up to date with the log.
+    #[inline(always)]
+    fn sync_block_impl(&mut self, b: usize) {
+        let from = self.done[b] as usize;
+        let to = self.log_code.len();
+        if from < to {
+            let (j0, j1) = (b * BLOCK, ((b + 1) * BLOCK).min(self.n_pre));
+            let (codes, vals) = (&self.log_code[from..to], &self.log_val[from..to]);
+            let xb = &mut self.xc[j0..j1];
+            replay_block(codes, vals, &mut self.tag, self.ld, Some(&mut self.w), self.n_post, j0, j1, xb);
+            debug_assert_eq!(xb, &self.pre.scaled[j0..j1]);
+            self.done[b] = to as u32;
+        }
+    }
+
+    /// Bring block b up to date with the log.
+    fn sync_block(&mut self, b: usize) {
         #[cfg(target_arch = "x86_64")]
         {
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the CPU supports AVX2, checked just above.
-                unsafe { self.sync_avx2(pulse) };
+                unsafe { self.sync_block_avx2(b) };
                 return;
             }
         }
-        self.sync_impl(pulse);
+        self.sync_block_impl(b);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn sync_avx2(&mut self, pulse: Option<f64>) {
-        self.sync_impl(pulse);
+    unsafe fn sync_block_avx2(&mut self, b: usize) {
+        self.sync_block_impl(b);
     }
 
-    #[inline(always)]
-    fn sync_impl(&mut self, pulse: Option<f64>) {
-        let (n_post, n_pre, ld) = (self.n_post, self.n_pre, self.ld);
-        if self.log_posts == 0 {
-            if let Some(k) = pulse {
-                axpy_transposed(k, &self.tag, &mut self.w, n_post, ld, 0, n_pre);
-            }
-        } else {
-            let block = (BLOCK_BYTES / (8 * n_post)).max(8) / 8 * 8;
-            let mut x = vec![0.0; block.min(n_pre)];
-            let mut j0 = 0;
-            while j0 < n_pre {
-                let j1 = (j0 + block).min(n_pre);
-                let xb = &mut x[..j1 - j0];
-                xb.copy_from_slice(&self.x0[j0..j1]);
-                for (&code, &v) in self.log_code.iter().zip(&self.log_val) {
-                    if code & PRE != 0 {
-                        let j = (code & !PRE) as usize;
-                        if (j0..j1).contains(&j) {
-                            xb[j - j0] += v;
-                        }
-                    } else {
-                        let i = code as usize;
-                        axpy_impl(v, xb, &mut self.tag[i * ld + j0..i * ld + j1]);
-                    }
-                }
-                debug_assert_eq!(xb, &self.pre.scaled[j0..j1]);
-                if let Some(k) = pulse {
-                    axpy_transposed(k, &self.tag, &mut self.w, n_post, ld, j0, j1);
-                }
-                j0 = j1;
-            }
+    /// Apply everything deferred and empty the log. Changes no value, only when the deferred
+    /// operations run. [`network::frozen_evaluation`](super::network::frozen_evaluation) needs it.
+    pub fn sync(&mut self) {
+        if self.log_code.is_empty() {
+            return;
         }
-        self.reset_log();
-    }
-
-    fn reset_log(&mut self) {
+        for b in 0..self.done.len() {
+            self.sync_block(b);
+        }
         self.log_code.clear();
         self.log_val.clear();
-        self.log_posts = 0;
-        self.x0.copy_from_slice(&self.pre.scaled);
+        self.last_pulse_end = 0;
+        self.done.iter_mut().for_each(|d| *d = 0);
     }
 
-    /// Apply the deferred post spikes (nothing pending afterwards).
-    fn sync_tags(&mut self) {
-        if !self.log_code.is_empty() {
-            self.sync(None);
-        }
+    /// Nothing is deferred: every weight and tag is stored up to date.
+    pub fn is_synced(&self) -> bool {
+        self.log_code.is_empty()
     }
 
     #[inline(always)]
     fn log(&mut self, code: u32, v: f64) {
         if self.log_code.len() >= LOG_CAP {
-            self.sync_tags();
+            self.sync();
         }
         self.log_code.push(code);
         self.log_val.push(v);
+    }
+
+    /// `w += k c` over the whole matrix: logged when deferring, else at once.
+    fn dense_axpy(&mut self, k: f64) {
+        if self.defer {
+            self.log(PULSE, k);
+            self.last_pulse_end = self.log_code.len();
+        } else {
+            axpy_transposed(k, &self.tag, &mut self.w, self.n_post, self.ld, 0, self.n_pre);
+        }
     }
 
     /// e^{−(t − tag_t0)/τ_c}.
@@ -450,7 +497,7 @@ impl PlasticSynapses {
     /// Bring the stored tags to time t (and G into the weights), so that `ĉ = c(t)`.
     fn rebase_tags(&mut self, t_ms: f64) {
         self.flush(t_ms);
-        self.sync_tags();
+        self.sync();
         let f = self.tag_factor(t_ms);
         if f != 1.0 {
             self.tag.iter_mut().for_each(|c| *c *= f);
@@ -475,16 +522,12 @@ impl PlasticSynapses {
         for row in self.tag.chunks_exact(self.ld) {
             out.extend_from_slice(&row[..n]);
         }
-        if self.log_posts > 0 {
-            let mut x = self.x0.clone();
-            for (&code, &v) in self.log_code.iter().zip(&self.log_val) {
-                if code & PRE != 0 {
-                    x[(code & !PRE) as usize] += v;
-                } else {
-                    let i = code as usize;
-                    axpy(v, &x, &mut out[i * n..(i + 1) * n]);
-                }
-            }
+        for b in 0..self.done.len() {
+            let (j0, j1) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
+            let from = self.done[b] as usize;
+            let mut xb = self.xc[j0..j1].to_vec();
+            let (codes, vals) = (&self.log_code[from..], &self.log_val[from..]);
+            replay_block(codes, vals, out.as_mut_slice(), n, None, self.n_post, j0, j1, &mut xb);
         }
         out.iter_mut().for_each(|c| *c *= f);
     }
@@ -508,13 +551,12 @@ impl PlasticSynapses {
             self.flush(t_ms);
             let k = self.eta_s * self.dopamine_at(t_ms) * self.p.tau_dc_ms() * self.tag_factor(t_ms);
             if k != 0.0 {
-                self.sync(Some(k));
+                self.dense_axpy(k);
             }
             self.d_value = 0.0;
             self.d_t0_ms = t_ms;
         }
-        // Deferred post spikes would only add to tags that are about to be zero.
-        self.sync_tags();
+        self.sync();
         self.tag.iter_mut().for_each(|c| *c = 0.0);
         self.tag_t0_ms = t_ms;
     }
@@ -546,9 +588,9 @@ impl PlasticSynapses {
         if self.defer {
             if (t_ms - self.pre.t0_ms) / self.pre.tau_ms > REBASE_EXPONENT {
                 // The spike rescales every pre trace: apply the log with the old ones first.
-                self.sync_tags();
+                self.sync();
                 self.pre.spike(j, t_ms);
-                self.reset_log();
+                self.xc.copy_from_slice(&self.pre.scaled);
             } else {
                 // ExpTrace::spike's increment, logged so the replay rebuilds x_j.
                 // (Logged first: a full log is applied with the traces it saw.)
@@ -574,7 +616,6 @@ impl PlasticSynapses {
             if self.defer {
                 debug_assert_eq!(kw, 0.0);
                 self.log(i as u32, s);
-                self.log_posts += 1;
             } else {
                 axpy(s, &self.pre.scaled, &mut self.tag[i * self.ld..i * self.ld + self.n_pre]);
                 if kw != 0.0 {
@@ -595,6 +636,10 @@ impl PlasticSynapses {
     #[inline(always)]
     pub fn deliver(&mut self, j: usize, t_ms: f64, psp_mv_per_weight: f64, i_syn: &mut [State]) {
         let kw = self.dopamine_correction(t_ms);
+        let b = j / BLOCK;
+        if (self.done[b] as usize) < self.last_pulse_end {
+            self.sync_block(b);
+        }
         self.deliver_frozen(j, psp_mv_per_weight, kw, i_syn);
     }
 
@@ -602,6 +647,7 @@ impl PlasticSynapses {
     /// event (`kw` = η_s G of that time; 0 right after a flush). Used by map evaluations.
     #[inline(always)]
     pub fn deliver_frozen(&self, j: usize, psp_mv_per_weight: f64, kw: f64, i_syn: &mut [State]) {
+        debug_assert!(self.done[j / BLOCK] as usize >= self.last_pulse_end, "weights of {j} not up to date");
         let n = self.n_post;
         let w = &self.w[j * n..(j + 1) * n];
         if kw == 0.0 {
@@ -648,7 +694,7 @@ impl PlasticSynapses {
             self.advance_g(t_ms);
             let k = self.eta_s * self.g;
             if k != 0.0 {
-                self.sync(Some(k));
+                self.dense_axpy(k);
             }
             self.g = 0.0;
             self.g_t_ms = t_ms;
@@ -661,7 +707,7 @@ impl PlasticSynapses {
         match self.p.dopamine {
             DopamineMode::Pulse => {
                 let k = self.eta_s * delta * self.tag_factor(t_ms);
-                self.sync(Some(k));
+                self.dense_axpy(k);
             }
             DopamineMode::Decaying => {
                 self.advance_g(t_ms);
