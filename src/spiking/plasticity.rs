@@ -162,8 +162,8 @@ const PRE: u32 = 1 << 31;
 const PULSE: u32 = PRE - 1;
 
 /// Entries the log holds at most before every block is brought up to date (bounds its size;
-/// the results do not depend on it).
-const LOG_CAP: usize = 1 << 17;
+/// the results do not depend on it; small in unit tests, to cross it often).
+const LOG_CAP: usize = if cfg!(test) { 1000 } else { 1 << 17 };
 
 /// Place cells per block of the deferred replay (a multiple of 4, for the 4 × 4 transposes).
 const BLOCK: usize = 16;
@@ -808,6 +808,79 @@ mod tests {
         syn.flush(steps as f64 * dt);
         let got = syn.weights()[0];
         assert!((got - w).abs() < 2e-3 * w.abs(), "{got} vs {w}");
+    }
+
+    /// The deferred (lazy, per-block) updates of pulse mode give bit for bit what the eager
+    /// row-major update gives (the algorithm before deferral, written out here): tags, weights
+    /// and delivered currents, across pre-trace and tag rebases and full logs.
+    #[test]
+    fn deferred_updates_equal_eager_bit_for_bit() {
+        use rand::{Rng, SeedableRng};
+        let (n_post, n_pre) = (7, 37);
+        let mut p = params(40.0, DopamineMode::Pulse);
+        p.a_minus = 0.0;
+        let mut syn = PlasticSynapses::new(p.clone(), n_post, n_pre);
+        assert!(syn.defer);
+        syn.eta_s = 0.3;
+        // Eager reference.
+        let mut pre = ExpTrace::new(n_pre, p.tau_plus_ms);
+        let (mut tag, mut w) = (vec![0.0; n_post * n_pre], vec![0.0; n_post * n_pre]);
+        let mut tag_t0 = 0.0;
+        let inv_c = 1.0 / p.tau_c_ms;
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(7);
+        let init: Vec<f64> = (0..n_post * n_pre).map(|_| rng.gen_range(-1.0..1.0)).collect();
+        syn.set_weights(0.0, &init);
+        w.copy_from_slice(&init);
+        let (mut cur, mut cur_ref) = (vec![0.0 as State; n_post], vec![0.0 as State; n_post]);
+        let mut t = 0.0;
+        for step in 0..400_000 {
+            t += 0.1;
+            match rng.gen_range(0..100) {
+                0..=39 => {
+                    let j = rng.gen_range(0..n_pre);
+                    syn.on_pre_spike(j, t, true);
+                    syn.deliver(j, t, 0.7, &mut cur);
+                    pre.spike(j, t);
+                    for (i, c) in cur_ref.iter_mut().enumerate() {
+                        *c += (0.7 * w[i * n_pre + j]) as State;
+                    }
+                }
+                40..=79 => {
+                    let i = rng.gen_range(0..n_post);
+                    syn.on_post_spike(i, t, true);
+                    if (t - tag_t0) * inv_c > REBASE_EXPONENT {
+                        let f = (-(t - tag_t0) * inv_c).exp();
+                        tag.iter_mut().for_each(|c| *c *= f);
+                        tag_t0 = t;
+                    }
+                    let s = p.a_plus * (-(t - pre.t0_ms) / pre.tau_ms + (t - tag_t0) * inv_c).exp();
+                    for (c, x) in tag[i * n_pre..(i + 1) * n_pre].iter_mut().zip(&pre.scaled) {
+                        *c += s * x;
+                    }
+                }
+                80..=97 => {}
+                _ => {
+                    let delta = rng.gen_range(-1.0..1.0);
+                    syn.dopamine(t, delta);
+                    let k = syn.eta_s * delta * (-(t - tag_t0) * inv_c).exp();
+                    for (w, c) in w.iter_mut().zip(&tag) {
+                        *w += k * c;
+                    }
+                }
+            }
+            if step % 49_999 == 0 {
+                let mut got = Vec::new();
+                syn.tags_at_into(t, &mut got);
+                let f = (-(t - tag_t0) * inv_c).exp();
+                let want: Vec<f64> = tag.iter().map(|c| c * f).collect();
+                assert!(got.iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits()), "tags at {t}");
+                assert!(syn.weights().iter().zip(&w).all(|(a, b)| a.to_bits() == b.to_bits()), "weights at {t}");
+            }
+        }
+        assert!(cur.iter().zip(&cur_ref).all(|(a, b)| a.to_bits() == b.to_bits()));
+        assert!(syn.weights().iter().zip(&w).all(|(a, b)| a.to_bits() == b.to_bits()));
+        syn.sync();
+        assert!(syn.weights().iter().zip(&w).all(|(a, b)| a.to_bits() == b.to_bits()));
     }
 
     #[test]
