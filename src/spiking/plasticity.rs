@@ -165,8 +165,17 @@ const PULSE: u32 = PRE - 1;
 /// the results do not depend on it; small in unit tests, to cross it often).
 const LOG_CAP: usize = if cfg!(test) { 1000 } else { 1 << 17 };
 
-/// Place cells per block of the deferred replay (a multiple of 4, for the 4 × 4 transposes).
-const BLOCK: usize = 16;
+/// Bytes of tags (N_AC × width) in one block of the deferred replay: small enough to stay in
+/// cache, wide enough for the vector loops to run long (256 KiB measured best of 64 KiB–4 MiB
+/// at scales 1–16; at scale 1 one block holds every place cell). Tiny in unit tests, so that
+/// they cross blocks.
+const BLOCK_TAG_BYTES: usize = if cfg!(test) { 512 } else { 1 << 18 };
+
+/// Place cells per block of the deferred replay: the block's tags (N_AC × width) about
+/// [`BLOCK_TAG_BYTES`], a multiple of 4 (for the 4 × 4 transposes), at least 4.
+fn block_width(n_post: usize, n_pre: usize) -> usize {
+    (BLOCK_TAG_BYTES / (8 * n_post.max(1))).clamp(4, n_pre.div_ceil(4) * 4) / 4 * 4
+}
 
 /// Replay log entries over the block `j0..j1` of place cells: `PRE | j` adds to `xb` (the
 /// block's scaled pre traces, starting as they were at the first entry), a post cell i adds
@@ -293,7 +302,7 @@ fn tag_stride(n_pre: usize) -> usize {
 ///
 /// In pulse mode without LTD (A_- = 0, the default) the simulation reads a weight only when
 /// its place cell spikes, and a tag only through a pulse, so both are updated lazily per block
-/// of [`BLOCK`] place cells: post spikes, place-cell spikes (pre-trace increments) and pulses
+/// of place cells ([`block_width`]): post spikes, place-cell spikes (pre-trace increments) and pulses
 /// are logged, and a block replays the entries it has not seen yet (with its pre traces
 /// rebuilt from the log) when one of its place cells spikes after a pulse, and every block
 /// when the log is full or anything needs all of them (rebases, clears, new weights, maps).
@@ -324,6 +333,8 @@ pub struct PlasticSynapses {
     log_val: Vec<f64>,
     /// Log length just after its last pulse (0: none).
     last_pulse_end: usize,
+    /// Place cells per block ([`block_width`]).
+    block: usize,
     /// Per block of place cells: log entries already applied to it.
     done: Vec<u32>,
     /// Per place cell: its scaled pre trace at its block's `done` entry.
@@ -358,7 +369,8 @@ impl PlasticSynapses {
             log_code: Vec::new(),
             log_val: Vec::new(),
             last_pulse_end: 0,
-            done: vec![0; n_pre.div_ceil(BLOCK)],
+            block: block_width(n_post, n_pre),
+            done: vec![0; n_pre.div_ceil(block_width(n_post, n_pre))],
             xc: vec![0.0; n_pre],
             eta_s: 0.0,
             d_value: 0.0,
@@ -386,7 +398,7 @@ impl PlasticSynapses {
         if self.last_pulse_end > 0 {
             let mut tag = self.tag.clone();
             for b in 0..self.done.len() {
-                let (j0, j1) = (b * BLOCK, ((b + 1) * BLOCK).min(n_pre));
+                let (j0, j1) = (b * self.block, ((b + 1) * self.block).min(n_pre));
                 let from = self.done[b] as usize;
                 let mut xb = self.xc[j0..j1].to_vec();
                 let (codes, vals) = (&self.log_code[from..], &self.log_val[from..]);
@@ -421,7 +433,7 @@ impl PlasticSynapses {
         let from = self.done[b] as usize;
         let to = self.log_code.len();
         if from < to {
-            let (j0, j1) = (b * BLOCK, ((b + 1) * BLOCK).min(self.n_pre));
+            let (j0, j1) = (b * self.block, ((b + 1) * self.block).min(self.n_pre));
             let (codes, vals) = (&self.log_code[from..to], &self.log_val[from..to]);
             let xb = &mut self.xc[j0..j1];
             replay_block(codes, vals, &mut self.tag, self.ld, Some(&mut self.w), self.n_post, j0, j1, xb);
@@ -523,7 +535,7 @@ impl PlasticSynapses {
             out.extend_from_slice(&row[..n]);
         }
         for b in 0..self.done.len() {
-            let (j0, j1) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
+            let (j0, j1) = (b * self.block, ((b + 1) * self.block).min(n));
             let from = self.done[b] as usize;
             let mut xb = self.xc[j0..j1].to_vec();
             let (codes, vals) = (&self.log_code[from..], &self.log_val[from..]);
@@ -636,7 +648,7 @@ impl PlasticSynapses {
     #[inline(always)]
     pub fn deliver(&mut self, j: usize, t_ms: f64, psp_mv_per_weight: f64, i_syn: &mut [State]) {
         let kw = self.dopamine_correction(t_ms);
-        let b = j / BLOCK;
+        let b = j / self.block;
         if (self.done[b] as usize) < self.last_pulse_end {
             self.sync_block(b);
         }
@@ -647,7 +659,7 @@ impl PlasticSynapses {
     /// event (`kw` = η_s G of that time; 0 right after a flush). Used by map evaluations.
     #[inline(always)]
     pub fn deliver_frozen(&self, j: usize, psp_mv_per_weight: f64, kw: f64, i_syn: &mut [State]) {
-        debug_assert!(self.done[j / BLOCK] as usize >= self.last_pulse_end, "weights of {j} not up to date");
+        debug_assert!(self.done[j / self.block] as usize >= self.last_pulse_end, "weights of {j} not up to date");
         let n = self.n_post;
         let w = &self.w[j * n..(j + 1) * n];
         if kw == 0.0 {
