@@ -279,8 +279,18 @@ impl LifPopulation {
         );
         if fired > 0 {
             // A cell fired in this step exactly when it is now held until now + n_ref + 1.
+            // In index order, a bit mask per 8 cells (the compare vectorises).
             let until = &self.refractory_until[..n];
-            spiked.extend((0..n as u32).filter(|&i| until[i as usize] == k.until_if_fired));
+            for (c, chunk) in until.chunks(8).enumerate() {
+                let mut m = 0u32;
+                for (b, &u) in chunk.iter().enumerate() {
+                    m |= ((u == k.until_if_fired) as u32) << b;
+                }
+                while m != 0 {
+                    spiked.push((c * 8) as u32 + m.trailing_zeros());
+                    m &= m - 1;
+                }
+            }
         }
         self.step_index = now + 1.0;
     }
