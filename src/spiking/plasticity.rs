@@ -14,8 +14,10 @@
 //! scalar and an increment at time t is added as `Δ · e^{(t − t_0)/τ_c}`. When that factor
 //! grows large the reference is moved to the present ([`REBASE_EXPONENT`]), an O(n) pass that
 //! happens about once per τ·REBASE_EXPONENT of simulated time. A post spike therefore costs one
-//! fused multiply-add over its row, a pre spike (with LTD) one over its column, a dopamine pulse
-//! one pass over the matrix.
+//! multiply-add over its row, a pre spike (with LTD) one over its column, a dopamine pulse
+//! one pass over the matrix. In pulse mode without LTD these are deferred and run per block of
+//! place cells, in cache ([`PlasticSynapses`]): the same operations, per synapse in the same
+//! order, so bit-identical to running them at once.
 //!
 //! The decaying-dopamine variant is exact too: with `G(t) = ∫ D(s) e^{−(s − t_0)/τ_c} ds` since
 //! the last flush (closed form between events), the effective weight is `w̃_ij + η_s G ĉ_ij`;
