@@ -304,7 +304,7 @@ fn tag_stride(n_pre: usize) -> usize {
 ///
 /// In pulse mode without LTD (A_- = 0, the default) the simulation reads a weight only when
 /// its place cell spikes, and a tag only through a pulse, so both are updated lazily per block
-/// of place cells ([`block_width`]): post spikes, place-cell spikes (pre-trace increments) and pulses
+/// of place cells (width: `block_width`): post spikes, place-cell spikes (pre-trace increments) and pulses
 /// are logged, and a block replays the entries it has not seen yet (with its pre traces
 /// rebuilt from the log) when one of its place cells spikes after a pulse, and every block
 /// when the log is full or anything needs all of them (rebases, clears, new weights, maps).
