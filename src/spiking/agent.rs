@@ -30,6 +30,7 @@ use crate::config::{ModelConfig, SpikingConfig};
 use crate::rate;
 use crate::record::{Population, Recorder};
 use crate::rng::{Purpose, RunId, SimRng};
+use std::borrow::Cow;
 
 /// An evaluation already run at s' by `learn`, handed to the next `evaluate` at s'.
 #[derive(Debug, Clone, Copy)]
@@ -358,6 +359,8 @@ impl Agent for SpikingAgent {
         let mu_b = self.readout.baseline_drive_mv();
         self.map_lif.reset_phases(mu_b, &mut self.map_rng);
         self.map_lif.set_uniform_drive(mu_b);
+        // Map evaluations read the weights of every place cell: nothing may be deferred.
+        self.net.syn.sync();
         frozen_evaluation(
             &mut self.map_lif,
             &mut self.map_pcs,
@@ -372,6 +375,6 @@ impl Agent for SpikingAgent {
     }
 
     fn weights(&self) -> WeightsView<'_> {
-        WeightsView { n_ac: self.geometry.len(), n_pc: self.place.len(), data: self.net.syn.weights() }
+        WeightsView { n_ac: self.geometry.len(), n_pc: self.place.len(), data: Cow::Owned(self.net.syn.weights()) }
     }
 }
