@@ -23,6 +23,11 @@ pub struct BenchArgs {
     pub model: Option<PathBuf>,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Run the workload this many times (the same work each time) and report the run with the
+    /// median wall time: a 20 s workload takes only ~20 ms, so one run is at the mercy of the
+    /// machine's other load.
+    #[arg(long, default_value_t = 5)]
+    pub repeat: usize,
 }
 
 pub fn run(a: BenchArgs) -> Result<()> {
@@ -31,16 +36,27 @@ pub fn run(a: BenchArgs) -> Result<()> {
         None => ModelConfig::from_toml_str(bench::DEFAULT_MODEL, &[])?,
     };
     let cfg = BenchConfig { seconds: a.seconds, scale: a.scale, seed: a.seed, ..BenchConfig::default() };
-    let r = bench::run(&cfg, &model)?;
+    anyhow::ensure!(a.repeat >= 1, "--repeat {} is out of range: allowed ≥ 1", a.repeat);
+    let mut reports = (0..a.repeat).map(|_| bench::run(&cfg, &model)).collect::<Result<Vec<_>>>()?;
+    reports.sort_by(|x, y| x.wall_s.total_cmp(&y.wall_s));
+    let (fastest, slowest) = (reports[0].realtime_factor, reports[reports.len() - 1].realtime_factor);
+    let r = reports.swap_remove(reports.len() / 2);
     if a.json {
-        println!("{}", serde_json::to_string(&r)?);
+        let mut v = serde_json::to_value(&r)?;
+        v["repeats"] = a.repeat.into();
+        v["realtime_factor_min"] = slowest.into();
+        v["realtime_factor_max"] = fastest.into();
+        println!("{v}");
     } else {
         println!(
             "spikenav bench (SPEC §7): {} place cells, {} action cells, {:.1} s simulated",
             r.n_pc, r.n_ac, r.sim_s
         );
         println!("  wall time           {:.3} s", r.wall_s);
-        println!("  sim s per wall s    {:.0}", r.realtime_factor);
+        println!(
+            "  sim s per wall s    {:.0}  (median of {} runs; {slowest:.0}–{fastest:.0})",
+            r.realtime_factor, a.repeat
+        );
         println!("  spikes/s            {:.3e}", r.spikes_per_s);
         println!(
             "  synaptic events/s   {:.3e}  ({:.3e} per simulated s)",
