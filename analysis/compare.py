@@ -121,26 +121,13 @@ def main(argv=None) -> int:
 
     # (a) V4 latency curves
     ax = axs[0, 0]
-    for kind in ("rate", "spiking"):
-        lat = d[f"v4/latency_{kind}"]
-        m, lo, hi, n = sio.latency_ci(lat, log=a.logy)
-        lo, hi = np.clip(lo, 1.0, np.nanmax(lat)), np.clip(hi, 1.0, np.nanmax(lat))
-        tr = np.arange(1, lat.shape[1] + 1)
-        c = sio.kind_colour(kind)
-        ax.plot(tr, m, color=c, lw=1.4, label=f"{sio.kind_label(kind)} (n = {lat.shape[0]})")
-        ax.fill_between(tr, lo, hi, color=c, alpha=0.22, lw=0)
+    curves = [(kind, d[f"v4/latency_{kind}"], 0) for kind in ("rate", "spiking")]
+    limit = max(float(np.nanmax(c[1])) for c in curves)
+    opt = None
     if d["optimal"] is not None and np.isfinite(d["optimal"]).any():
         opt = float(np.nanmean(d["optimal"]))
-        ax.axhline(opt, color="k", ls="--", lw=1.0, label=f"optimal ({opt:.1f} steps)")
-    ax.set_xlabel("trial")
-    ax.set_ylabel("escape latency (steps)")
-    if a.logy:
-        ax.set_yscale("log")
-        ax.set_ylim(bottom=0.8)
-    else:
-        ax.set_ylim(bottom=0)
+    sio.draw_latency_curves(ax, curves, opt, limit, log=a.logy)
     ax.set_title("V4 learning: escape latency")
-    ax.legend(frameon=False, title=("geometric mean" if a.logy else "mean") + " ± 95 % CI", title_fontsize=8)
     sio.panel_label(ax, "a")
 
     # (b, c) V5 maps
@@ -158,6 +145,8 @@ def main(argv=None) -> int:
     ax.plot(steps, corr, color="#444444", lw=0.7)
     if d["trial"] is not None and len(d["trial"]) == corr.size:
         starts = np.nonzero(np.diff(np.asarray(d["trial"]).astype(np.int64)) != 0)[0] + 1.5
+        if len(starts) > 60:  # hundreds of trials (many shadow runs): lines would hide the trace
+            starts = []
         for i, s in enumerate(starts):
             ax.axvline(s, color="0.75", lw=0.6, zorder=0, label="trial start" if i == 0 else None)
     ax.axhline(d["attrs"]["v1_corr_mean"], color="#2a8a3e", lw=1.0, ls="--",

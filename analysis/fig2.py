@@ -55,33 +55,13 @@ def main(argv=None) -> int:
     ax = fig.add_subplot(gs[0, 0])
 
     # (a) latency curves
-    opt_all = []
+    curves, opt_all = [], []
     for i, k in enumerate(kinds):
-        lat = sio.stack_ragged([sio.latencies(r) for r in runs[k]])
+        curves.append((k, sio.stack_ragged([sio.latencies(r) for r in runs[k]]), i))
         opt_all.extend(np.asarray(r["trials"]["optimal_latency"], float) for r in runs[k])
-        m, lo, hi, n = sio.latency_ci(lat, log=a.logy)
-        limit = float(runs[k][0]["model"].get("task", {}).get("max_steps", np.nanmax(lat)))
-        lo, hi = np.clip(lo, 1.0, limit), np.clip(hi, 1.0, limit)  # latency lies in [1, step limit]
-        trials = np.arange(1, lat.shape[1] + 1)
-        c = sio.kind_colour(k, i)
-        label = f"{sio.kind_label(k)} (n = {len(runs[k])})"
-        ax.plot(trials, m, color=c, lw=1.4, label=label)
-        if len(runs[k]) > 1:
-            ax.fill_between(trials, lo, hi, color=c, alpha=0.22, lw=0)
-    if opt_all:
-        opt = float(np.mean(np.concatenate(opt_all)))
-        ax.axhline(opt, color="k", ls="--", lw=1.0, label=f"optimal ({opt:.1f} steps)")
-    ax.set_xlabel("trial")
-    ax.set_ylabel("escape latency (steps)")
-    if a.logy:
-        ax.set_yscale("log")
-        ax.set_ylim(bottom=0.8)
-    else:
-        ax.set_ylim(bottom=0)
-    ax.set_xlim(1, max(2, ax.get_xlim()[1]))
-    any_band = any(len(v) > 1 for v in runs.values())
-    ax.legend(frameon=False, loc="upper right",
-              title=("geometric mean" if a.logy else "mean") + " ± 95 % CI" if any_band else None, title_fontsize=8)
+    limit = max(float(runs[k][0]["model"].get("task", {}).get("max_steps", np.nanmax(c[1]))) for k, c in zip(kinds, curves))
+    opt = float(np.mean(np.concatenate(opt_all))) if opt_all else None
+    sio.draw_latency_curves(ax, curves, opt, limit, log=a.logy)
     sio.panel_label(ax, "a")
 
     # (b) navigation maps

@@ -328,3 +328,33 @@ def latency_ci(lat: np.ndarray, log: bool = False):
         logs = np.log(np.where(lat > 0, lat, np.nan))
     m, lo, hi, n = mean_ci(logs, axis=0)
     return np.exp(m), np.exp(lo), np.exp(hi), n
+
+
+def draw_latency_curves(ax, curves, optimal_mean: float | None, limit: float, log: bool = False) -> None:
+    """Paper Fig. 2a: escape latency vs trial, one curve per model with its 95 % band.
+
+    `curves` is a list of (kind, latency matrix runs × trials, colour index); `optimal_mean`
+    draws the mean straight-line latency dashed; bands are clipped to [1, `limit`] (latency
+    lies between one step and the step limit)."""
+    any_band = False
+    for kind, lat, i in curves:
+        m, lo, hi, n = latency_ci(lat, log=log)
+        lo, hi = np.clip(lo, 1.0, limit), np.clip(hi, 1.0, limit)
+        trials = np.arange(1, lat.shape[1] + 1)
+        c = kind_colour(kind, i)
+        ax.plot(trials, m, color=c, lw=1.4, label=f"{kind_label(kind)} (n = {lat.shape[0]})")
+        if lat.shape[0] > 1:
+            any_band = True
+            ax.fill_between(trials, lo, hi, color=c, alpha=0.22, lw=0)
+    if optimal_mean is not None and np.isfinite(optimal_mean):
+        ax.axhline(optimal_mean, color="k", ls="--", lw=1.0, label=f"optimal ({optimal_mean:.1f} steps)")
+    ax.set_xlabel("trial")
+    ax.set_ylabel("escape latency (steps)")
+    if log:
+        ax.set_yscale("log")
+        ax.set_ylim(bottom=0.8)
+    else:
+        ax.set_ylim(bottom=0)
+    ax.set_xlim(1, max(2, ax.get_xlim()[1]))
+    title = ("geometric mean" if log else "mean") + " ± 95 % CI" if any_band else None
+    ax.legend(frameon=False, loc="upper right", title=title, title_fontsize=8)
