@@ -113,6 +113,9 @@ fn spiking_run_file_with_spikes_meets_the_contract_and_draws_a_raster() {
     let run = spikenav_run("models/spiking.toml", 3, 7, &dir.0.join("spiking.h5"), &["--record-spikes", "1,3"]);
     // SONATA groups, the enum `sorting`, sorted timestamps, phase times: all checked by h5py.
     check_with_h5py(&run);
+    // libsonata, the SONATA reference reader, reads the same spikes with sorting by_time.
+    let o = Command::new(venv_python()).arg(repo().join("analysis/check_sonata.py")).arg(&run).output().unwrap();
+    assert!(o.status.success(), "{}", describe("check_sonata.py", &o));
     assert_draws_png("raster.py", &[&run], &["--trial", "3"], &dir.0.join("raster.png"));
 }
 
