@@ -7,11 +7,13 @@
 //! `/groups`):
 //! - root attributes `experiment` (resolved TOML), `spikenav_version`, `confidence`,
 //!   `criterion_window`, `criterion_factor`;
-//! - `/axes/names`; `/runs/{plan_index, model, model_index, point_index, point_label,
-//!   model_kind ("rate" | "spiking"), replicate, seed, run_index, params (runs × axes, when
-//!   there are axes) and the same per key as `param/<key>` (e.g. `param/learning.tau_c_ms`), latency,
-//!   censored, optimal_latency (runs × trials), map_trials, map_error_deg (runs × map
-//!   trials), final_map_error_deg, trials_to_criterion (NaN = not reached)}`;
+//! - `/axes/names`; `/runs/{plan_index, model, model_kind, model_index, point_index,
+//!   point_label, replicate, seed, run_index, params, latency, censored, optimal_latency,
+//!   map_trials, map_error_deg, final_map_error_deg, trials_to_criterion}` — `model_kind` is
+//!   "rate" or "spiking"; `params` is runs × axes (when there are axes) and the same values are
+//!   under `/runs/param/KEY` (e.g. `/runs/param/learning.tau_c_ms`); latency, censored and
+//!   optimal_latency are runs × trials; map_error_deg is runs × map trials; a NaN
+//!   trials_to_criterion means not reached;
 //! - `/groups/{model, point_index, point_label, n_runs, blocks (b × 2, first/last trial),
 //!   mean_latency, ci95_latency, mean_optimal_latency (groups × b), censored_fraction,
 //!   criterion_mean, criterion_ci95 (not reached counted as trials + 1), criterion_reached,
