@@ -2,17 +2,14 @@
 use spikenav::spiking::lif::{LifParams, LifPopulation};
 use std::time::Instant;
 fn main() {
-    let p = LifParams {
-        dt_ms: 0.1,
-        tau_m_ms: 20.0,
-        tau_syn_ms: 5.0,
-        v_rest_mv: -70.0,
-        v_threshold_mv: -50.0,
-        v_reset_mv: -60.0,
-        t_ref_ms: 2.0,
-    };
-    let mu = p.drive_for_rate_mv(100.0);
-    let mut pop = LifPopulation::new(p, 72);
+    // The action cells of the shipped spiking model, driven at its evaluation baseline.
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/models/spiking.toml");
+    let cfg = spikenav::config::ModelConfig::load(std::path::Path::new(path), &[]).expect("models/spiking.toml");
+    let s = cfg.spiking.as_ref().expect("a [spiking] section");
+    let p = LifParams::from_config(s);
+    let n_ac = cfg.action_cells.n_ac;
+    let mu = p.drive_for_rate_mv(s.baseline_rate_hz);
+    let mut pop = LifPopulation::new(p, n_ac);
     pop.set_uniform_drive(mu);
     let mut rng = spikenav::rng::stream(1, 0, spikenav::rng::Purpose::Aux);
     pop.reset_phases(mu, &mut rng);
@@ -30,6 +27,6 @@ fn main() {
         "{:.1} ns per step, {} spikes ({:.1} Hz)",
         e / n as f64 * 1e9,
         total,
-        total as f64 / 72.0 / (n as f64 * 1e-4)
+        total as f64 / n_ac as f64 / (n as f64 * s.dt_ms * 1e-3)
     );
 }
