@@ -1,6 +1,9 @@
 //! The run file's names, types and shapes (issue 2 / SPEC §6), read back with the HDF5 library,
 //! and the CLI's behaviour on bad input.
 
+mod common;
+
+use common::scratch;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -12,19 +15,13 @@ fn model(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("models").join(name)
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("spikenav-test-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
 fn shape(f: &hdf5::File, name: &str) -> Vec<usize> {
     f.dataset(name).unwrap_or_else(|e| panic!("missing {name}: {e}")).shape()
 }
 
 #[test]
 fn rate_run_file_has_every_contracted_name() {
-    let dir = scratch("contract");
+    let dir = scratch("contract-contract");
     let out = dir.join("run.h5");
     let st = bin()
         .args(["run", model("rate.toml").to_str().unwrap(), "--seed", "7", "--trials", "12", "--out"])
@@ -78,7 +75,7 @@ fn rate_run_file_has_every_contracted_name() {
 
 #[test]
 fn bad_input_names_the_field_and_leaves_existing_files_alone() {
-    let dir = scratch("badinput");
+    let dir = scratch("contract-badinput");
     let out = dir.join("keep.h5");
     std::fs::write(&out, b"previous results").unwrap();
     let st = bin()
@@ -97,7 +94,7 @@ fn bad_input_names_the_field_and_leaves_existing_files_alone() {
 
 #[test]
 fn same_seed_same_file_contents() {
-    let dir = scratch("determinism");
+    let dir = scratch("contract-determinism");
     let read = |p: &Path| -> (Vec<f64>, Vec<f64>) {
         let f = hdf5::File::open(p).unwrap();
         (f.dataset("steps/delta").unwrap().read_raw().unwrap(), f.dataset("weights/final").unwrap().read_raw().unwrap())

@@ -1,22 +1,19 @@
 //! `spikenav validate --quick` runs in the suite and its figures are within tolerance; shadow
 //! mode does not change the spiking agent's behaviour.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use common::scratch;
+use std::path::Path;
 use std::process::Command;
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("spikenav-validate-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
 #[test]
 fn quick_validation_passes_and_writes_every_figure() {
-    let out = scratch("quick").join("validate.h5");
+    let out = scratch("validate-quick").join("validate.h5");
     let st = Command::new(env!("CARGO_BIN_EXE_spikenav"))
         .current_dir(root())
         .args(["validate", "--quick", "--out"])
@@ -50,7 +47,7 @@ fn quick_validation_passes_and_writes_every_figure() {
 
 #[test]
 fn shadow_mode_leaves_the_spiking_trajectory_unchanged() {
-    let dir = scratch("shadow");
+    let dir = scratch("validate-shadow");
     let mut got = vec![];
     for (name, shadow) in [("plain.h5", false), ("shadow.h5", true)] {
         let out = dir.join(name);

@@ -18,6 +18,11 @@ pub enum ConfigError {
 }
 
 impl ConfigError {
+    /// `field = value` is outside `allowed`.
+    pub fn out_of_range(field: &str, value: &str, allowed: &str) -> Self {
+        ConfigError::OutOfRange { field: field.into(), value: value.into(), allowed: allowed.into() }
+    }
+
     /// Prefix the error with the file it came from.
     pub fn in_file(self, path: &Path) -> Self {
         ConfigError::InFile { file: path.display().to_string(), inner: Box::new(self) }
@@ -29,6 +34,6 @@ pub fn check(field: &str, value: f64, ok: bool, allowed: &str) -> Result<(), Con
     if ok && !value.is_nan() {
         Ok(())
     } else {
-        Err(ConfigError::OutOfRange { field: field.into(), value: format!("{value}"), allowed: allowed.into() })
+        Err(ConfigError::out_of_range(field, &format!("{value}"), allowed))
     }
 }

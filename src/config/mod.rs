@@ -9,7 +9,7 @@ mod error;
 mod overrides;
 pub mod spiking;
 
-pub use error::ConfigError;
+pub use error::{check, ConfigError};
 pub use overrides::apply_override;
 pub use spiking::SpikingConfig;
 

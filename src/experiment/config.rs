@@ -44,7 +44,7 @@
 //! and `--resume` know the plan without the original files, and so that a changed experiment
 //! is detected instead of mixed into old results.
 
-use crate::config::{ConfigError, ModelConfig};
+use crate::config::{check, ConfigError, ModelConfig};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -171,11 +171,15 @@ impl Axis {
         match (&self.values, range) {
             (Some(v), (None, None, None)) => {
                 if v.is_empty() {
-                    return Err(out_of_range(&format!("{field}.values"), "[]", "a non-empty list"));
+                    return Err(ConfigError::out_of_range(&format!("{field}.values"), "[]", "a non-empty list"));
                 }
                 for x in v {
                     if x.is_table() || x.is_array() {
-                        return Err(out_of_range(&format!("{field}.values"), &x.to_string(), "scalar values"));
+                        return Err(ConfigError::out_of_range(
+                            &format!("{field}.values"),
+                            &x.to_string(),
+                            "scalar values",
+                        ));
                     }
                 }
                 Ok(v.clone())
@@ -259,19 +263,6 @@ pub struct Experiment {
     pub models: Vec<ModelEntry>,
 }
 
-/// `Ok` when `ok`, else an error naming `field`, `value` and `allowed` (as model files do).
-fn check(field: &str, value: f64, ok: bool, allowed: &str) -> Result<(), ConfigError> {
-    if ok && !value.is_nan() {
-        Ok(())
-    } else {
-        Err(out_of_range(field, &format!("{value}"), allowed))
-    }
-}
-
-fn out_of_range(field: &str, value: &str, allowed: &str) -> ConfigError {
-    ConfigError::OutOfRange { field: field.into(), value: value.into(), allowed: allowed.into() }
-}
-
 /// Flatten a (possibly nested) table of overrides into `key.path=value` assignments.
 pub fn flatten_overrides(table: &toml::Table) -> Vec<String> {
     fn walk(prefix: &str, t: &toml::Table, out: &mut Vec<String>) {
@@ -304,8 +295,12 @@ impl Experiment {
             let names: Vec<String> = file.models.iter().map(entry_name).collect();
             for want in &cli.models {
                 if !names.contains(want) {
-                    return Err(out_of_range("--model", want, &format!("one of the experiment's models {names:?}"))
-                        .in_file(path));
+                    return Err(ConfigError::out_of_range(
+                        "--model",
+                        want,
+                        &format!("one of the experiment's models {names:?}"),
+                    )
+                    .in_file(path));
                 }
             }
             file.models.retain(|v| cli.models.contains(&entry_name(v)));
@@ -332,7 +327,11 @@ impl Experiment {
                     v.clone().try_into().map_err(|e: toml::de::Error| ConfigError::Parse(format!("{field}: {e}")))?
                 }
                 other => {
-                    return Err(out_of_range(&field, &other.to_string(), "a model path or a table { path, name, set }"))
+                    return Err(ConfigError::out_of_range(
+                        &field,
+                        &other.to_string(),
+                        "a model path or a table { path, name, set }",
+                    ))
                 }
             };
             match (&entry.path, &entry.text) {
@@ -351,14 +350,14 @@ impl Experiment {
                 _ => return Err(ConfigError::Parse(format!("{field}: give exactly one of `path` and `text`"))),
             }
             if entry.name.is_empty() || !entry.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_') {
-                return Err(out_of_range(
+                return Err(ConfigError::out_of_range(
                     &format!("{field}.name"),
                     &format!("{:?}", entry.name),
                     "letters, digits, - and _ (it names run files)",
                 ));
             }
             if models.iter().any(|m: &ModelEntry| m.name == entry.name) {
-                return Err(out_of_range(
+                return Err(ConfigError::out_of_range(
                     &format!("{field}.name"),
                     &format!("{:?}", entry.name),
                     "a name no other model of the experiment has",
@@ -387,12 +386,16 @@ impl Experiment {
         )?;
         for b in &r.blocks {
             if b[0] < 1 || b[1] < b[0] {
-                return Err(out_of_range("report.blocks", &format!("{b:?}"), "[first, last] with 1 ≤ first ≤ last"));
+                return Err(ConfigError::out_of_range(
+                    "report.blocks",
+                    &format!("{b:?}"),
+                    "[first, last] with 1 ≤ first ≤ last",
+                ));
             }
         }
         for (i, a) in f.axis.iter().enumerate() {
             if f.axis[..i].iter().any(|b| b.key == a.key) {
-                return Err(out_of_range("axis.key", &a.key, "each key on one axis only"));
+                return Err(ConfigError::out_of_range("axis.key", &a.key, "each key on one axis only"));
             }
             a.points()?;
         }

@@ -76,7 +76,11 @@ pub struct RateAgent {
     /// Q(s, a^x) of the executed action.
     q_taken: f64,
     profile: Vec<f64>,
+    /// Place-cell rates at s', computed for the bootstrap term; the next evaluation is at s'
+    /// and takes them instead of computing them again.
     scratch_r: Vec<f64>,
+    /// The position `scratch_r` belongs to.
+    scratch_r_at: Option<[f64; 2]>,
     scratch_q: Vec<f64>,
 }
 
@@ -97,6 +101,7 @@ impl RateAgent {
             q_taken: 0.0,
             profile: Vec::new(),
             scratch_r: Vec::new(),
+            scratch_r_at: None,
             scratch_q: Vec::new(),
             place,
             ring,
@@ -141,10 +146,15 @@ impl RateAgent {
 impl Agent for RateAgent {
     fn begin_trial(&mut self, _trial: usize, _record_spikes: bool, _rec: &mut dyn Recorder) {
         self.p.iter_mut().for_each(|x| *x = 0.0);
+        self.scratch_r_at = None;
     }
 
     fn evaluate(&mut self, position: [f64; 2], _rec: &mut dyn Recorder) -> Option<f64> {
-        self.place.rates_into(position, &mut self.r);
+        if self.scratch_r_at.take() == Some(position) {
+            std::mem::swap(&mut self.r, &mut self.scratch_r);
+        } else {
+            self.place.rates_into(position, &mut self.r);
+        }
         action_values(&self.w, &self.r, &mut self.q);
         self.ring.population_vector(&self.q)
     }
@@ -158,9 +168,11 @@ impl Agent for RateAgent {
     fn learn(&mut self, outcome: &Outcome, _rec: &mut dyn Recorder) -> f64 {
         // The bootstrap term uses the weights before this step's update.
         let q_next = if outcome.terminal {
+            self.scratch_r_at = None;
             None
         } else {
             self.place.rates_into(outcome.position, &mut self.scratch_r);
+            self.scratch_r_at = Some(outcome.position);
             action_values(&self.w, &self.scratch_r, &mut self.scratch_q);
             Some(greedy_value(&self.ring, &self.scratch_q))
         };

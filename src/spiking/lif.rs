@@ -230,15 +230,7 @@ impl LifPopulation {
     /// collected in a second pass only in steps that have any.
     #[inline]
     pub fn step(&mut self, spiked: &mut Vec<u32>) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU supports AVX2, checked just above.
-                unsafe { self.step_avx2(spiked) };
-                return;
-            }
-        }
-        self.step_impl(spiked);
+        dispatch_avx2!(self.step_avx2(spiked), self.step_impl(spiked))
     }
 
     /// [`Self::step_impl`] compiled for AVX2 (no FMA: results are bit-identical to the

@@ -28,6 +28,22 @@
 //! - signed weights in rate-model units (mapping in [`agent`]); dopamine pulse or decaying
 //!   (`dopamine`, `tau_d_ms`); τ_c = 0 gives tags that hold only the current cycle.
 
+/// Run `$avx2` (a call of a `#[target_feature(enable = "avx2")]` twin, compiled without FMA so
+/// its results are bit-identical) when the CPU has AVX2, and `$fallback` otherwise. The one
+/// place the runtime CPU check lives; it returns from the calling function.
+macro_rules! dispatch_avx2 {
+    ($avx2:expr, $fallback:expr) => {{
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2, checked just above.
+                return unsafe { $avx2 };
+            }
+        }
+        $fallback
+    }};
+}
+
 pub mod agent;
 pub mod lif;
 pub mod network;

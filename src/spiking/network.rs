@@ -91,15 +91,7 @@ impl Network {
     /// Where the CPU has AVX2 the phase loop (with the tag rows and current deliveries inlined
     /// into it) is compiled for it; without FMA, so the results are bit-identical either way.
     pub fn run_phase<R: Rng>(&mut self, phase: &Phase, rng: &mut R) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU supports AVX2, checked just above.
-                unsafe { self.run_phase_avx2(phase, rng) };
-                return;
-            }
-        }
-        self.run_phase_impl(phase, rng);
+        dispatch_avx2!(self.run_phase_avx2(phase, rng), self.run_phase_impl(phase, rng))
     }
 
     #[cfg(target_arch = "x86_64")]

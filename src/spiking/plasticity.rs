@@ -34,15 +34,7 @@ pub const REBASE_EXPONENT: f64 = 100.0;
 /// `y += k · x`, compiled for AVX2 where the CPU has it (no FMA: bit-identical either way).
 /// The dense passes of a dopamine pulse or flush.
 pub fn axpy(k: f64, x: &[f64], y: &mut [f64]) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2, checked just above.
-            unsafe { axpy_avx2(k, x, y) };
-            return;
-        }
-    }
-    axpy_impl(k, x, y);
+    dispatch_avx2!(axpy_avx2(k, x, y), axpy_impl(k, x, y))
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -218,15 +210,10 @@ fn replay_block(
 /// so the order of the walk changes no result: with AVX2, 4 × 4 tiles transposed in registers.
 fn axpy_transposed(k: f64, c: &[f64], w_t: &mut [f64], n_post: usize, ld: usize, j0: usize, j1: usize) {
     assert!(c.len() >= n_post * ld && w_t.len() >= j1 * n_post && j1 <= ld);
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2, checked just above; bounds asserted above.
-            unsafe { axpy_transposed_avx2(k, c, w_t, n_post, ld, j0, j1) };
-            return;
-        }
-    }
-    axpy_transposed_scalar(k, c, w_t, n_post, ld, j0, j1, 0);
+    dispatch_avx2!(
+        axpy_transposed_avx2(k, c, w_t, n_post, ld, j0, j1),
+        axpy_transposed_scalar(k, c, w_t, n_post, ld, j0, j1, 0)
+    )
 }
 
 /// The scalar walk of [`axpy_transposed`], for rows `i_from..n_post`.
@@ -446,15 +433,7 @@ impl PlasticSynapses {
 
     /// Bring block b up to date with the log.
     fn sync_block(&mut self, b: usize) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU supports AVX2, checked just above.
-                unsafe { self.sync_block_avx2(b) };
-                return;
-            }
-        }
-        self.sync_block_impl(b);
+        dispatch_avx2!(self.sync_block_avx2(b), self.sync_block_impl(b))
     }
 
     #[cfg(target_arch = "x86_64")]

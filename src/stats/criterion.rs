@@ -11,13 +11,12 @@ pub fn mean_ci(xs: &[f64]) -> (f64, f64) {
     if n == 0 {
         return (f64::NAN, f64::NAN);
     }
-    let mean = xs.iter().sum::<f64>() / n as f64;
+    let m = super::mean(xs);
     if n < 2 {
-        return (mean, f64::NAN);
+        return (m, f64::NAN);
     }
-    let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
     let t = t_quantile(0.5 + CONFIDENCE / 2.0, (n - 1) as f64);
-    (mean, t * (var / n as f64).sqrt())
+    (m, t * (super::variance(xs) / n as f64).sqrt())
 }
 
 /// Trials to criterion (1-based): the first trial k such that every window of `window`

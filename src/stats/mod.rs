@@ -10,13 +10,18 @@ pub fn mean(x: &[f64]) -> f64 {
     x.iter().sum::<f64>() / x.len() as f64
 }
 
-/// Sample standard deviation (0 for fewer than two values).
-pub fn std_dev(x: &[f64]) -> f64 {
+/// Sample variance (n − 1 in the denominator; 0 for fewer than two values).
+pub fn variance(x: &[f64]) -> f64 {
     if x.len() < 2 {
         return 0.0;
     }
     let m = mean(x);
-    (x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (x.len() - 1) as f64).sqrt()
+    x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (x.len() - 1) as f64
+}
+
+/// Sample standard deviation (0 for fewer than two values).
+pub fn std_dev(x: &[f64]) -> f64 {
+    variance(x).sqrt()
 }
 
 /// The `q`-quantile (0..=1) by linear interpolation between order statistics, NaNs ignored.
