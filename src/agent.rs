@@ -8,6 +8,8 @@
 //! 2. The loop draws the ε-greedy action a^x and calls [`Agent::act`] (generalisation: the
 //!    profile ²r around a^x enters the trace or tags).
 //! 3. The arena executes the move; [`Agent::learn`] gets the outcome and returns δ.
+//!
+//! After the last step of a trial the loop calls [`Agent::end_trial`].
 
 use crate::record::Recorder;
 use std::borrow::Cow;
@@ -46,7 +48,13 @@ pub trait Agent {
     fn act(&mut self, a_x: f64, rec: &mut dyn Recorder);
 
     /// Learn from the outcome of the move; return the TD error δ (δ̂ for the spiking model).
+    /// With a reward delay (SPEC §9) the dopamine of δ may reach the weights later.
     fn learn(&mut self, outcome: &Outcome, rec: &mut dyn Recorder) -> f64;
+
+    /// The trial is over (goal or step limit): dopamine still on its way is delivered now, the
+    /// agent resting (no new tags), so that maps, weights and the next trial see all of it.
+    /// Nothing to do without a reward delay.
+    fn end_trial(&mut self, _rec: &mut dyn Recorder) {}
 
     /// Greedy direction at `position` for a navigation map: no exploration, no learning, no
     /// effect on the agent's later behaviour.

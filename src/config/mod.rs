@@ -134,6 +134,15 @@ pub struct LearningConfig {
     /// Eligibility-trace (tag) time constant τ_c (ms); 0 means no trace.
     /// The rate model's α = exp(−T_cycle/τ_c).
     pub tau_c_ms: f64,
+    /// Reward delay D (ms, SPEC §9): the dopamine of a move is delivered D after its δ is
+    /// known, while the agent keeps acting; 0 = at once (the default). Left out of the resolved
+    /// model text when 0, so that run files and experiment folders of D = 0 stay as they were.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub dopamine_delay_ms: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl LearningConfig {
@@ -267,6 +276,8 @@ impl ModelConfig {
         check("learning.gamma", l.gamma, (0.0..1.0).contains(&l.gamma), "in [0, 1)")?;
         check("learning.eta", l.eta, l.eta > 0.0 && l.eta.is_finite(), "> 0")?;
         check("learning.tau_c_ms", l.tau_c_ms, l.tau_c_ms >= 0.0 && l.tau_c_ms.is_finite(), "≥ 0 (0 = no trace)")?;
+        let d = l.dopamine_delay_ms;
+        check("learning.dopamine_delay_ms", d, d >= 0.0 && d.is_finite(), "finite and ≥ 0 (0 = at once)")?;
         let m = &self.navigation_map;
         check("navigation_map.n_per_side", m.n_per_side as f64, m.n_per_side >= 1, "≥ 1")?;
         for &k in self.recording.map_trials.iter().chain(&self.recording.spike_trials) {

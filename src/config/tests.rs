@@ -17,6 +17,10 @@ fn the_shipped_rate_model_loads_and_round_trips() {
     assert!((cfg.learning.alpha(cfg.theta.cycle_ms()) - 0.8).abs() < 1e-6);
     let again = ModelConfig::from_toml_str(&cfg.to_toml_string(), &[]).unwrap();
     assert_eq!(cfg, again);
+    // A reward delay round-trips; D = 0 (the default) leaves the resolved text as it was.
+    assert!(!cfg.to_toml_string().contains("dopamine_delay_ms"));
+    let late = ModelConfig::from_toml_str(&rate_text(), &["learning.dopamine_delay_ms=300".into()]).unwrap();
+    assert_eq!(ModelConfig::from_toml_str(&late.to_toml_string(), &[]).unwrap().learning.dopamine_delay_ms, 300.0);
 }
 
 #[test]
@@ -31,6 +35,9 @@ fn each_bad_value_is_named_with_its_value_and_range() {
         ("learning.tau_c_ms=-5", "learning.tau_c_ms", "-5"),
         ("exploration.epsilon_0=1.5", "exploration.epsilon_0", "1.5"),
         ("task.reward_wall=0.5", "task.reward_wall", "0.5"),
+        ("learning.dopamine_delay_ms=-100", "learning.dopamine_delay_ms", "-100"),
+        ("learning.dopamine_delay_ms=inf", "learning.dopamine_delay_ms", "inf"),
+        ("learning.dopamine_delay_ms=nan", "learning.dopamine_delay_ms", "NaN"),
     ] {
         let e = err(&[set]);
         assert!(e.contains(field) && e.contains(value) && e.contains("allowed"), "{set}: {e}");

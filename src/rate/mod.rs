@@ -8,6 +8,13 @@
 //! | 4–5 | `p_ij ← α p_ij + ²r_i r_j` | [`update_trace`] |
 //! | 7 | `δ = R + γ Q(s', a^o(s')) − Q(s, a^x)` | [`td_error`] |
 //! | 8 | `w_ij ← w_ij + η δ p_ij` | [`update_weights`] |
+//!
+//! With a reward delay D > 0 (SPEC §9) step 8 applies δ_t later, with the trace as it stands
+//! then: [`delay`].
+
+pub mod delay;
+
+pub use delay::DelayedDopamine;
 
 use crate::agent::{Agent, Outcome, WeightsView};
 use crate::cells::{ActionRing, PlaceCells};
@@ -82,6 +89,10 @@ pub struct RateAgent {
     /// The position `scratch_r` belongs to.
     scratch_r_at: Option<[f64; 2]>,
     scratch_q: Vec<f64>,
+    /// δs on their way (reward delay D; applied at once when D = 0).
+    delayed: DelayedDopamine,
+    /// Steps taken since the run began.
+    step: u64,
 }
 
 impl RateAgent {
@@ -90,8 +101,11 @@ impl RateAgent {
         let place = PlaceCells::new(&cfg.place_cells, cfg.task.arena_cm, &mut layout);
         let ring = ActionRing::new(cfg.action_cells.n_ac, cfg.action_cells.sigma_ac_deg);
         let n = ring.len() * place.len();
+        let alpha = cfg.learning.alpha(cfg.theta.cycle_ms());
         Self {
-            alpha: cfg.learning.alpha(cfg.theta.cycle_ms()),
+            delayed: DelayedDopamine::new(cfg.learning.dopamine_delay_ms, cfg.theta.cycle_ms(), alpha),
+            step: 0,
+            alpha,
             gamma: cfg.learning.gamma,
             eta: cfg.learning.eta,
             w: vec![0.0; n],
@@ -130,6 +144,10 @@ impl RateAgent {
     pub fn q_taken(&self) -> f64 {
         self.q_taken
     }
+    /// Number of δs not yet applied (reward delay).
+    pub fn pending_dopamine(&self) -> usize {
+        self.delayed.len()
+    }
     /// Replace the weights (validation: freeze a given weight matrix).
     pub fn set_weights(&mut self, w: &[f64]) {
         self.w.copy_from_slice(w);
@@ -144,7 +162,8 @@ impl RateAgent {
 }
 
 impl Agent for RateAgent {
-    fn begin_trial(&mut self, _trial: usize, _record_spikes: bool, _rec: &mut dyn Recorder) {
+    fn begin_trial(&mut self, _trial: usize, _record_spikes: bool, rec: &mut dyn Recorder) {
+        self.end_trial(rec);
         self.p.iter_mut().for_each(|x| *x = 0.0);
         self.scratch_r_at = None;
     }
@@ -177,11 +196,17 @@ impl Agent for RateAgent {
             Some(greedy_value(&self.ring, &self.scratch_q))
         };
         let delta = td_error(outcome.reward, self.gamma, q_next, self.q_taken);
-        update_weights(&mut self.w, self.eta, delta, &self.p);
-        if outcome.direct_reward {
-            self.p.iter_mut().for_each(|x| *x = 0.0);
-        }
+        // `w ← w + η δ p`, then p cleared after a direct reward: now (D = 0) or D later.
+        self.delayed.push(self.step, delta, outcome.direct_reward);
+        self.delayed.deliver_due(self.step, &mut self.w, &mut self.p, self.eta);
+        self.step += 1;
         delta
+    }
+
+    fn end_trial(&mut self, _rec: &mut dyn Recorder) {
+        if !self.delayed.is_empty() {
+            self.delayed.rest(self.step - 1, &mut self.w, &mut self.p, self.eta);
+        }
     }
 
     fn greedy_direction(&mut self, position: [f64; 2]) -> Option<f64> {

@@ -16,7 +16,13 @@
 //! with `psp_mv_per_weight = m / (ρ_max τ_syn)`, so that the mean drive is `μ_b + m Q_i` and
 //! the read-out ([`super::readout`]) returns Q_i. [`SpikingAgent::set_weights`] therefore takes
 //! rate-model weights unchanged.
+//!
+//! Reward delay D (SPEC §9, `learning.dopamine_delay_ms`): `learn` schedules the move's
+//! dopamine at (time δ̂ is known) + D on the network's [`super::dopamine_delay`] queue; the
+//! phases that follow deliver it at that time; [`Agent::end_trial`] rests until all of it has
+//! arrived. D = 0 delivers it at once, as before.
 
+use super::dopamine_delay::PendingDopamine;
 use super::lif::{LifParams, LifPopulation};
 use super::network::{frozen_evaluation, Network, Phase};
 use super::plasticity::{PlasticSynapses, StdpParams};
@@ -60,6 +66,8 @@ pub struct SpikingAgent {
     gamma: f64,
     eta: f64,
     eta_from_kappa: bool,
+    /// Reward delay D (ms).
+    dopamine_delay_ms: f64,
     reset_at_evaluation: bool,
     reset_at_generalisation: bool,
     /// τ_c = 0: tags hold only the current cycle.
@@ -148,6 +156,7 @@ impl SpikingAgent {
             gamma: cfg.learning.gamma,
             eta: cfg.learning.eta,
             eta_from_kappa: s.eta_from_kappa,
+            dopamine_delay_ms: cfg.learning.dopamine_delay_ms,
             reset_at_evaluation: s.reset_at_evaluation,
             reset_at_generalisation: s.reset_at_generalisation,
             no_trace: cfg.learning.tau_c_ms <= 0.0,
@@ -203,6 +212,14 @@ impl SpikingAgent {
     pub fn set_weights(&mut self, w: &[f64]) {
         let t = self.net.now_ms;
         self.net.syn.set_weights(t, w);
+    }
+    /// η_s of the last dopamine delivered to the synapses.
+    pub fn last_eta_s(&self) -> f64 {
+        self.net.syn.eta_s
+    }
+    /// Number of moves whose dopamine has not arrived yet (reward delay).
+    pub fn pending_dopamine(&self) -> usize {
+        self.net.dopamine.len()
     }
     /// Freeze (true) or resume learning: frozen, dopamine changes no weight; tags still run.
     pub fn set_learning_frozen(&mut self, frozen: bool) {
@@ -278,6 +295,7 @@ impl SpikingAgent {
 impl Agent for SpikingAgent {
     fn begin_trial(&mut self, _trial: usize, record_spikes: bool, rec: &mut dyn Recorder) {
         self.write_attributes(rec);
+        self.end_trial(rec);
         self.recording = record_spikes;
         self.cached = None;
         let t = self.net.now_ms;
@@ -342,14 +360,22 @@ impl Agent for SpikingAgent {
         };
         let delta = rate::td_error(outcome.reward, self.gamma, q_next, self.q_taken);
         let t = self.net.now_ms;
-        if !self.learning_frozen {
-            self.net.syn.eta_s = self.eta_s(t - self.gen_end_ms);
-            self.net.syn.dopamine(t, delta);
-        }
-        if outcome.direct_reward {
-            self.net.syn.clear_tags(t);
-        }
+        // The pulse `w += η_s δ̂ c`, then the tags cleared after a direct reward: now (D = 0),
+        // or at t + D by the phases that follow. η_s is that of D = 0 (κ for the time from the
+        // end of the bump to t), whatever D is.
+        self.net.dopamine.push(PendingDopamine {
+            due_ms: t + self.dopamine_delay_ms,
+            delta,
+            eta_s: self.eta_s(t - self.gen_end_ms),
+            learn: !self.learning_frozen,
+            clears_tags: outcome.direct_reward,
+        });
+        self.net.dopamine.deliver_until(t, &mut self.net.syn);
         delta
+    }
+
+    fn end_trial(&mut self, _rec: &mut dyn Recorder) {
+        self.net.rest_until_dopamine_delivered();
     }
 
     fn greedy_direction(&mut self, position: [f64; 2]) -> Option<f64> {

@@ -8,6 +8,7 @@
 //! | [`poisson`] | place-cell Poisson trains, drawn exactly |
 //! | [`ring`] | lateral ring weights and the cue drive of the generalisation bump |
 //! | [`plasticity`] | PC→AC weights, STDP tags (the trace), dopamine (δ̂), κ |
+//! | [`dopamine_delay`] | dopamine scheduled D after δ̂ (reward delay, SPEC §9) |
 //! | [`readout`] | Q̂ from evaluation-phase counts |
 //! | [`network`] | one phase of the theta cycle, step by step |
 //! | [`agent`] | [`SpikingAgent`]: the theta cycle as an [`crate::agent::Agent`] |
@@ -45,6 +46,7 @@ macro_rules! dispatch_avx2 {
 }
 
 pub mod agent;
+pub mod dopamine_delay;
 pub mod lif;
 pub mod network;
 pub mod plasticity;

@@ -7,7 +7,11 @@
 //! threshold spike at t + dt, which updates the post traces, the tags (when the phase is
 //! plastic) and, when the ring is on, the lateral currents. The cost of a step is the N_AC
 //! membrane updates plus work in proportion to the spikes in it.
+//!
+//! Delayed dopamine ([`super::dopamine_delay`]) is delivered at its exact time within the
+//! phase: after every spike at a time ≤ its time, before every later one.
 
+use super::dopamine_delay::DopamineQueue;
 use super::lif::LifPopulation;
 use super::plasticity::PlasticSynapses;
 use super::poisson::PoissonPopulation;
@@ -63,6 +67,8 @@ pub struct Network {
     /// Spikes of the last phase, kept when `log_spikes` is set.
     pub log: SpikeLog,
     pub log_spikes: bool,
+    /// Dopamine scheduled for later (reward delay), delivered by the phases it falls in.
+    pub dopamine: DopamineQueue,
     pc_buf: Vec<(f64, u32)>,
     spiked: Vec<u32>,
 }
@@ -82,6 +88,7 @@ impl Network {
             total_ac_spikes: 0,
             log: SpikeLog::default(),
             log_spikes: false,
+            dopamine: DopamineQueue::default(),
             pc_buf: Vec::new(),
             spiked: Vec::new(),
         }
@@ -111,6 +118,7 @@ impl Network {
             self.pc_buf.clear();
             self.pcs.spikes_before(t_end, rng, &mut self.pc_buf);
             for &(t, j) in &self.pc_buf {
+                self.dopamine.deliver_before(t, &mut self.syn);
                 self.syn.on_pre_spike(j as usize, t, phase.plastic);
                 if phase.pc_current {
                     self.syn.deliver(j as usize, t, self.psp_mv_per_weight, &mut self.lif.i_syn);
@@ -121,6 +129,7 @@ impl Network {
                 self.log.pc_times_ms.extend(self.pc_buf.iter().map(|s| s.0));
                 self.log.pc_ids.extend(self.pc_buf.iter().map(|s| s.1 as u64));
             }
+            self.dopamine.deliver_before(t_end, &mut self.syn);
             self.spiked.clear();
             self.lif.step_impl(&mut self.spiked);
             for &i in &self.spiked {
@@ -138,6 +147,15 @@ impl Network {
             }
         }
         self.now_ms = t0 + phase.steps as f64 * dt;
+        self.dopamine.deliver_until(self.now_ms, &mut self.syn);
+    }
+
+    /// Deliver all pending dopamine with the network at rest (nothing simulated: no spikes, no
+    /// new tags; tags and traces decay in closed form) and move the clock to the last delivery.
+    pub fn rest_until_dopamine_delivered(&mut self) {
+        if let Some(t) = self.dopamine.deliver_all(&mut self.syn) {
+            self.now_ms = self.now_ms.max(t);
+        }
     }
 }
 

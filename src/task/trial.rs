@@ -76,6 +76,8 @@ pub fn run_trials(
                 break;
             }
         }
+        // Pending (delayed) dopamine reaches the weights before the trial is over (SPEC §9).
+        agent.end_trial(rec);
         let record = TrialRecord {
             trial: trial as u32,
             latency: steps as u32,

@@ -78,6 +78,11 @@ impl Agent for ShadowAgent {
         delta
     }
 
+    fn end_trial(&mut self, rec: &mut dyn Recorder) {
+        self.spiking.end_trial(rec);
+        self.rate.end_trial(rec);
+    }
+
     fn greedy_direction(&mut self, position: [f64; 2]) -> Option<f64> {
         self.spiking.greedy_direction(position)
     }
