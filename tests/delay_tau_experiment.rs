@@ -1,0 +1,96 @@
+//! The `delay_tau` experiment (SPEC §9): the shipped file plans D × τ_c × both models with
+//! paired seeds, and `analysis/delay_tau.py` draws its figure and tables from a real (reduced)
+//! summary written by `spikenav experiment`.
+
+mod common;
+
+use common::{run_ok, s, scratch};
+use spikenav::experiment::config::CliOverrides;
+use spikenav::experiment::{Experiment, Plan};
+use std::path::Path;
+use std::process::Command;
+
+fn repo() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn shipped_delay_tau_covers_the_issue_grid_with_paired_seeds() {
+    let exp = Experiment::load(&repo().join("experiments/delay_tau.toml"), &CliOverrides::default()).unwrap();
+    let plan = Plan::new(exp).unwrap();
+    let f = &plan.experiment.file;
+    assert!(f.seeds >= 20 && f.trials >= 30, "≥ 20 paired seeds × 30 trials");
+    let names: Vec<&str> = plan.experiment.models.iter().map(|m| m.name.as_str()).collect();
+    assert_eq!(names, ["rate", "spiking"]);
+    let mut grid = Vec::new();
+    for p in 0..plan.points.len() {
+        let run = plan.runs.iter().find(|r| r.point == p).unwrap();
+        let c = plan.config(run).unwrap();
+        grid.push((c.learning.dopamine_delay_ms, c.learning.tau_c_ms));
+    }
+    let ds = [0.0, 100.0, 300.0, 1000.0, 2000.0, 3000.0];
+    let taus = [100.0, 200.0, 448.142, 949.122, 1949.6, 3000.0, 5000.0];
+    let want: Vec<(f64, f64)> = ds.iter().flat_map(|&d| taus.iter().map(move |&t| (d, t))).collect();
+    assert_eq!(grid, want);
+    assert_eq!(plan.runs.len(), 2 * ds.len() * taus.len() * f.seeds);
+    // Paired: replicate r has the same run id at every point and in both models.
+    for r in &plan.runs {
+        assert_eq!(r.run_id.run_index, r.replicate as u64);
+        assert_eq!(r.run_id.seed, f.seed);
+    }
+}
+
+#[test]
+fn delay_tau_py_draws_the_figure_from_a_reduced_sweep() {
+    let dir = scratch("delay_tau_py");
+    let (rate, spiking) = (common::rate_model(), repo().join("models/spiking.toml").display().to_string());
+    let exp = dir.join("delay_tau_small.toml");
+    std::fs::write(
+        &exp,
+        format!(
+            r#"name = "delay_tau_small"
+models = [{{ name = "rate", path = "{rate}" }}, {{ name = "spiking", path = "{spiking}" }}]
+seed = 2003
+seeds = 3
+trials = 4
+[set]
+task.max_steps = 150
+[[axis]]
+key = "learning.dopamine_delay_ms"
+values = [0.0, 250.0]
+[[axis]]
+key = "learning.tau_c_ms"
+values = [200.0, 948.0]
+"#
+        ),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    run_ok(&["experiment", s(&exp), "--out", s(&out), "--jobs", "2"]);
+    let py = Command::new("bash").arg(repo().join("scripts/ensure-venv.sh")).output().unwrap();
+    assert!(py.status.success());
+    let py = String::from_utf8_lossy(&py.stdout).trim().to_string();
+    let png = dir.join("delay_tau.png");
+    let o = Command::new(&py)
+        .arg(repo().join("analysis/delay_tau.py"))
+        .arg(out.join("summary.h5"))
+        .args(["-o", s(&png), "--table", "--boot", "200"])
+        .env("MPLBACKEND", "Agg")
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{text}\n{}", String::from_utf8_lossy(&o.stderr));
+    let bytes = std::fs::read(&png).unwrap();
+    assert!(bytes.starts_with(b"\x89PNG") && bytes.len() > 20_000, "{} bytes", bytes.len());
+    for want in ["### rate: trials to criterion", "### spiking: trials to criterion", "best τ_c per D", "| 250 |"] {
+        assert!(text.contains(want), "no {want:?} in\n{text}");
+    }
+    // A summary without the D axis is refused with the missing name.
+    let bad = Command::new(&py)
+        .arg(repo().join("analysis/delay_tau.py"))
+        .arg(out.join("runs/rate_p000_s000.h5"))
+        .args(["-o", s(&dir.join("x.png"))])
+        .output()
+        .unwrap();
+    assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("/runs"));
+}
