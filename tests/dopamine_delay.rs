@@ -201,9 +201,10 @@ fn spiking_pending_dopamine_at_the_goal_arrives_before_the_tags_are_cleared() {
     assert_eq!(a.weights().data.to_vec(), after, "clearing the tags moves no weight");
 }
 
-/// A pulse due inside a plastic phase acts on the tags at that moment: running one 100 ms
-/// phase with the pulse queued 37.3 ms in gives what two phases (37.3 ms, pulse, 62.7 ms)
-/// give, and not what a pulse at the start or at the end of the phase gives.
+/// A pulse due inside a plastic phase acts on the tags at that moment, and the place-cell
+/// spikes after it deliver the new weights: running one 100 ms phase with the pulse queued
+/// 37.3 ms in gives what two phases (37.3 ms, pulse, 62.7 ms) give, and not what a pulse at
+/// the start or at the end of the phase gives.
 #[test]
 fn a_pulse_inside_a_phase_acts_on_the_tags_at_its_time() {
     use rand::SeedableRng;
@@ -225,34 +226,45 @@ fn a_pulse_inside_a_phase_acts_on_the_tags_at_its_time() {
         PoissonPopulation::new(n_pc),
         syn,
         ring,
-        0.0,
+        2.0,
     );
+    let w0: Vec<f64> = (0..n_ac * n_pc).map(|k| 0.2 * ((k * 31 % 17) as f64 / 17.0 - 0.5)).collect();
+    net.syn.set_weights(0.0, &w0);
     let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(4);
     let rates = place.rates([40.0, 40.0]);
-    net.pcs.set_rates(0.0, rates.iter().map(|r| 100.0 * r), &mut rng);
+    // 5 kHz peak (a test of event order, not a physiological rate): ≈7 place-cell spikes in
+    // every step, so that some follow the pulse within its step.
+    net.pcs.set_rates(0.0, rates.iter().map(|r| 5000.0 * r), &mut rng);
     net.lif.set_uniform_drive(lif.drive_for_rate_mv(80.0));
-    let phase = |steps| Phase { steps, pc_current: false, ring: false, plastic: true };
+    let phase = |steps| Phase { steps, pc_current: true, ring: false, plastic: true };
     // Tags from an earlier phase, so that a pulse anywhere moves weights.
     net.run_phase(&phase(300), &mut rng);
     let t0 = net.now_ms;
-    let due = t0 + 373.0 * s.dt_ms;
     let pulse = |t| PendingDopamine { due_ms: t, delta: 0.8, eta_s: 0.05, learn: true, clears_tags: false };
+    let currents = |n: &Network| n.lif.i_syn.iter().map(|&c| c as f64).collect::<Vec<f64>>();
     let run = |mut net: Network, mut rng: rand_xoshiro::Xoshiro256PlusPlus, t: f64| {
         net.dopamine.push(pulse(t));
         net.run_phase(&phase(1000), &mut rng);
         assert!(net.dopamine.is_empty());
-        net.syn.weights()
+        (net.syn.weights(), currents(&net))
     };
-    let queued = run(net.clone(), rng.clone(), due);
-    let (mut split, mut rng2) = (net.clone(), rng.clone());
-    split.run_phase(&phase(373), &mut rng2);
-    split.syn.dopamine(due, 0.8);
-    split.run_phase(&phase(627), &mut rng2);
-    let reference = split.syn.weights();
-    assert!(reference.iter().any(|&w| w != 0.0));
-    assert!(rel_close(&queued, &reference, 1e-12), "pulse at 37.3 ms ≠ the split-phase reference");
-    for wrong in [t0, t0 + 1000.0 * s.dt_ms] {
-        let other = run(net.clone(), rng.clone(), wrong);
-        assert!(!rel_close(&other, &reference, 1e-3), "a pulse at {wrong} ms gives the same weights");
+    // 37.3 ms in: the tags then; 99 ms in: the currents of the last millisecond's spikes.
+    for k in [373usize, 990] {
+        let due = t0 + k as f64 * s.dt_ms;
+        let (queued, queued_i) = run(net.clone(), rng.clone(), due);
+        let (mut split, mut rng2) = (net.clone(), rng.clone());
+        split.run_phase(&phase(k), &mut rng2);
+        split.syn.dopamine(due, 0.8);
+        split.run_phase(&phase(1000 - k), &mut rng2);
+        let (reference, reference_i) = (split.syn.weights(), currents(&split));
+        let dw: Vec<f64> = reference.iter().zip(&w0).map(|(a, b)| a - b).collect();
+        assert!(dw.iter().any(|&w| w.abs() > 1e-6));
+        assert!(rel_close(&queued, &reference, 1e-12), "pulse at {k} steps ≠ the split-phase reference");
+        // The same operations in the same order: the currents agree bit for bit.
+        assert_eq!(queued_i, reference_i, "currents after a pulse at {k} steps differ");
+        for wrong in [t0, t0 + 1000.0 * s.dt_ms] {
+            let (other, _) = run(net.clone(), rng.clone(), wrong);
+            assert!(!rel_close(&other, &reference, 1e-3), "a pulse at {wrong} ms gives the same weights");
+        }
     }
 }
