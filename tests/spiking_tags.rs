@@ -3,7 +3,7 @@
 
 use spikenav::config::spiking::DopamineMode;
 use spikenav::rng::{stream, Purpose};
-use spikenav::spiking::plasticity::{PlasticSynapses, StdpParams};
+use spikenav::spiking::plasticity::{PlasticSynapses, StdpParams, TagKernel};
 use spikenav::spiking::poisson::PoissonPopulation;
 
 fn params(a_minus: f64, tau_c_ms: f64) -> StdpParams {
@@ -13,6 +13,7 @@ fn params(a_minus: f64, tau_c_ms: f64) -> StdpParams {
         tau_plus_ms: 20.0,
         tau_minus_ms: 20.0,
         tau_c_ms,
+        kernel: TagKernel::Exponential,
         dopamine: DopamineMode::Pulse,
         tau_d_ms: 200.0,
     }

@@ -44,6 +44,13 @@ fn values(c: &Container) -> Result<Values> {
         TypeDescriptor::VarLenUnicode => {
             Values::Str(c.read_raw::<VarLenUnicode>()?.into_iter().map(|s| s.as_str().to_string()).collect())
         }
+        // Enums (SONATA's `sorting`) compare by their integer values.
+        TypeDescriptor::Enum(e) => match e.size {
+            IntSize::U1 => Values::Int(c.read_raw::<u8>()?.into_iter().map(i64::from).collect()),
+            IntSize::U2 => Values::Int(c.read_raw::<u16>()?.into_iter().map(i64::from).collect()),
+            IntSize::U4 => Values::Int(c.read_raw::<u32>()?.into_iter().map(i64::from).collect()),
+            IntSize::U8 => Values::Uint(c.read_raw::<u64>()?),
+        },
         other => anyhow::bail!("type {other:?} is not compared"),
     })
 }

@@ -25,7 +25,6 @@ use super::readout::Readout;
 use super::ring::Ring;
 use crate::agent::{Agent, Outcome, WeightsView};
 use crate::cells::{ActionRing, PlaceCells};
-use crate::config::spiking::DopamineMode;
 use crate::config::{ModelConfig, SpikingConfig};
 use crate::rate;
 use crate::record::{Population, Recorder};
@@ -86,18 +85,9 @@ pub fn lif_params(s: &SpikingConfig) -> LifParams {
     LifParams::from_config(s)
 }
 
-/// The STDP/dopamine parameters of a model (τ_c from `[learning]`).
+/// The STDP/dopamine parameters of a model (τ_c from `[learning]`): [`StdpParams::from_config`].
 pub fn stdp_params(cfg: &ModelConfig) -> StdpParams {
-    let s = cfg.spiking.as_ref().expect("a spiking model has a [spiking] section");
-    StdpParams {
-        a_plus: s.a_plus,
-        a_minus: s.a_minus,
-        tau_plus_ms: s.tau_plus_ms,
-        tau_minus_ms: s.tau_minus_ms,
-        tau_c_ms: cfg.learning.tau_c_ms,
-        dopamine: s.dopamine,
-        tau_d_ms: s.tau_d_ms,
-    }
+    StdpParams::from_config(cfg)
 }
 
 fn steps(ms: f64, dt: f64) -> usize {
@@ -224,14 +214,14 @@ impl SpikingAgent {
         self.net.syn.params().expected_tag_per_unit(self.rho_max_hz, self.bump_rate_hz, self.t_gen_ms, delay_ms)
     }
     /// η_s for a dopamine pulse `delay_ms` after the end of the generalisation phase:
-    /// η/κ (per τ_dc for decaying dopamine, whose pulse acts for that long), or η.
+    /// η over the expected weight change per unit (κ; per τ_dc for decaying dopamine, whose
+    /// pulse acts for that long: [`StdpParams::dopamine_per_unit`]), or η.
     pub fn eta_s(&self, delay_ms: f64) -> f64 {
         if !self.eta_from_kappa {
             return self.eta;
         }
         let p = self.net.syn.params();
-        let per = if p.dopamine == DopamineMode::Decaying { p.tau_dc_ms() } else { 1.0 };
-        self.eta / (self.kappa(delay_ms) * per)
+        self.eta / p.dopamine_per_unit(self.rho_max_hz, self.bump_rate_hz, self.t_gen_ms, delay_ms)
     }
 
     fn emit_spikes(&self, rec: &mut dyn Recorder) {

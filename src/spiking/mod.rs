@@ -28,20 +28,57 @@
 //! - signed weights in rate-model units (mapping in [`agent`]); dopamine pulse or decaying
 //!   (`dopamine`, `tau_d_ms`); τ_c = 0 gives tags that hold only the current cycle.
 
-/// Run `$avx2` (a call of a `#[target_feature(enable = "avx2")]` twin, compiled without FMA so
-/// its results are bit-identical) when the CPU has AVX2, and `$fallback` otherwise. The one
-/// place the runtime CPU check lives; it returns from the calling function.
+/// `$avx2` (a call of a `#[target_feature(enable = "avx2")]` twin, compiled without FMA so its
+/// results are bit-identical) when [`avx2_enabled`], else `$fallback`: an `if`/`else`
+/// expression, the one place the runtime CPU check lives. Only the transposed dopamine axpy
+/// (`plasticity::simd`) holds intrinsics; the other twins compile portable loops for AVX2.
+#[cfg(target_arch = "x86_64")]
 macro_rules! dispatch_avx2 {
     ($avx2:expr, $fallback:expr) => {{
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU supports AVX2, checked just above.
-                return unsafe { $avx2 };
-            }
+        if $crate::spiking::avx2_enabled() {
+            // SAFETY: the CPU supports AVX2 (`avx2_enabled` checked it).
+            unsafe { $avx2 }
+        } else {
+            $fallback
         }
+    }};
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+macro_rules! dispatch_avx2 {
+    ($avx2:expr, $fallback:expr) => {{
         $fallback
     }};
+}
+
+/// The environment variable that forces the portable (non-AVX2) kernels when set to anything
+/// but `0` or empty: `SPIKENAV_PORTABLE=1 spikenav …`. The test command runs a model both ways
+/// and checks that the run files are identical (`tests/portable_path.rs`).
+pub const PORTABLE_ENV: &str = "SPIKENAV_PORTABLE";
+
+/// Whether the AVX2 twins run: the CPU has AVX2 and [`PORTABLE_ENV`] does not force the
+/// portable path. Decided once per process.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+pub fn avx2_enabled() -> bool {
+    use std::sync::atomic::{AtomicU8, Ordering};
+    static STATE: AtomicU8 = AtomicU8::new(0); // 0 unknown, 1 AVX2, 2 portable
+    match STATE.load(Ordering::Relaxed) {
+        1 => true,
+        2 => false,
+        _ => {
+            let forced = std::env::var(PORTABLE_ENV).is_ok_and(|v| !v.is_empty() && v != "0");
+            let on = !forced && std::arch::is_x86_feature_detected!("avx2");
+            STATE.store(if on { 1 } else { 2 }, Ordering::Relaxed);
+            on
+        }
+    }
+}
+
+/// Whether the AVX2 twins run (never off x86-64).
+#[cfg(not(target_arch = "x86_64"))]
+pub fn avx2_enabled() -> bool {
+    false
 }
 
 pub mod agent;

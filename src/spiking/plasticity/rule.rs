@@ -1,0 +1,378 @@
+//! The PC→AC plasticity rule (SPEC §4, §8), small and apart from the machinery that applies it
+//! to matrices ([`super::PlasticSynapses`]). In the style of NEST's `facilitate_`/`depress_`/
+//! `update_weight_` and Auryn's `on_pre`/`on_post`, each function here is one scalar formula:
+//!
+//! | what | formula | here |
+//! |---|---|---|
+//! | pre trace x_j, post trace y_i | jump by 1 at a spike, decay with τ_+ / τ_- | [`ExpTrace`] |
+//! | LTP on a post spike of i | `c_ij += A_+ x_j` | [`StdpParams::facilitate_scale`] |
+//! | LTD on a pre spike of j | `c_ij −= A_- y_i` | [`StdpParams::depress_scale`] |
+//! | tag kernel | how c decays between events | [`TagKernel::components`] |
+//! | dopamine | `w += η_s δ̂ c` (pulse) or `dw/dt = η_s D c` | [`Dopamine`], [`StdpParams::dopamine_integral`] |
+//! | κ | expected tag per unit of ²r_i r_j | [`StdpParams::expected_tag_per_unit`] |
+//!
+//! A tag kernel is a sum of exponential *components*, `c(t) = Σ_m amp_m ĉ_m e^{−(t − t_0)/τ_m}`,
+//! every STDP event adding the same increment to each ĉ_m. The engine knows only components, so
+//! a new kernel is a new arm of [`TagKernel::components`] and nothing else.
+
+use crate::config::spiking::DopamineMode;
+use crate::config::ModelConfig;
+
+/// When `(t − t_0)/τ` exceeds this, a stored quantity is rescaled to the reference time t,
+/// keeping e^{±exponent} far inside the f64 range (a numerical guard, not a model parameter).
+pub const REBASE_EXPONENT: f64 = 100.0;
+
+/// The most exponential components a tag kernel may have.
+pub const MAX_COMPONENTS: usize = 2;
+
+/// A population's exponentially decaying spike traces, `x_k(t) = scaled_k · e^{−(t − t_0)/τ}`.
+#[derive(Debug, Clone)]
+pub struct ExpTrace {
+    pub(super) tau_ms: f64,
+    pub(super) t0_ms: f64,
+    pub(super) scaled: Vec<f64>,
+}
+
+impl ExpTrace {
+    pub fn new(n: usize, tau_ms: f64) -> Self {
+        Self { tau_ms, t0_ms: 0.0, scaled: vec![0.0; n] }
+    }
+
+    /// e^{−(t − t_0)/τ}: multiply `scaled` by it to get the traces at time t.
+    #[inline]
+    pub fn factor(&self, t_ms: f64) -> f64 {
+        (-(t_ms - self.t0_ms) / self.tau_ms).exp()
+    }
+
+    /// Trace of cell k at time t.
+    pub fn value(&self, k: usize, t_ms: f64) -> f64 {
+        self.scaled[k] * self.factor(t_ms)
+    }
+
+    /// The stored values; multiply by [`Self::factor`] for the traces.
+    pub fn scaled(&self) -> &[f64] {
+        &self.scaled
+    }
+
+    /// The increment of `scaled` that a spike at time t adds (`x += 1` at t).
+    #[inline]
+    pub(super) fn increment(&self, t_ms: f64) -> f64 {
+        ((t_ms - self.t0_ms) / self.tau_ms).exp()
+    }
+
+    /// Whether a spike at t first needs the reference time moved to t ([`REBASE_EXPONENT`]).
+    #[inline]
+    pub(super) fn needs_rebase(&self, t_ms: f64) -> bool {
+        (t_ms - self.t0_ms) / self.tau_ms > REBASE_EXPONENT
+    }
+
+    /// A spike of cell k at time t: `x_k += 1`.
+    #[inline]
+    pub fn spike(&mut self, k: usize, t_ms: f64) {
+        if self.needs_rebase(t_ms) {
+            let f = self.factor(t_ms);
+            self.scaled.iter_mut().for_each(|x| *x *= f);
+            self.t0_ms = t_ms;
+        }
+        self.scaled[k] += self.increment(t_ms);
+    }
+
+    /// All traces to 0, with reference time t.
+    pub(super) fn restart(&mut self, t_ms: f64) {
+        self.scaled.iter_mut().for_each(|y| *y = 0.0);
+        self.t0_ms = t_ms;
+    }
+}
+
+/// One exponential component of a tag kernel: contributes `amp · ĉ · e^{−(t − t_0)/τ}` to c.
+/// τ = 0 is the no-trace setting: the component does not decay (the agent clears the tags).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Component {
+    pub amp: f64,
+    pub tau_ms: f64,
+    /// 1/τ (0 for τ = 0).
+    pub inv_tau: f64,
+}
+
+impl Component {
+    fn new(amp: f64, tau_ms: f64) -> Self {
+        Self { amp, tau_ms, inv_tau: if tau_ms > 0.0 { 1.0 / tau_ms } else { 0.0 } }
+    }
+
+    /// e^{−(t − t_0)/τ}.
+    #[inline]
+    pub fn factor(&self, t_ms: f64, t0_ms: f64) -> f64 {
+        (-(t_ms - t0_ms) * self.inv_tau).exp()
+    }
+}
+
+/// The components of a kernel (at most [`MAX_COMPONENTS`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Components {
+    n: usize,
+    c: [Component; MAX_COMPONENTS],
+}
+
+impl Components {
+    fn of(list: &[Component]) -> Self {
+        assert!(!list.is_empty() && list.len() <= MAX_COMPONENTS);
+        let mut c = [list[0]; MAX_COMPONENTS];
+        c[..list.len()].copy_from_slice(list);
+        Self { n: list.len(), c }
+    }
+    pub fn as_slice(&self) -> &[Component] {
+        &self.c[..self.n]
+    }
+    pub fn len(&self) -> usize {
+        self.n
+    }
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+    /// The largest 1/τ: the component that needs rebasing first.
+    pub fn max_inv_tau(&self) -> f64 {
+        self.as_slice().iter().map(|c| c.inv_tau).fold(0.0, f64::max)
+    }
+}
+
+/// How an STDP event reaches the tag c and how c decays.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TagKernel {
+    /// An event adds to c; `dc/dt = −c/τ_c` (SPEC §4).
+    Exponential,
+}
+
+impl TagKernel {
+    /// The kernel as exponential components, for tag time constant τ_c.
+    pub fn components(&self, tau_c_ms: f64) -> Components {
+        match *self {
+            TagKernel::Exponential => Components::of(&[Component::new(1.0, tau_c_ms)]),
+        }
+    }
+
+    /// The precursor e of a kernel that has one, from the component values `amp_m ĉ_m f_m`.
+    pub fn precursor(&self, _values: &[f64]) -> Option<f64> {
+        match *self {
+            TagKernel::Exponential => None,
+        }
+    }
+}
+
+/// The dopamine concentration of the decaying mode, `D(t) = value · e^{−(t − t_0)/τ_d}`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Dopamine {
+    value: f64,
+    t0_ms: f64,
+}
+
+impl Dopamine {
+    /// D(t).
+    #[inline]
+    pub fn at(&self, t_ms: f64, tau_d_ms: f64) -> f64 {
+        self.value * (-(t_ms - self.t0_ms) / tau_d_ms).exp()
+    }
+    /// `D += amount` at time t.
+    pub fn add(&mut self, t_ms: f64, amount: f64, tau_d_ms: f64) {
+        self.value = self.at(t_ms, tau_d_ms) + amount;
+        self.t0_ms = t_ms;
+    }
+    /// D = 0 from time t on.
+    pub fn clear(&mut self, t_ms: f64) {
+        self.value = 0.0;
+        self.t0_ms = t_ms;
+    }
+    pub fn is_zero(&self) -> bool {
+        self.value == 0.0
+    }
+}
+
+/// STDP and dopamine parameters of the PC→AC projection.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StdpParams {
+    pub a_plus: f64,
+    pub a_minus: f64,
+    pub tau_plus_ms: f64,
+    pub tau_minus_ms: f64,
+    /// Tag time constant τ_c (ms). 0 = no trace: tags do not decay and the agent clears them at
+    /// the start of every generalisation phase (the rate model's α = 0).
+    pub tau_c_ms: f64,
+    pub kernel: TagKernel,
+    pub dopamine: DopamineMode,
+    pub tau_d_ms: f64,
+}
+
+impl StdpParams {
+    /// The rule of a validated spiking model (τ_c from `[learning]`, the rest from `[spiking]`).
+    /// Panics without a `[spiking]` section.
+    pub fn from_config(cfg: &ModelConfig) -> Self {
+        let s = cfg.spiking.as_ref().expect("a spiking model has a [spiking] section");
+        Self {
+            a_plus: s.a_plus,
+            a_minus: s.a_minus,
+            tau_plus_ms: s.tau_plus_ms,
+            tau_minus_ms: s.tau_minus_ms,
+            tau_c_ms: cfg.learning.tau_c_ms,
+            kernel: TagKernel::Exponential,
+            dopamine: s.dopamine,
+            tau_d_ms: s.tau_d_ms,
+        }
+    }
+
+    /// The tag kernel's components for this τ_c.
+    pub fn components(&self) -> Components {
+        self.kernel.components(self.tau_c_ms)
+    }
+
+    /// Tags change only at post spikes and weights only at dopamine pulses, so that the engine
+    /// may defer both per block of place cells (pulse mode without LTD).
+    pub fn deferrable(&self) -> bool {
+        self.dopamine == DopamineMode::Pulse && self.a_minus == 0.0
+    }
+
+    /// facilitate: a post spike at t adds `A_+ x_j(t)` to c_ij, i.e. `s · x̂_j` to the scaled
+    /// tag ĉ_ij of component `c`, with `s = A_+ e^{−(t − t_x)/τ_+} e^{(t − t_c)/τ}` (as one
+    /// exponential; t_x, t_c the reference times of the pre trace and the tags).
+    #[inline]
+    pub fn facilitate_scale(&self, c: &Component, pre: &ExpTrace, t_ms: f64, tag_t0_ms: f64) -> f64 {
+        self.a_plus * (-(t_ms - pre.t0_ms) / pre.tau_ms + (t_ms - tag_t0_ms) * c.inv_tau).exp()
+    }
+
+    /// depress: a pre spike at t adds `−A_- y_i(t)` to c_ij, i.e. `s · ŷ_i` to ĉ_ij.
+    #[inline]
+    pub fn depress_scale(&self, c: &Component, post: &ExpTrace, t_ms: f64, tag_t0_ms: f64) -> f64 {
+        -self.a_minus * post.factor(t_ms) / c.factor(t_ms, tag_t0_ms)
+    }
+
+    /// τ_dc = 1/(1/τ_d + 1/τ): the time constant of D(t)·c(t) of component `c` when neither is
+    /// touched.
+    pub fn tau_dc_of(&self, c: &Component) -> f64 {
+        1.0 / (1.0 / self.tau_d_ms + c.inv_tau)
+    }
+
+    /// τ_dc of the exponential kernel's one component.
+    pub fn tau_dc_ms(&self) -> f64 {
+        self.tau_dc_of(&self.components().as_slice()[0])
+    }
+
+    /// update_weight (decaying mode): `∫_from^to D(s) e^{−(s − t_c)/τ} ds`, in closed form, for
+    /// component `c` of tags with reference time t_c; `η_s amp` times it, times ĉ, is Δw.
+    pub fn dopamine_integral(&self, d: &Dopamine, c: &Component, from_ms: f64, to_ms: f64, tag_t0_ms: f64) -> f64 {
+        let dt = to_ms - from_ms;
+        if dt > 0.0 && !d.is_zero() {
+            let tau_dc = self.tau_dc_of(c);
+            let start = d.at(from_ms, self.tau_d_ms) * c.factor(from_ms, tag_t0_ms);
+            start * tau_dc * (1.0 - (-dt / tau_dc).exp())
+        } else {
+            0.0
+        }
+    }
+
+    /// κ: the expected tag c_ij, per unit of ²r_i · r_j, `delay_ms` after the end of one
+    /// generalisation phase of length T = `t_gen_ms` in which place cell j fires at `ρ_max r_j` and
+    /// action cell i at `f_bump ²r_i`, independently (the PC→AC current is off there). Analytic,
+    /// not calibrated (checked against simulated tags in `tests/spiking_kappa.rs`).
+    ///
+    /// For independent trains the LTP rate is `A_+ ν_pre ⟨x⟩ = A_+ τ_+ ν_pre ν_post` (the pre
+    /// trace runs through the evaluation phase, so it is stationary); the part added at time t
+    /// has decayed by `e^{−(t_D − t)/τ_c}` at the dopamine time t_D, which gives the window
+    /// `W = τ_c (1 − e^{−T/τ_c}) e^{−delay/τ_c}` (T for τ_c = 0). The post trace restarts at each
+    /// generalisation phase ([`super::PlasticSynapses::restart_post_trace`]), so the LTD term sees
+    /// `⟨y(s)⟩ = τ_- ν_post (1 − e^{−s/τ_-})`:
+    ///
+    /// `κ = ρ_max f_bump · (A_+ τ_+ W − A_- τ_- (W − V))`,
+    /// `V = e^{−(T + delay)/τ_c} (1 − e^{−kT})/k`, `k = 1/τ_- − 1/τ_c`,
+    ///
+    /// summed over the kernel's components (each with its τ for τ_c, weighted by its amp).
+    pub fn expected_tag_per_unit(&self, rho_max_hz: f64, f_bump_hz: f64, t_gen_ms: f64, delay_ms: f64) -> f64 {
+        let mut sum = 0.0;
+        for c in self.components().as_slice() {
+            let (tau, inv) = (c.tau_ms, c.inv_tau);
+            let w = if tau > 0.0 { tau * (1.0 - (-t_gen_ms / tau).exp()) * (-delay_ms / tau).exp() } else { t_gen_ms };
+            let k = 1.0 / self.tau_minus_ms - inv;
+            let v = (-(t_gen_ms + delay_ms) * inv).exp()
+                * if k.abs() < 1e-12 { t_gen_ms } else { (1.0 - (-k * t_gen_ms).exp()) / k };
+            let pair = self.a_plus * self.tau_plus_ms * w - self.a_minus * self.tau_minus_ms * (w - v);
+            sum += c.amp * pair;
+        }
+        sum * (rho_max_hz / 1000.0) * (f_bump_hz / 1000.0)
+    }
+
+    /// The expected weight change per unit of ²r_i r_j and per unit of η_s δ̂, for dopamine
+    /// `delay_ms` after the generalisation phase: κ in pulse mode, κ τ_dc (per component) in the
+    /// decaying mode, where one unit of D acts for τ_dc. The agent's η_s = η / this.
+    pub fn dopamine_per_unit(&self, rho_max_hz: f64, f_bump_hz: f64, t_gen_ms: f64, delay_ms: f64) -> f64 {
+        let kappa = self.expected_tag_per_unit(rho_max_hz, f_bump_hz, t_gen_ms, delay_ms);
+        match self.dopamine {
+            DopamineMode::Pulse => kappa,
+            DopamineMode::Decaying => kappa * self.tau_dc_ms(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn trace_jumps_by_one_and_decays_with_tau() {
+        let mut x = ExpTrace::new(2, 20.0);
+        x.spike(1, 5.0);
+        x.spike(1, 25.0);
+        let want = (-1.0f64).exp() + 1.0;
+        assert!((x.value(1, 25.0) - want).abs() < 1e-15);
+        assert!((x.value(1, 45.0) - want * (-1.0f64).exp()).abs() < 1e-15);
+        assert_eq!(x.value(0, 45.0), 0.0);
+        // Far beyond the rebase exponent: still exact.
+        x.spike(0, 20.0 * 150.0);
+        assert!((x.value(0, 20.0 * 151.0) - (-1.0f64).exp()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn facilitate_and_depress_scales_are_a_plus_x_and_a_minus_y() {
+        let p = StdpParams {
+            a_plus: 0.7,
+            a_minus: 0.3,
+            tau_plus_ms: 20.0,
+            tau_minus_ms: 10.0,
+            tau_c_ms: 500.0,
+            kernel: TagKernel::Exponential,
+            dopamine: DopamineMode::Pulse,
+            tau_d_ms: 200.0,
+        };
+        let c = p.components().as_slice()[0];
+        let (mut x, mut y) = (ExpTrace::new(1, 20.0), ExpTrace::new(1, 10.0));
+        x.spike(0, 3.0);
+        y.spike(0, 4.0);
+        let (t, t0) = (17.0, 2.0);
+        let dc = p.facilitate_scale(&c, &x, t, t0) * x.scaled()[0] * c.factor(t, t0);
+        assert!((dc - 0.7 * x.value(0, t)).abs() < 1e-15);
+        let dc = p.depress_scale(&c, &y, t, t0) * y.scaled()[0] * c.factor(t, t0);
+        assert!((dc + 0.3 * y.value(0, t)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn dopamine_integral_is_closed_form() {
+        let p = StdpParams {
+            a_plus: 1.0,
+            a_minus: 0.0,
+            tau_plus_ms: 20.0,
+            tau_minus_ms: 20.0,
+            tau_c_ms: 1000.0,
+            kernel: TagKernel::Exponential,
+            dopamine: DopamineMode::Decaying,
+            tau_d_ms: 200.0,
+        };
+        let c = p.components().as_slice()[0];
+        let mut d = Dopamine::default();
+        d.add(10.0, 2.0, p.tau_d_ms);
+        let (mut sum, dt) = (0.0, 0.001);
+        let mut t = 10.0;
+        while t < 1510.0 - 1e-9 {
+            let s = t + dt / 2.0;
+            sum += d.at(s, p.tau_d_ms) * c.factor(s, 0.0) * dt;
+            t += dt;
+        }
+        let got = p.dopamine_integral(&d, &c, 10.0, 1510.0, 0.0);
+        assert!((got - sum).abs() < 1e-9 * sum, "{got} vs {sum}");
+    }
+}
