@@ -12,7 +12,7 @@ trap 'git worktree remove --force "$scratch/tree" >/dev/null 2>&1 || true; rm -r
 git worktree add --detach "$scratch/tree" "$rev" >/dev/null
 cargo build --release --quiet
 (cd "$scratch/tree" && CARGO_TARGET_DIR="$PWD/../target" cargo build --release --quiet)
-old="$scratch/target/release/spikenav" new=target/release/spikenav
+old="$scratch/target/release/spikenav" new="$PWD/target/release/spikenav"
 runs=(
   "models/spiking.toml --seed 3 --trials 6 --shadow --record-spikes 1"
   "models/spiking.toml --seed 4 --trials 4 --set spiking.dopamine=decaying --set spiking.a_minus=0.3"
@@ -22,8 +22,9 @@ runs=(
 )
 status=0
 for k in "${!runs[@]}"; do
+  # The old binary reads the old revision's model files (it refuses keys added since).
   # shellcheck disable=SC2086
-  "$old" run ${runs[$k]} --out "$scratch/old$k.h5" >/dev/null
+  (cd "$scratch/tree" && "$old" run ${runs[$k]} --out "$scratch/old$k.h5" >/dev/null)
   # shellcheck disable=SC2086
   "$new" run ${runs[$k]} --out "$scratch/new$k.h5" >/dev/null
   diffs=$("$new" compare-summaries "$scratch/old$k.h5" "$scratch/new$k.h5" 2>&1 | grep -v -e '^/@model' -e '^/@spikenav_version' -e '^error: ' -e 'hold identical' || true)

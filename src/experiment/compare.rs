@@ -41,15 +41,6 @@ fn values(c: &Container) -> Result<Values> {
             Values::Float(c.read_raw::<f64>()?.into_iter().map(f64::to_bits).collect())
         }
         TypeDescriptor::Boolean => Values::Bool(c.read_raw::<bool>()?),
-        // An enum (the SONATA `sorting` attribute) compares by its member names and values.
-        TypeDescriptor::Enum(e) => {
-            let names = e.members.iter().map(|m| format!("{}={}", m.name, m.value));
-            let v: Vec<u64> = match e.size {
-                IntSize::U1 => c.read_raw::<u8>()?.into_iter().map(u64::from).collect(),
-                other => anyhow::bail!("enum of size {other:?} is not compared"),
-            };
-            Values::Str(names.chain(v.into_iter().map(|x| x.to_string())).collect())
-        }
         TypeDescriptor::VarLenUnicode => {
             Values::Str(c.read_raw::<VarLenUnicode>()?.into_iter().map(|s| s.as_str().to_string()).collect())
         }
