@@ -38,6 +38,14 @@ pub struct RunArgs {
     /// and record tag–trace correlation, greedy-angle difference and both Q per step.
     #[arg(long)]
     pub shadow: bool,
+    /// Synapse monitors (spiking model): `I:J` pairs (action cell I, place cell J, 0-based),
+    /// `strongest:K`, `field` (tag field Σ_i c_ij), comma-separated, e.g. `strongest:8,field`.
+    /// Sets `[recording.synapses]`; tag and weight at each phase boundary go to `/synapses`.
+    #[arg(long, value_name = "I:J,…|strongest:K|field")]
+    pub record_synapses: Option<String>,
+    /// Trials the synapse monitors record: a list such as `1,10`, or `all` (the default).
+    #[arg(long, value_name = "LIST|all", requires = "record_synapses")]
+    pub synapse_trials: Option<String>,
 }
 
 /// Apply `--record-spikes 1,10,50` / `all` to the model's recording section (model files may
@@ -57,10 +65,46 @@ pub fn apply_record_spikes(cfg: &mut ModelConfig, spec: &str) -> Result<()> {
     Ok(())
 }
 
+/// Apply `--record-synapses SPEC` (and `--synapse-trials LIST|all`) to `[recording.synapses]`,
+/// then validate the model again (pair indices against the network's size).
+pub fn apply_record_synapses(cfg: &mut ModelConfig, spec: &str, trials: Option<&str>) -> Result<()> {
+    let bad = |item: &str| {
+        anyhow::anyhow!(
+            "--record-synapses {spec}: `{item}` is not I:J (action cell I, place cell J), strongest:K or field"
+        )
+    };
+    let mut m = cfg.recording.synapses.clone().unwrap_or_default();
+    for item in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        match item.split_once(':') {
+            _ if item == "field" => m.tag_field = true,
+            Some(("strongest", k)) => m.strongest = k.trim().parse().map_err(|_| bad(item))?,
+            Some((i, j)) => {
+                m.pairs.push([i.trim().parse().map_err(|_| bad(item))?, j.trim().parse().map_err(|_| bad(item))?])
+            }
+            None => return Err(bad(item)),
+        }
+    }
+    match trials.map(str::trim) {
+        None | Some("all") => {}
+        Some(list) => {
+            m.trials =
+                list.split(',').map(|s| s.trim().parse::<usize>()).collect::<Result<_, _>>().map_err(|_| {
+                    anyhow::anyhow!("--synapse-trials {list}: expected trial numbers like 1,10 or `all`")
+                })?;
+        }
+    }
+    cfg.recording.synapses = Some(m);
+    cfg.validate()?;
+    Ok(())
+}
+
 pub fn run(a: RunArgs) -> Result<()> {
     let mut cfg = ModelConfig::load(&a.model, &a.set)?;
     if let Some(spec) = &a.record_spikes {
         apply_record_spikes(&mut cfg, spec)?;
+    }
+    if let Some(spec) = &a.record_synapses {
+        apply_record_synapses(&mut cfg, spec, a.synapse_trials.as_deref())?;
     }
     anyhow::ensure!(a.trials >= 1, "--trials {} is out of range: allowed ≥ 1", a.trials);
     let mut file = RunFile::create(&a.out, &cfg, a.seed, a.run_index)?;

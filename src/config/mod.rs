@@ -8,10 +8,12 @@
 mod error;
 mod overrides;
 pub mod spiking;
+pub mod synapses;
 
 pub use error::{check, ConfigError};
 pub use overrides::apply_override;
 pub use spiking::SpikingConfig;
+pub use synapses::SynapseMonitorConfig;
 
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -166,6 +168,9 @@ pub struct RecordingConfig {
     /// Record spikes of every trial (overrides `spike_trials`).
     #[serde(default)]
     pub spike_all_trials: bool,
+    /// Synapse monitors (spiking model only): `[recording.synapses]`, `--record-synapses`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub synapses: Option<SynapseMonitorConfig>,
 }
 
 impl RecordingConfig {
@@ -271,6 +276,16 @@ impl ModelConfig {
         check("navigation_map.n_per_side", m.n_per_side as f64, m.n_per_side >= 1, "≥ 1")?;
         for &k in self.recording.map_trials.iter().chain(&self.recording.spike_trials) {
             check("recording trial numbers", k as f64, k >= 1, "≥ 1 (trials count from 1)")?;
+        }
+        if let Some(m) = &self.recording.synapses {
+            if self.model.kind != ModelKind::Spiking {
+                return Err(ConfigError::out_of_range(
+                    "recording.synapses",
+                    "a table",
+                    "only in spiking models (the rate model has no synapse objects)",
+                ));
+            }
+            m.validate(self.action_cells.n_ac, self.place_cells.n_per_side * self.place_cells.n_per_side)?;
         }
         match (self.model.kind, &self.spiking) {
             (ModelKind::Spiking, None) => {

@@ -1,6 +1,6 @@
 //! An in-memory recorder: what tests, validation and experiment summaries read back.
 
-use super::{Population, Recorder, StepRecord, TrialRecord};
+use super::{Population, Recorder, StepRecord, SynapseRecord, TrialRecord};
 use crate::task::NavigationMap;
 use std::collections::BTreeMap;
 
@@ -17,6 +17,7 @@ pub struct MemoryRecorder {
     pub maps: BTreeMap<(String, Option<usize>), NavigationMap>,
     pub matrices: BTreeMap<String, (usize, usize, Vec<f64>)>,
     pub attributes: BTreeMap<String, f64>,
+    pub synapses: Option<SynapseRecord>,
 }
 
 impl MemoryRecorder {
@@ -61,6 +62,9 @@ impl Recorder for MemoryRecorder {
     fn attribute(&mut self, name: &str, value: f64) {
         self.attributes.insert(name.to_string(), value);
     }
+    fn synapses(&mut self, record: &SynapseRecord) {
+        self.synapses = Some(record.clone());
+    }
 }
 
 /// Forward everything to two recorders (e.g. the run file and an in-memory summary).
@@ -97,5 +101,9 @@ impl Recorder for Tee<'_> {
     fn attribute(&mut self, n: &str, v: f64) {
         self.a.attribute(n, v);
         self.b.attribute(n, v);
+    }
+    fn synapses(&mut self, r: &SynapseRecord) {
+        self.a.synapses(r);
+        self.b.synapses(r);
     }
 }

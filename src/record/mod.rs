@@ -4,9 +4,11 @@
 pub mod memory;
 pub mod runfile;
 pub mod sonata;
+pub mod synapses;
 
 pub use memory::MemoryRecorder;
 pub use runfile::RunFile;
+pub use synapses::{Boundary, SynapseRecord};
 
 use crate::task::NavigationMap;
 
@@ -77,6 +79,9 @@ pub trait Recorder {
 
     /// A scalar attribute of the run (e.g. `readout_gain_hz_per_q` of the spiking model).
     fn attribute(&mut self, _name: &str, _value: f64) {}
+
+    /// What the synapse monitors recorded (`/synapses/*`), once at the end of a run.
+    fn synapses(&mut self, _record: &SynapseRecord) {}
 }
 
 /// A recorder that keeps nothing (benchmarks, map-only evaluations).

@@ -9,13 +9,14 @@
 //!   any per-step series a model reports (e.g. `/steps/eval_start_ms`, `/shadow/...`);
 //! - `/weights/final` (N_AC × N_PC) and other matrices;
 //! - `/navigation_map/{x_cm, y_cm, angle_rad}` and `/navigation_map/trial_K/...`;
-//! - `/spikes/{place_cells, action_cells}` in the SONATA layout ([`super::sonata`]).
+//! - `/spikes/{place_cells, action_cells}` in the SONATA layout ([`super::sonata`]);
+//! - `/synapses/*` when the run has synapse monitors ([`super::synapses`]).
 //!
 //! The file is written as `NAME.tmp` and renamed to `NAME` only when complete, so a file with
 //! the final name is always a finished run.
 
 use super::sonata::{SpikeWriter, SONATA_MAGIC, SONATA_VERSION};
-use super::{Population, Recorder, StepRecord, TrialRecord};
+use super::{Population, Recorder, StepRecord, SynapseRecord, TrialRecord};
 use crate::config::ModelConfig;
 use crate::task::NavigationMap;
 use anyhow::{anyhow, Context, Result};
@@ -106,6 +107,7 @@ pub struct RunFile {
     maps: Vec<(String, Option<usize>, NavigationMap)>,
     matrices: Vec<(String, usize, usize, Vec<f64>)>,
     spikes: BTreeMap<Population, SpikeWriter>,
+    synapses: Option<SynapseRecord>,
     error: Option<anyhow::Error>,
 }
 
@@ -143,6 +145,7 @@ impl RunFile {
             maps: Vec::new(),
             matrices: Vec::new(),
             spikes,
+            synapses: None,
             error: None,
         })
     }
@@ -209,6 +212,9 @@ impl RunFile {
         for (name, v) in &self.attributes {
             write_attr(f, name, *v)?;
         }
+        if let Some(s) = &self.synapses {
+            s.write(f)?;
+        }
         for w in self.spikes.values_mut() {
             w.write_buffer()?;
         }
@@ -245,5 +251,8 @@ impl Recorder for RunFile {
     }
     fn attribute(&mut self, name: &str, value: f64) {
         self.attributes.insert(name.to_string(), value);
+    }
+    fn synapses(&mut self, record: &SynapseRecord) {
+        self.synapses = Some(record.clone());
     }
 }

@@ -18,6 +18,7 @@
 //! rate-model weights unchanged.
 
 use super::lif::{LifParams, LifPopulation};
+use super::monitor::SynapseMonitor;
 use super::network::{frozen_evaluation, Network, Phase};
 use super::plasticity::{PlasticSynapses, StdpParams};
 use super::poisson::PoissonPopulation;
@@ -28,7 +29,7 @@ use crate::cells::{ActionRing, PlaceCells};
 use crate::config::spiking::DopamineMode;
 use crate::config::{ModelConfig, SpikingConfig};
 use crate::rate;
-use crate::record::{Population, Recorder};
+use crate::record::{Boundary, Population, Recorder};
 use crate::rng::{Purpose, RunId, SimRng};
 use std::borrow::Cow;
 
@@ -79,6 +80,8 @@ pub struct SpikingAgent {
     target_hz: Vec<f64>,
     scratch: Vec<f64>,
     drive_mv: Vec<f64>,
+    /// Synapse monitors (`[recording.synapses]`): read-only samples at phase boundaries.
+    monitor: Option<SynapseMonitor>,
 }
 
 /// The neuron parameters of a spiking model.
@@ -166,6 +169,7 @@ impl SpikingAgent {
             target_hz: Vec::new(),
             scratch: Vec::new(),
             drive_mv: Vec::new(),
+            monitor: cfg.recording.synapses.as_ref().map(|m| SynapseMonitor::new(m, n_pc)),
             place,
             geometry,
             net,
@@ -260,6 +264,13 @@ impl SpikingAgent {
         self.geometry.population_vector(&self.q_hat)
     }
 
+    /// Let the synapse monitors (if any) sample the synapses now; reads only.
+    fn monitor(&mut self, boundary: Boundary) {
+        if let Some(m) = &mut self.monitor {
+            m.sample(&self.net.syn, self.net.now_ms, boundary);
+        }
+    }
+
     fn write_attributes(&mut self, rec: &mut dyn Recorder) {
         if self.attributes_written {
             return;
@@ -276,12 +287,15 @@ impl SpikingAgent {
 }
 
 impl Agent for SpikingAgent {
-    fn begin_trial(&mut self, _trial: usize, record_spikes: bool, rec: &mut dyn Recorder) {
+    fn begin_trial(&mut self, trial: usize, record_spikes: bool, rec: &mut dyn Recorder) {
         self.write_attributes(rec);
         self.recording = record_spikes;
         self.cached = None;
         let t = self.net.now_ms;
         self.net.syn.clear_tags(t);
+        if let Some(m) = &mut self.monitor {
+            m.begin_trial(trial);
+        }
     }
 
     fn evaluate(&mut self, position: [f64; 2], rec: &mut dyn Recorder) -> Option<f64> {
@@ -305,6 +319,7 @@ impl Agent for SpikingAgent {
             self.net.syn.clear_tags(t);
         }
         self.net.syn.restart_post_trace(t);
+        self.monitor(Boundary::GeneralisationStart);
         self.net.ring.bump_drive(
             &self.geometry,
             &self.net.lif.params,
@@ -329,6 +344,7 @@ impl Agent for SpikingAgent {
         self.bump_rates_hz.extend(self.net.counts.iter().map(|&c| c as f64 * per_s));
         self.gen_end_ms = self.net.now_ms;
         rec.step_value("steps/cycle_end_ms", self.gen_end_ms);
+        self.monitor(Boundary::GeneralisationEnd);
     }
 
     fn learn(&mut self, outcome: &Outcome, rec: &mut dyn Recorder) -> f64 {
@@ -345,6 +361,10 @@ impl Agent for SpikingAgent {
         if !self.learning_frozen {
             self.net.syn.eta_s = self.eta_s(t - self.gen_end_ms);
             self.net.syn.dopamine(t, delta);
+        }
+        self.monitor(Boundary::Dopamine);
+        if let Some(m) = &mut self.monitor {
+            m.end_step();
         }
         if outcome.direct_reward {
             self.net.syn.clear_tags(t);
@@ -376,5 +396,11 @@ impl Agent for SpikingAgent {
 
     fn weights(&self) -> WeightsView<'_> {
         WeightsView { n_ac: self.geometry.len(), n_pc: self.place.len(), data: Cow::Owned(self.net.syn.weights()) }
+    }
+
+    fn finish(&mut self, rec: &mut dyn Recorder) {
+        if let Some(m) = &mut self.monitor {
+            m.finish(rec);
+        }
     }
 }

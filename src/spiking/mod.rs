@@ -11,6 +11,7 @@
 //! | [`readout`] | Q̂ from evaluation-phase counts |
 //! | [`network`] | one phase of the theta cycle, step by step |
 //! | [`agent`] | [`SpikingAgent`]: the theta cycle as an [`crate::agent::Agent`] |
+//! | [`monitor`] | synapse monitors: tag and weight of chosen synapses at phase boundaries |
 
 //!
 //! SPEC §4's list of what a spiking implementation needs, and where each lives (all options of
@@ -46,6 +47,7 @@ macro_rules! dispatch_avx2 {
 
 pub mod agent;
 pub mod lif;
+pub mod monitor;
 pub mod network;
 pub mod plasticity;
 pub mod poisson;
