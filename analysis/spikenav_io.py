@@ -358,3 +358,119 @@ def draw_latency_curves(ax, curves, optimal_mean: float | None, limit: float, lo
     ax.set_xlim(1, max(2, ax.get_xlim()[1]))
     title = ("geometric mean" if log else "mean") + " ± 95 % CI" if any_band else None
     ax.legend(frameon=False, loc="upper right", title=title, title_fontsize=8)
+
+
+# ---------------------------------------------------------------------------------------------
+# Cells, clocks and trials (shared by to_nwb.py, replay.py and the Neo reader)
+
+
+def cycle_ms(cfg: dict) -> float:
+    th = cfg["theta"]
+    return float(th["evaluation_ms"]) + float(th["generalisation_ms"])
+
+
+def place_field_centres(cfg: dict) -> np.ndarray:
+    """Place-field centres (N_PC × 2, cm) in node-id order, as `src/cells/place.rs` lays out a
+    grid: node k sits at ((k mod n + ½)·spacing, (k div n + ½)·spacing). A random layout is
+    drawn from the run's own stream and not stored: LayoutError."""
+    pc = cfg["place_cells"]
+    if pc.get("layout", "grid") != "grid":
+        raise LayoutError(f"place_cells.layout = {pc.get('layout')!r}: only grid centres can be recomputed")
+    n, sp = int(pc["n_per_side"]), float(pc["spacing_cm"])
+    k = np.arange(n * n)
+    return np.column_stack([(k % n + 0.5) * sp, (k // n + 0.5) * sp])
+
+
+def preferred_directions(cfg: dict) -> np.ndarray:
+    """φ_i = 2πi/N_AC (rad) of the action cells, in node-id order."""
+    n = int(cfg["action_cells"]["n_ac"])
+    return 2 * math.pi * np.arange(n) / n
+
+
+def step_times_ms(run: dict) -> tuple[np.ndarray, np.ndarray]:
+    """(start, end) of each step (ms): the spike clock's `/steps/eval_start_ms` and
+    `/steps/cycle_end_ms` where the run has them (spiking), else step index × T_cycle."""
+    st = run["steps"]
+    if "eval_start_ms" in st and "cycle_end_ms" in st:
+        return np.asarray(st["eval_start_ms"], float), np.asarray(st["cycle_end_ms"], float)
+    c = cycle_ms(run["model"])
+    k = np.arange(len(st["trial"]), dtype=float)
+    return k * c, (k + 1) * c
+
+
+def trial_window_ms(run: dict, trial: int) -> tuple[float, float]:
+    """(start, stop] of trial K (1-based) on the spike clock: from its first evaluation to the
+    end of its last cycle, plus the evaluation at s' that a censored trial's last step still
+    runs (a trial ended at the goal has none)."""
+    st = run["steps"]
+    rows = np.flatnonzero(np.asarray(st["trial"]) == trial)
+    if rows.size == 0:
+        raise LayoutError(f"{run['path']}: no steps of trial {trial}")
+    start, end = step_times_ms(run)
+    stop = end[rows[-1]]
+    censored = bool(np.asarray(run["trials"]["censored"])[trial - 1])
+    if censored:
+        stop += float(run["model"]["theta"]["evaluation_ms"])
+    return float(start[rows[0]]), float(stop)
+
+
+def trial_spikes(run: dict, population: str, trial: int | None = None):
+    """(timestamps ms, node ids) of a population, within trial K's window when given."""
+    if population not in run.get("spikes", {}):
+        raise LayoutError(f"{run['path']}: no spikes of population {population!r}")
+    g = run["spikes"][population]
+    t, ids = np.asarray(g["timestamps"], float), np.asarray(g["node_ids"], np.uint64)
+    if trial is not None:
+        a, b = trial_window_ms(run, trial)
+        keep = (t > a) & (t <= b)  # a spike is stamped at the end of its dt: (a, b]
+        t, ids = t[keep], ids[keep]
+    return t, ids
+
+
+def population_size(cfg: dict, population: str) -> int:
+    if population == "place_cells":
+        return int(cfg["place_cells"]["n_per_side"]) ** 2
+    if population == "action_cells":
+        return int(cfg["action_cells"]["n_ac"])
+    raise LayoutError(f"unknown population {population!r} (place_cells, action_cells)")
+
+
+def neo_spiketrains(path_or_run, population: str, trial: int | None = None) -> list:
+    """Neo `SpikeTrain`s (times in ms) of every cell of `population` ("place_cells" or
+    "action_cells") over trial K's window (`trial_window_ms`), or over the whole run.
+
+    One train per node id (silent cells get an empty train), annotated with `population`,
+    `node_id`, `trial` and the cell's `preferred_direction_rad` or `place_field_x_cm` /
+    `place_field_y_cm`, ready for Elephant."""
+    import neo
+    import quantities as pq
+
+    run = path_or_run if isinstance(path_or_run, dict) else load_run(path_or_run, spikes=True)
+    cfg = run["model"]
+    t, ids = trial_spikes(run, population, trial)
+    if trial is not None:
+        t0, t1 = trial_window_ms(run, trial)
+    else:
+        start, end = step_times_ms(run)
+        t0 = float(start[0]) if len(start) else 0.0
+        t1 = max(float(end[-1]) if len(end) else 0.0, float(t.max()) if t.size else 0.0)
+    n = population_size(cfg, population)
+    extra: dict[str, np.ndarray] = {}
+    if population == "action_cells":
+        extra["preferred_direction_rad"] = preferred_directions(cfg)
+    else:
+        try:
+            c = place_field_centres(cfg)
+            extra["place_field_x_cm"], extra["place_field_y_cm"] = c[:, 0], c[:, 1]
+        except LayoutError:
+            pass
+    order = np.argsort(ids, kind="stable")
+    t, ids = t[order], ids[order]
+    bounds = np.searchsorted(ids, np.arange(n + 1, dtype=np.uint64))
+    trains = []
+    for k in range(n):
+        ann = {"population": population, "node_id": k, "trial": trial}
+        ann.update({name: float(v[k]) for name, v in extra.items()})
+        trains.append(neo.SpikeTrain(t[bounds[k]:bounds[k + 1]] * pq.ms, t_start=t0 * pq.ms, t_stop=t1 * pq.ms,
+                                     name=f"{population}[{k}]", **ann))
+    return trains

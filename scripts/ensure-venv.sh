@@ -3,11 +3,18 @@
 # missing or the requirements changed since the last install (stamp file .venv/.requirements).
 # Prints the venv's python path on stdout; everything else goes to stderr, only on failure.
 # PYTHON overrides the interpreter used to create the venv (default python3).
+# `ensure-venv.sh bench` does the same for the peer simulators: .venv-bench from
+# benchmarks/requirements.txt (kept apart: the test suite does not need them).
 set -euo pipefail
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-venv="$root/.venv"
-req="$root/analysis/requirements.txt"
+if [ "${1:-}" = bench ]; then
+    venv="$root/.venv-bench"
+    req="$root/benchmarks/requirements.txt"
+else
+    venv="$root/.venv"
+    req="$root/analysis/requirements.txt"
+fi
 stamp="$venv/.requirements"
 py="$venv/bin/python"
 
@@ -17,7 +24,7 @@ if [ -x "$py" ] && [ -f "$stamp" ] && cmp -s "$req" "$stamp"; then
 fi
 
 # Serialise concurrent callers (e.g. parallel cargo tests).
-exec 9>"$root/.venv.lock"
+exec 9>"$venv.lock"
 flock 9
 if [ -x "$py" ] && [ -f "$stamp" ] && cmp -s "$req" "$stamp"; then
     echo "$py"
