@@ -2,7 +2,7 @@
 over the whole run and over each given trial, the Neo SpikeTrains (one per node id) hold
 exactly the spikes of /spikes/<population> in that window, in ms, inside [t_start, t_stop].
 
-    python analysis/check_neo.py RUN.h5 [--trial K ...]
+    python analysis/check_neo.py RUN.h5 [--trial K ...] [--complete]
 
 Exit status 1 listing every disagreement.
 """
@@ -38,6 +38,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("run")
     ap.add_argument("--trial", type=int, action="append", default=[])
+    ap.add_argument("--complete", action="store_true",
+                    help="the given trials are all the recorded ones: their trains must hold every spike")
     a = ap.parse_args(argv)
     run = io.load_run(a.run, spikes=True)
     bad: list[str] = []
@@ -46,6 +48,8 @@ def main(argv=None) -> int:
         if total != len(run["spikes"][pop]["timestamps"]):
             bad.append(f"{pop}: {total} spikes in the whole-run trains, file has {len(run['spikes'][pop]['timestamps'])}")
         per_trial = [check(run, pop, k, bad) for k in a.trial]
+        if a.complete and sum(per_trial) != total:
+            bad.append(f"{pop}: the trial windows hold {sum(per_trial)} of the {total} spikes")
         print(f"{a.run}: {pop}: {total} spikes; per trial {per_trial}")
     for b in bad:
         print(f"{a.run}: {b}", file=sys.stderr)

@@ -1,0 +1,260 @@
+"""Replay one trial of a run, step by step, as an animation or a single frame.
+
+    python analysis/replay.py RUN.h5 --trial K -o replay.mp4     # ffmpeg (scripts/ensure-system.sh ffmpeg)
+    python analysis/replay.py RUN.h5 --trial K -o replay.gif     # Pillow
+    python analysis/replay.py RUN.h5 --trial K --frame N -o frame.png
+    options: --steps A:B (a part of the trial), --fps F
+
+One frame per step (frame N = the trial's step N, 1-based):
+- the arena: goal disc, the path so far, the agent; the place cells' activity at the agent's
+  position (dots at the place-field centres: the step's evaluation-phase spike counts where
+  the trial's spikes were recorded, else the Gaussian rates r_j(s)); with synapse monitors
+  (`--record-synapses …,field`), the tag field Σ_i c_ij at the end of the step's
+  generalisation phase as a heat map;
+- the action-cell ring: evaluation-phase rate of each cell (what Q̂ is read from) and the
+  generalisation bump, from the recorded spikes, or else the bump profile ²r around a^x from
+  `/steps` (σ_AC); the greedy direction a^o and the executed a^x as arrows;
+- ε and δ per step, with the current step marked.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import shutil
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import spikenav_io as io  # noqa: E402
+
+
+class Trial:
+    """Everything one trial's frames need, read once."""
+
+    def __init__(self, path: str, trial: int, steps: str | None):
+        run = io.load_run(path, spikes=True)
+        self.run, self.cfg, self.task = run, run["model"], run["task"]
+        st = run["steps"]
+        rows = np.flatnonzero(np.asarray(st["trial"]) == trial)
+        if rows.size == 0:
+            raise io.LayoutError(f"{path}: no steps of trial {trial}")
+        if steps:
+            a, b = (int(x) if x else None for x in steps.split(":"))
+            rows = rows[(a - 1 if a else 0):b]
+            if rows.size == 0:
+                raise io.LayoutError(f"{path}: --steps {steps} selects no step of trial {trial}")
+        self.trial, self.rows = trial, rows
+        self.pos = np.asarray(st["position_cm"], float)[rows]
+        # The position after the last selected move: the next row's start, or the last move.
+        last = rows[-1]
+        nxt = np.asarray(st["position_cm"], float)[last + 1] if last + 1 < len(st["trial"]) and st["trial"][last + 1] == trial else None
+        step = float(self.task["step_cm"])
+        a_last = float(st["action_rad"][last])
+        end = nxt if nxt is not None else self.pos[-1] + step * np.array([math.cos(a_last), math.sin(a_last)])
+        self.path = np.vstack([self.pos, np.clip(end, 0, self.task["arena_cm"])])
+        self.a_x = np.asarray(st["action_rad"], float)[rows]
+        self.a_o = np.asarray(st["greedy_rad"], float)[rows]
+        self.eps = np.asarray(st["epsilon"], float)[rows]
+        self.delta = np.asarray(st["delta"], float)[rows]
+        self.centres = io.place_field_centres(self.cfg)
+        self.phi = io.preferred_directions(self.cfg)
+        self.n_ac = len(self.phi)
+        self.eval_counts = self.gen_counts = self.pc_counts = None
+        if "spikes" in run and "eval_start_ms" in st and "generalisation_start_ms" in st:
+            self._counts_from_spikes(st)
+        self.tag_field = self._tag_field(path)
+
+    def _counts_from_spikes(self, st):
+        t_ac, id_ac = io.trial_spikes(self.run, "action_cells", self.trial)
+        if t_ac.size == 0:
+            return
+        t_pc, id_pc = io.trial_spikes(self.run, "place_cells", self.trial)
+        e0 = np.asarray(st["eval_start_ms"], float)[self.rows]
+        g0 = np.asarray(st["generalisation_start_ms"], float)[self.rows]
+        g1 = np.asarray(st["cycle_end_ms"], float)[self.rows]
+        n_pc = len(self.centres)
+
+        def counts(t, ids, a, b, n):
+            out = np.zeros((len(a), n))
+            for k, (x, y) in enumerate(zip(a, b)):
+                sel = (t > x) & (t <= y)
+                out[k] = np.bincount(ids[sel].astype(np.int64), minlength=n)
+            return out
+
+        ms = float(self.cfg["theta"]["evaluation_ms"]) / 1000.0
+        mg = float(self.cfg["theta"]["generalisation_ms"]) / 1000.0
+        self.eval_counts = counts(t_ac, id_ac, e0, g0, self.n_ac) / ms  # Hz
+        self.gen_counts = counts(t_ac, id_ac, g0, g1, self.n_ac) / mg
+        self.pc_counts = counts(t_pc, id_pc, e0, g0, n_pc)
+
+    def _tag_field(self, path):
+        """Σ_i c_ij per place cell at the end of each selected step's generalisation phase."""
+        with h5py.File(path, "r") as f:
+            if "synapses/tag_field" not in f:
+                return None
+            g = f["synapses"]
+            step, boundary, field = g["step"][()], g["boundary"][()], g["tag_field"][()]
+        out = np.full((len(self.rows), field.shape[1]), np.nan)
+        at_end = boundary == 1
+        where = {int(s): k for k, s in enumerate(step) if at_end[k]}
+        hit = [where.get(int(r)) for r in self.rows]
+        if all(h is None for h in hit):
+            return None
+        for k, h in enumerate(hit):
+            if h is not None:
+                out[k] = field[h]
+        return out
+
+    def pc_rates(self, k):
+        """Place-cell activity at the agent's position in step k: spike counts or r_j(s)."""
+        if self.pc_counts is not None:
+            return self.pc_counts[k], "evaluation spikes"
+        s = float(self.cfg["place_cells"]["sigma_pc_cm"])
+        d2 = np.sum((self.centres - self.pos[k]) ** 2, axis=1)
+        return np.exp(-d2 / (2 * s * s)), "r_j(s)"
+
+    def bump(self, k):
+        if self.gen_counts is not None:
+            return self.gen_counts[k], "bump (spikes)"
+        s = math.radians(float(self.cfg["action_cells"]["sigma_ac_deg"]))
+        d = np.angle(np.exp(1j * (self.phi - self.a_x[k])))
+        peak = float(self.cfg.get("spiking", {}).get("bump_rate_hz", 1.0))
+        return peak * np.exp(-d * d / (2 * s * s)), "bump ²r around a^x (/steps)"
+
+
+def draw(tr: Trial, fig):
+    """Build the figure's artists; returns update(k) that shows step k (0-based)."""
+    import matplotlib.patches as mpatches
+
+    L = tr.task["arena_cm"]
+    gs = fig.add_gridspec(2, 2, width_ratios=[1.25, 1], height_ratios=[1.6, 1], wspace=0.25, hspace=0.35)
+    ax = fig.add_subplot(gs[:, 0])
+    ring = fig.add_subplot(gs[0, 1], projection="polar")
+    ts = fig.add_subplot(gs[1, 1])
+
+    ax.add_patch(mpatches.Rectangle((0, 0), L, L, fill=False, lw=1.2, ec="k"))
+    ax.add_patch(mpatches.Circle((tr.task["goal_x_cm"], tr.task["goal_y_cm"]), tr.task["goal_radius_cm"],
+                                 fc="#9bc99b", ec="#2a7a2a", lw=0.8, alpha=0.7, zorder=1))
+    heat = None
+    if tr.tag_field is not None:
+        n = int(tr.cfg["place_cells"]["n_per_side"])
+        sp = float(tr.cfg["place_cells"]["spacing_cm"])
+        vmax = np.nanmax(tr.tag_field) or 1.0
+        heat = ax.imshow(np.zeros((n, n)), origin="lower", extent=(0, n * sp, 0, n * sp), cmap="magma_r",
+                         vmin=0, vmax=vmax, alpha=0.85, zorder=0, interpolation="nearest")
+        fig.colorbar(heat, ax=ax, fraction=0.04, pad=0.02, label="tag field Σ_i c_ij")
+    r0, pc_label = tr.pc_rates(0)
+    dots = ax.scatter(tr.centres[:, 0], tr.centres[:, 1], s=np.zeros(len(tr.centres)), c="#1f5fa8", alpha=0.6,
+                      lw=0, zorder=2, label=f"place cells ({pc_label})")
+    (path_line,) = ax.plot([], [], "-", color="k", lw=1.0, zorder=3)
+    (agent,) = ax.plot([], [], "o", color="#c4421a", ms=7, zorder=4, label="agent")
+    ax.set_xlim(-2, L + 2)
+    ax.set_ylim(-2, L + 2)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (cm)")
+    ax.set_ylabel("y (cm)")
+    ax.legend(frameon=False, loc="upper left", fontsize=7, markerscale=0.8)
+    title = ax.set_title("")
+
+    theta = np.append(tr.phi, tr.phi[0])
+    lines = {}
+    if tr.eval_counts is not None:
+        (lines["eval"],) = ring.plot(theta, np.zeros_like(theta), color="#1f5fa8", lw=1.2, label="evaluation rate → Q̂")
+    _, bump_label = tr.bump(0)
+    (lines["bump"],) = ring.plot(theta, np.zeros_like(theta), color="#e08a1e", lw=1.2, label=bump_label)
+    rmax = max(np.nanmax(tr.eval_counts) if tr.eval_counts is not None else 0,
+               np.nanmax(tr.gen_counts) if tr.gen_counts is not None else tr.bump(0)[0].max(), 1.0)
+    ring.set_ylim(0, rmax * 1.1)
+    ring.set_yticklabels([])
+    ao = ring.annotate("", xy=(0, 0), xytext=(0, 0), arrowprops=dict(arrowstyle="->", color="#1f5fa8", lw=2))
+    ax_ = ring.annotate("", xy=(0, 0), xytext=(0, 0), arrowprops=dict(arrowstyle="->", color="#c4421a", lw=2))
+    ring.plot([], [], color="#1f5fa8", lw=2, label="a^o (greedy)")
+    ring.plot([], [], color="#c4421a", lw=2, label="a^x (executed)")
+    ring.legend(frameon=False, fontsize=6.5, loc="lower left", bbox_to_anchor=(0.85, -0.15))
+    ring.set_title("action cells (Hz)", fontsize=9)
+
+    steps = np.arange(1, len(tr.rows) + 1)
+    ts.plot(steps, tr.eps, color="0.4", lw=1, label="ε")
+    ts.plot(steps, tr.delta, color="#7b3fa0", lw=1, label="δ")
+    ts.axhline(0, color="k", lw=0.5)
+    cursor = ts.axvline(1, color="#c4421a", lw=1)
+    ts.set_xlabel("step of the trial")
+    ts.legend(frameon=False, fontsize=7, ncol=2)
+    ts.set_xlim(0.5, len(steps) + 0.5)
+
+    size_scale = 60.0 / max(np.nanmax(tr.pc_counts) if tr.pc_counts is not None else 1.0, 1.0)
+
+    def update(k):
+        path_line.set_data(tr.path[: k + 2, 0], tr.path[: k + 2, 1])
+        agent.set_data([tr.pos[k, 0]], [tr.pos[k, 1]])
+        r, _ = tr.pc_rates(k)
+        dots.set_sizes(r * size_scale)
+        if heat is not None:
+            n = heat.get_array().shape[0]
+            heat.set_data(np.nan_to_num(tr.tag_field[k]).reshape(n, n))
+        if "eval" in lines:
+            lines["eval"].set_ydata(np.append(tr.eval_counts[k], tr.eval_counts[k][0]))
+        b, _ = tr.bump(k)
+        lines["bump"].set_ydata(np.append(b, b[0]))
+        R = rmax * 1.05
+        if np.isfinite(tr.a_o[k]):
+            ao.xy = (tr.a_o[k], R)
+            ao.set_visible(True)
+        else:
+            ao.set_visible(False)
+        ax_.xy = (tr.a_x[k], R * 0.9)
+        cursor.set_xdata([k + 1, k + 1])
+        title.set_text(f"trial {tr.trial}, step {k + 1}/{len(tr.rows)}   ε = {tr.eps[k]:.2f}   δ = {tr.delta[k]:+.3f}")
+        return [path_line, agent, dots, cursor, title]
+
+    return update
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("run")
+    ap.add_argument("--trial", type=int, required=True)
+    ap.add_argument("-o", "--out", required=True, help=".mp4 (ffmpeg), .gif (Pillow), or .png with --frame")
+    ap.add_argument("--frame", type=int, help="write only this step (1-based) as an image")
+    ap.add_argument("--steps", help="A:B, a part of the trial (1-based, inclusive)")
+    ap.add_argument("--fps", type=float, default=10.0)
+    a = ap.parse_args(argv)
+    out = Path(a.out)
+    ext = out.suffix.lower()
+    if a.frame is None and ext not in (".mp4", ".gif"):
+        io.die(f"{out}: an animation is .mp4 or .gif (or give --frame N for an image)")
+    if ext == ".mp4" and a.frame is None and shutil.which("ffmpeg") is None:
+        io.die("MP4 needs ffmpeg: run scripts/ensure-system.sh ffmpeg, or write a .gif")
+    try:
+        tr = Trial(a.run, a.trial, a.steps)
+    except io.LayoutError as e:
+        io.die(str(e))
+    io.paper_style()
+    import matplotlib.pyplot as plt
+    from matplotlib import animation
+
+    plt.rcParams["savefig.bbox"] = None  # animations need a fixed frame size
+    fig = plt.figure(figsize=(10, 5.6), dpi=100)
+    update = draw(tr, fig)
+    if a.frame is not None:
+        if not 1 <= a.frame <= len(tr.rows):
+            io.die(f"--frame {a.frame}: the trial has steps 1..{len(tr.rows)}")
+        update(a.frame - 1)
+        fig.savefig(out, dpi=150)
+        print(f"wrote {out} (step {a.frame} of trial {a.trial})")
+        return 0
+    anim = animation.FuncAnimation(fig, update, frames=len(tr.rows), blit=False)
+    writer = animation.FFMpegWriter(fps=a.fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"]) if ext == ".mp4" \
+        else animation.PillowWriter(fps=a.fps)
+    tmp = out.with_name(out.stem + ".tmp" + out.suffix)
+    anim.save(str(tmp), writer=writer, dpi=100)
+    tmp.replace(out)
+    print(f"wrote {out}: {len(tr.rows)} frames (trial {a.trial}, steps {tr.rows[0] + 1}..{tr.rows[-1] + 1} of /steps)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
