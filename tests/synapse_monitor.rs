@@ -17,9 +17,11 @@ struct Seen {
     t_ms: f64,
     boundary: u8,
     trial: u32,
-    /// None where a direct reward cleared the tags before the observer could look.
+    /// None where a direct reward cleared the tags before the observer could look (clearing
+    /// also moves the weights in the decaying-dopamine mode: the dopamine still to come is
+    /// applied to the tags as they are).
     tags: Option<Vec<f64>>,
-    weights: Vec<f64>,
+    weights: Option<Vec<f64>>,
 }
 
 /// Drives a spiking agent and reads its synapses at the monitors' boundaries from outside:
@@ -36,7 +38,7 @@ impl Observer {
     fn look(&mut self, boundary: u8, cleared: bool) {
         self.inner.greedy_direction([10.0, 10.0]);
         let tags = (!cleared).then(|| self.inner.tags().to_vec());
-        let weights = self.inner.weights().data.into_owned();
+        let weights = (!cleared).then(|| self.inner.weights().data.into_owned());
         self.seen.push(Seen { t_ms: self.inner.now_ms(), boundary, trial: self.trial, tags, weights });
     }
 }
@@ -73,7 +75,13 @@ impl Agent for Observer {
 
 #[test]
 fn monitor_samples_equal_the_synapses_the_model_holds() {
-    let mut cfg = spiking_model(&["task.max_steps=40", "recording.map_trials=[]"]);
+    // Deferred pulse mode (the default) and the eager one (decaying dopamine with LTD).
+    monitor_samples_equal_the_model(&[]);
+    monitor_samples_equal_the_model(&["spiking.dopamine=decaying", "spiking.a_minus=0.3"]);
+}
+
+fn monitor_samples_equal_the_model(extra: &[&str]) {
+    let mut cfg = spiking_model(&[&["task.max_steps=40", "recording.map_trials=[]"], extra].concat());
     let (n_ac, n_pc) = (cfg.action_cells.n_ac, cfg.place_cells.n_per_side.pow(2));
     let explicit = [[0usize, 0usize], [36, 210]];
     cfg.recording.synapses =
@@ -108,9 +116,9 @@ fn monitor_samples_equal_the_synapses_the_model_holds() {
         assert_eq!(m.trial[s], x.trial, "sample {s}: trial");
         for (p, &[i, j]) in m.pairs.iter().enumerate() {
             let q = i as usize * n_pc + j as usize;
-            assert_eq!(m.weight[s * k + p].to_bits(), x.weights[q].to_bits(), "sample {s}: weight of {i}←{j}");
-            nonzero_w += usize::from(x.weights[q] != 0.0);
-            if let Some(t) = &x.tags {
+            if let (Some(t), Some(w)) = (&x.tags, &x.weights) {
+                assert_eq!(m.weight[s * k + p].to_bits(), w[q].to_bits(), "sample {s}: weight of {i}←{j}");
+                nonzero_w += usize::from(w[q] != 0.0);
                 assert_eq!(m.tag[s * k + p].to_bits(), t[q].to_bits(), "sample {s}: tag of {i}←{j}");
                 tags_checked += 1;
             }
@@ -150,9 +158,7 @@ fn a_run_with_monitors_is_bit_identical_to_one_without() {
     drop(f);
     // Remove the monitors' group: what remains must equal the plain run but for the model text.
     hdf5::File::open_rw(&b).unwrap().unlink("synapses").unwrap();
-    let mut diffs = spikenav::experiment::compare::compare_files(&a, &b).unwrap();
-    // (The SONATA `sorting` enum attribute is a type the comparison skips; both files have it.)
-    diffs.retain(|d| !d.ends_with("is not compared"));
+    let diffs = spikenav::experiment::compare::compare_files(&a, &b).unwrap();
     assert_eq!(diffs, vec!["/@model: values differ".to_string()], "{}", diffs.join("\n"));
 }
 
