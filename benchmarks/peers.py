@@ -4,7 +4,7 @@
     cargo build --release
     .venv-bench/bin/python benchmarks/peers.py [--seconds 20] [--readme README.md] [--json out.json]
 
-Runs, one after the other on one core each: `spikenav bench --json` (median of 5), Brian2
+Runs, one after the other on one core each: `spikenav bench --json` (median of 21), Brian2
 runtime (Cython), Brian2 cpp_standalone and NEST 3 (`brian2_bench.py`, `nest_bench.py`, the
 same network from `workload.py`). Prints a table: simulated seconds per wall second, how many
 times faster spikenav is, and the operating point of each (PC and AC spikes and synaptic
@@ -64,7 +64,8 @@ def main() -> int:
     py = sys.executable
     secs = ["--seconds", str(a.seconds)]
     runs = [
-        ("spikenav", [a.spikenav, "bench", "--json", *secs]),
+        # A 20 s workload takes spikenav ~20 ms: many repeats, the median, the range shown.
+        ("spikenav", [a.spikenav, "bench", "--json", "--repeat", "21", *secs]),
         ("brian2 runtime", [py, str(HERE / "brian2_bench.py"), "--device", "runtime", *secs]),
         ("brian2 cpp_standalone", [py, str(HERE / "brian2_bench.py"), "--device", "cpp_standalone", *secs]),
         ("nest", [py, str(HERE / "nest_bench.py"), *secs]),
@@ -74,7 +75,8 @@ def main() -> int:
         t0 = time.perf_counter()
         r = run_json(cmd)
         r.setdefault("simulator", f"spikenav {subprocess.run([a.spikenav, '--version'], capture_output=True, text=True).stdout.split()[-1]}"
-                     f" (median of {r.get('repeats', 1)})")
+                     f" (median of {r.get('repeats', 1)}: {num(r.get('realtime_factor_min', float('nan')))}–"
+                     f"{num(r.get('realtime_factor_max', float('nan')))})")
         print(f"{name}: {num(r['realtime_factor'])}× real time ({time.perf_counter() - t0:.0f} s in all)", file=sys.stderr)
         rows.append(r)
     ref = rows[0]
