@@ -12,6 +12,7 @@ pub mod cells;
 pub mod cli;
 pub mod config;
 pub mod experiment;
+pub mod lab;
 pub mod rate;
 pub mod record;
 pub mod rng;

@@ -16,6 +16,8 @@ fn params(a_minus: f64, tau_c_ms: f64) -> StdpParams {
         kernel: TagKernel::Exponential,
         dopamine: DopamineMode::Pulse,
         tau_d_ms: 200.0,
+        dopamine_baseline: 0.0,
+        weight_bounds: None,
     }
 }
 

@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod experiment;
 pub mod merge;
+pub mod protocol;
 pub mod run;
 pub mod table;
 pub mod validate;
@@ -35,6 +36,8 @@ pub enum Command {
     Validate(validate::ValidateArgs),
     /// Run the SPEC §7 reference performance workload.
     Bench(bench::BenchArgs),
+    /// The trace lab (SPEC §8): drive a few plastic synapses with a protocol file.
+    Protocol(protocol::ProtocolArgs),
 }
 
 pub fn main() -> anyhow::Result<()> {
@@ -51,5 +54,6 @@ pub fn main() -> anyhow::Result<()> {
             Ok(())
         }
         Command::Bench(a) => bench::run(a),
+        Command::Protocol(a) => protocol::run(a),
     }
 }

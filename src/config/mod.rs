@@ -6,7 +6,7 @@
 //! the crate hides a number of its own.
 
 mod error;
-mod overrides;
+pub(crate) mod overrides;
 pub mod spiking;
 
 pub use error::{check, ConfigError};

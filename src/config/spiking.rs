@@ -15,6 +15,21 @@ pub enum DopamineMode {
     Decaying,
 }
 
+/// How an STDP event reaches the tag (SPEC §8).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum TagKernelKind {
+    /// The event adds to c; `dc/dt = −c/τ_c` (SPEC §4).
+    #[default]
+    Exponential,
+    /// The event adds to a precursor e; `de/dt = −e/τ_rise`, `dc/dt = e/τ_rise − c/τ_c`.
+    RiseDecay,
+}
+
+fn default_tau_rise_ms() -> f64 {
+    300.0
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SpikingConfig {
@@ -72,9 +87,36 @@ pub struct SpikingConfig {
     pub dopamine: DopamineMode,
     /// Dopamine decay τ_d for `dopamine = "decaying"` (ms).
     pub tau_d_ms: f64,
+    /// Tag kernel: `exponential` (default) or `rise_decay` (SPEC §8).
+    #[serde(default)]
+    pub tag_kernel: TagKernelKind,
+    /// τ_rise of the `rise_decay` kernel's precursor (ms); unused by `exponential`.
+    #[serde(default = "default_tau_rise_ms")]
+    pub tau_rise_ms: f64,
+    /// Dopamine baseline b of the decaying mode: `dw/dt = η_s (D − b) c` (NEST's
+    /// `stdp_dopamine_synapse`); 0 for the pulse mode.
+    #[serde(default)]
+    pub dopamine_baseline: f64,
+    /// Weight bounds `[w_min, w_max]` (rate-model units), or `[]` for none.
+    #[serde(default)]
+    pub weight_bounds: Vec<f64>,
 }
 
 impl SpikingConfig {
+    /// The rate model's second-order trace for `tag_kernel = "rise_decay"` (SPEC §8), mapped as
+    /// α is: `Some((α_rise, k (α − α_rise)))` with `α_rise = e^{−T_cycle/τ_rise}`,
+    /// `α = e^{−T_cycle/τ_c}`, `k = τ_c/(τ_c − τ_rise)`, so that one unit of input gives the
+    /// spiking kernel sampled once per cycle, `p_n = k (α^n − α_rise^n)`. `None` for `exponential`.
+    pub fn rise_decay_trace(&self, tau_c_ms: f64, cycle_ms: f64) -> Option<(f64, f64)> {
+        match self.tag_kernel {
+            TagKernelKind::Exponential => None,
+            TagKernelKind::RiseDecay => {
+                let (alpha, alpha_rise) = ((-cycle_ms / tau_c_ms).exp(), (-cycle_ms / self.tau_rise_ms).exp());
+                Some((alpha_rise, tau_c_ms / (tau_c_ms - self.tau_rise_ms) * (alpha - alpha_rise)))
+            }
+        }
+    }
+
     pub fn validate(&self, model: &ModelConfig) -> Result<(), ConfigError> {
         let tau_m = self.tau_m_ms;
         check("spiking.tau_m_ms", tau_m, tau_m > 0.0, "> 0")?;
@@ -123,7 +165,17 @@ impl SpikingConfig {
         check("spiking.tau_minus_ms", self.tau_minus_ms, self.tau_minus_ms > 0.0, "> 0")?;
         check("spiking.a_plus", self.a_plus, self.a_plus > 0.0, "> 0")?;
         check("spiking.a_minus", self.a_minus, self.a_minus >= 0.0, "≥ 0")?;
-        check("spiking.tau_d_ms", self.tau_d_ms, self.tau_d_ms > 0.0, "> 0")?;
+        if !matches!(self.weight_bounds.len(), 0 | 2) {
+            return Err(ConfigError::out_of_range(
+                "spiking.weight_bounds",
+                &format!("{:?}", self.weight_bounds),
+                "[] (no bounds) or [w_min, w_max]",
+            ));
+        }
+        crate::spiking::plasticity::StdpParams::from_config(model).validate(&|k| match k {
+            "tau_c_ms" => "learning.tau_c_ms".to_string(),
+            k => format!("spiking.{k}"),
+        })?;
         check(
             "spiking.a_minus",
             self.a_minus,

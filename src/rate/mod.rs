@@ -6,6 +6,7 @@
 //! | 1 | `Q_i = Σ_j w_ij r_j` | [`action_values`] |
 //! | 2 | a^o = population-vector angle of Q | [`ActionRing::population_vector`] |
 //! | 4–5 | `p_ij ← α p_ij + ²r_i r_j` | [`update_trace`] |
+//! | 4–5, `rise_decay` | `p ← α p + k(α − α_rise) e`, `e ← α_rise e + ²r r` (SPEC §8) | [`update_trace_rise_decay`] |
 //! | 7 | `δ = R + γ Q(s', a^o(s')) − Q(s, a^x)` | [`td_error`] |
 //! | 8 | `w_ij ← w_ij + η δ p_ij` | [`update_weights`] |
 
@@ -29,6 +30,25 @@ pub fn update_trace(p: &mut [f64], alpha: f64, profile: &[f64], r: &[f64]) {
     for (row, &g) in p.chunks_exact_mut(n_pc).zip(profile) {
         for (pij, &rj) in row.iter_mut().zip(r) {
             *pij = alpha * *pij + g * rj;
+        }
+    }
+}
+
+/// The second-order trace of the `rise_decay` tag kernel (SPEC §8): the input enters a
+/// precursor e, which feeds p, `p_ij ← α p_ij + coupling · e_ij`, `e_ij ← α_rise e_ij + ²r_i r_j`,
+/// with `coupling = k (α − α_rise)` from [`crate::config::SpikingConfig::rise_decay_trace`].
+pub fn update_trace_rise_decay(
+    p: &mut [f64],
+    e: &mut [f64],
+    (alpha, alpha_rise, coupling): (f64, f64, f64),
+    profile: &[f64],
+    r: &[f64],
+) {
+    let n_pc = r.len();
+    for ((row_p, row_e), &g) in p.chunks_exact_mut(n_pc).zip(e.chunks_exact_mut(n_pc)).zip(profile) {
+        for ((pij, eij), &rj) in row_p.iter_mut().zip(row_e.iter_mut()).zip(r) {
+            *pij = alpha * *pij + coupling * *eij;
+            *eij = alpha_rise * *eij + g * rj;
         }
     }
 }
@@ -69,6 +89,10 @@ pub struct RateAgent {
     w: Vec<f64>,
     /// Eligibility trace p_ij, same layout.
     p: Vec<f64>,
+    /// `rise_decay` kernel (read from `[spiking]`, so shadow mode follows the spiking model):
+    /// (α_rise, coupling) and the precursor e, same layout as p.
+    rise: Option<(f64, f64)>,
+    e: Vec<f64>,
     /// Place-cell rates ¹r^PC at the current position.
     r: Vec<f64>,
     /// Action values Q_i at the current position.
@@ -90,7 +114,10 @@ impl RateAgent {
         let place = PlaceCells::new(&cfg.place_cells, cfg.task.arena_cm, &mut layout);
         let ring = ActionRing::new(cfg.action_cells.n_ac, cfg.action_cells.sigma_ac_deg);
         let n = ring.len() * place.len();
+        let rise = cfg.spiking.as_ref().and_then(|s| s.rise_decay_trace(cfg.learning.tau_c_ms, cfg.theta.cycle_ms()));
         Self {
+            e: if rise.is_some() { vec![0.0; n] } else { Vec::new() },
+            rise,
             alpha: cfg.learning.alpha(cfg.theta.cycle_ms()),
             gamma: cfg.learning.gamma,
             eta: cfg.learning.eta,
@@ -146,6 +173,7 @@ impl RateAgent {
 impl Agent for RateAgent {
     fn begin_trial(&mut self, _trial: usize, _record_spikes: bool, _rec: &mut dyn Recorder) {
         self.p.iter_mut().for_each(|x| *x = 0.0);
+        self.e.iter_mut().for_each(|x| *x = 0.0);
         self.scratch_r_at = None;
     }
 
@@ -162,7 +190,13 @@ impl Agent for RateAgent {
     fn act(&mut self, a_x: f64, _rec: &mut dyn Recorder) {
         self.q_taken = self.ring.interpolate(&self.q, a_x);
         self.ring.profile_into(a_x, &mut self.profile);
-        update_trace(&mut self.p, self.alpha, &self.profile, &self.r);
+        match self.rise {
+            None => update_trace(&mut self.p, self.alpha, &self.profile, &self.r),
+            Some((alpha_rise, coupling)) => {
+                let a = (self.alpha, alpha_rise, coupling);
+                update_trace_rise_decay(&mut self.p, &mut self.e, a, &self.profile, &self.r)
+            }
+        }
     }
 
     fn learn(&mut self, outcome: &Outcome, _rec: &mut dyn Recorder) -> f64 {
@@ -180,6 +214,7 @@ impl Agent for RateAgent {
         update_weights(&mut self.w, self.eta, delta, &self.p);
         if outcome.direct_reward {
             self.p.iter_mut().for_each(|x| *x = 0.0);
+            self.e.iter_mut().for_each(|x| *x = 0.0);
         }
         delta
     }

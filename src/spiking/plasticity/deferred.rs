@@ -222,6 +222,8 @@ mod tests {
             kernel: TagKernel::Exponential,
             dopamine,
             tau_d_ms: 200.0,
+            dopamine_baseline: 0.0,
+            weight_bounds: None,
         }
     }
 

@@ -15,8 +15,8 @@
 //! every STDP event adding the same increment to each ĉ_m. The engine knows only components, so
 //! a new kernel is a new arm of [`TagKernel::components`] and nothing else.
 
-use crate::config::spiking::DopamineMode;
-use crate::config::ModelConfig;
+use crate::config::spiking::{DopamineMode, TagKernelKind};
+use crate::config::{check, ConfigError, ModelConfig};
 
 /// When `(t − t_0)/τ` exceeds this, a stored quantity is rescaled to the reference time t,
 /// keeping e^{±exponent} far inside the f64 range (a numerical guard, not a model parameter).
@@ -140,6 +140,10 @@ impl Components {
 pub enum TagKernel {
     /// An event adds to c; `dc/dt = −c/τ_c` (SPEC §4).
     Exponential,
+    /// An event adds to a precursor e, `de/dt = −e/τ_rise`, `dc/dt = e/τ_rise − c/τ_c` (SPEC §8).
+    /// A unit event at 0 gives `c(t) = k (e^{−t/τ_c} − e^{−t/τ_rise})`, `k = τ_c/(τ_c − τ_rise)`:
+    /// two exponential components with amplitudes k and −k, and `e = ĉ_rise e^{−t/τ_rise}`.
+    RiseDecay { tau_rise_ms: f64 },
 }
 
 impl TagKernel {
@@ -147,13 +151,28 @@ impl TagKernel {
     pub fn components(&self, tau_c_ms: f64) -> Components {
         match *self {
             TagKernel::Exponential => Components::of(&[Component::new(1.0, tau_c_ms)]),
+            TagKernel::RiseDecay { tau_rise_ms } => {
+                let k = tau_c_ms / (tau_c_ms - tau_rise_ms);
+                Components::of(&[Component::new(k, tau_c_ms), Component::new(-k, tau_rise_ms)])
+            }
         }
     }
 
     /// The precursor e of a kernel that has one, from the component values `amp_m ĉ_m f_m`.
-    pub fn precursor(&self, _values: &[f64]) -> Option<f64> {
+    pub fn precursor(&self, values: &[f64], tau_c_ms: f64) -> Option<f64> {
         match *self {
             TagKernel::Exponential => None,
+            // The rise component is −k ĉ e^{−t/τ_rise} = −k e.
+            TagKernel::RiseDecay { tau_rise_ms } => Some(-values[1] * (tau_c_ms - tau_rise_ms) / tau_c_ms),
+        }
+    }
+
+    /// Peak time t* of the tag after one unit event (0 for the exponential kernel):
+    /// `t* = ln(τ_c/τ_rise) τ_c τ_rise/(τ_c − τ_rise)`.
+    pub fn peak_ms(&self, tau_c_ms: f64) -> f64 {
+        match *self {
+            TagKernel::Exponential => 0.0,
+            TagKernel::RiseDecay { tau_rise_ms: r } => (tau_c_ms / r).ln() * tau_c_ms * r / (tau_c_ms - r),
         }
     }
 }
@@ -199,6 +218,10 @@ pub struct StdpParams {
     pub kernel: TagKernel,
     pub dopamine: DopamineMode,
     pub tau_d_ms: f64,
+    /// Dopamine baseline b (decaying mode): `dw/dt = η_s (D − b) c`.
+    pub dopamine_baseline: f64,
+    /// `[w_min, w_max]`, applied whenever weights are updated (see [`Self::clip`]).
+    pub weight_bounds: Option<[f64; 2]>,
 }
 
 impl StdpParams {
@@ -212,10 +235,70 @@ impl StdpParams {
             tau_plus_ms: s.tau_plus_ms,
             tau_minus_ms: s.tau_minus_ms,
             tau_c_ms: cfg.learning.tau_c_ms,
-            kernel: TagKernel::Exponential,
+            kernel: match s.tag_kernel {
+                TagKernelKind::Exponential => TagKernel::Exponential,
+                TagKernelKind::RiseDecay => TagKernel::RiseDecay { tau_rise_ms: s.tau_rise_ms },
+            },
             dopamine: s.dopamine,
             tau_d_ms: s.tau_d_ms,
+            dopamine_baseline: s.dopamine_baseline,
+            weight_bounds: match s.weight_bounds[..] {
+                [lo, hi] => Some([lo, hi]),
+                _ => None,
+            },
         }
+    }
+
+    /// Range checks of every rule parameter, the field names given by `name` (the model files
+    /// and the protocol files name them differently). Refuses non-finite numbers.
+    pub fn validate(&self, name: &dyn Fn(&str) -> String) -> Result<(), ConfigError> {
+        let fin = |k: &str, v: f64, ok: bool, allowed: &str| check(&name(k), v, ok && v.is_finite(), allowed);
+        fin("a_plus", self.a_plus, self.a_plus >= 0.0, "≥ 0, finite")?;
+        fin("a_minus", self.a_minus, self.a_minus >= 0.0, "≥ 0, finite")?;
+        fin("tau_plus_ms", self.tau_plus_ms, self.tau_plus_ms > 0.0, "> 0, finite")?;
+        fin("tau_minus_ms", self.tau_minus_ms, self.tau_minus_ms > 0.0, "> 0, finite")?;
+        fin("tau_c_ms", self.tau_c_ms, self.tau_c_ms >= 0.0, "≥ 0 (0 = no trace), finite")?;
+        fin("tau_d_ms", self.tau_d_ms, self.tau_d_ms > 0.0, "> 0, finite")?;
+        if let TagKernel::RiseDecay { tau_rise_ms } = self.kernel {
+            fin(
+                "tau_rise_ms",
+                tau_rise_ms,
+                tau_rise_ms > 0.0 && tau_rise_ms < self.tau_c_ms,
+                &format!("in (0, tau_c_ms = {}) with tag_kernel = \"rise_decay\"", self.tau_c_ms),
+            )?;
+        }
+        match self.dopamine {
+            DopamineMode::Pulse => fin(
+                "dopamine_baseline",
+                self.dopamine_baseline,
+                self.dopamine_baseline == 0.0,
+                "0 with dopamine = \"pulse\" (a baseline needs dopamine = \"decaying\")",
+            )?,
+            DopamineMode::Decaying => fin("dopamine_baseline", self.dopamine_baseline, true, "finite")?,
+        }
+        if let Some([lo, hi]) = self.weight_bounds {
+            fin("weight_bounds", lo, lo < hi, "[w_min, w_max] with w_min < w_max, finite, or []")?;
+            fin("weight_bounds", hi, true, "[w_min, w_max] with w_min < w_max, finite, or []")?;
+        }
+        Ok(())
+    }
+
+    /// A weight within the bounds (unchanged without bounds). NEST's `stdp_dopamine_synapse`
+    /// clips when it updates a weight; so does the engine: after each dopamine pulse, and in
+    /// the decaying mode at each flush, which it then runs at every pre spike and dopamine
+    /// event (the times NEST updates the weight).
+    #[inline]
+    pub fn clip(&self, w: f64) -> f64 {
+        match self.weight_bounds {
+            Some([lo, hi]) => w.clamp(lo, hi),
+            None => w,
+        }
+    }
+
+    /// Whether no dopamine acts: pulse mode, or decaying mode with D = 0 and no baseline.
+    #[inline]
+    pub fn dopamine_idle(&self, d: &Dopamine) -> bool {
+        self.dopamine == DopamineMode::Pulse || (d.is_zero() && self.dopamine_baseline == 0.0)
     }
 
     /// The tag kernel's components for this τ_c.
@@ -226,7 +309,7 @@ impl StdpParams {
     /// Tags change only at post spikes and weights only at dopamine pulses, so that the engine
     /// may defer both per block of place cells (pulse mode without LTD).
     pub fn deferrable(&self) -> bool {
-        self.dopamine == DopamineMode::Pulse && self.a_minus == 0.0
+        self.dopamine == DopamineMode::Pulse && self.a_minus == 0.0 && self.weight_bounds.is_none()
     }
 
     /// facilitate: a post spike at t adds `A_+ x_j(t)` to c_ij, i.e. `s · x̂_j` to the scaled
@@ -254,17 +337,29 @@ impl StdpParams {
         self.tau_dc_of(&self.components().as_slice()[0])
     }
 
-    /// update_weight (decaying mode): `∫_from^to D(s) e^{−(s − t_c)/τ} ds`, in closed form, for
-    /// component `c` of tags with reference time t_c; `η_s amp` times it, times ĉ, is Δw.
+    /// update_weight (decaying mode): `∫_from^to (D(s) − b) e^{−(s − t_c)/τ} ds`, in closed form,
+    /// for component `c` of tags with reference time t_c; `η_s amp` times it, times ĉ, is Δw.
     pub fn dopamine_integral(&self, d: &Dopamine, c: &Component, from_ms: f64, to_ms: f64, tag_t0_ms: f64) -> f64 {
         let dt = to_ms - from_ms;
-        if dt > 0.0 && !d.is_zero() {
+        if dt <= 0.0 {
+            return 0.0;
+        }
+        let mut g = 0.0;
+        if !d.is_zero() {
             let tau_dc = self.tau_dc_of(c);
             let start = d.at(from_ms, self.tau_d_ms) * c.factor(from_ms, tag_t0_ms);
-            start * tau_dc * (1.0 - (-dt / tau_dc).exp())
-        } else {
-            0.0
+            g = start * tau_dc * (1.0 - (-dt / tau_dc).exp());
         }
+        let b = self.dopamine_baseline;
+        if b != 0.0 {
+            let tag_part = if c.inv_tau > 0.0 {
+                (c.factor(from_ms, tag_t0_ms) - c.factor(to_ms, tag_t0_ms)) / c.inv_tau
+            } else {
+                dt
+            };
+            g -= b * tag_part;
+        }
+        g
     }
 
     /// κ: the expected tag c_ij, per unit of ²r_i · r_j, `delay_ms` after the end of one
@@ -284,6 +379,18 @@ impl StdpParams {
     ///
     /// summed over the kernel's components (each with its τ for τ_c, weighted by its amp).
     pub fn expected_tag_per_unit(&self, rho_max_hz: f64, f_bump_hz: f64, t_gen_ms: f64, delay_ms: f64) -> f64 {
+        self.per_unit(rho_max_hz, f_bump_hz, t_gen_ms, delay_ms, |_| 1.0)
+    }
+
+    /// `Σ_m amp_m pair_m · per(c_m)` times the rates: κ with `per = 1` (see above).
+    fn per_unit(
+        &self,
+        rho_max_hz: f64,
+        f_bump_hz: f64,
+        t_gen_ms: f64,
+        delay_ms: f64,
+        per: impl Fn(&Component) -> f64,
+    ) -> f64 {
         let mut sum = 0.0;
         for c in self.components().as_slice() {
             let (tau, inv) = (c.tau_ms, c.inv_tau);
@@ -292,19 +399,23 @@ impl StdpParams {
             let v = (-(t_gen_ms + delay_ms) * inv).exp()
                 * if k.abs() < 1e-12 { t_gen_ms } else { (1.0 - (-k * t_gen_ms).exp()) / k };
             let pair = self.a_plus * self.tau_plus_ms * w - self.a_minus * self.tau_minus_ms * (w - v);
-            sum += c.amp * pair;
+            sum += c.amp * pair * per(c);
         }
         sum * (rho_max_hz / 1000.0) * (f_bump_hz / 1000.0)
     }
 
     /// The expected weight change per unit of ²r_i r_j and per unit of η_s δ̂, for dopamine
-    /// `delay_ms` after the generalisation phase: κ in pulse mode, κ τ_dc (per component) in the
-    /// decaying mode, where one unit of D acts for τ_dc. The agent's η_s = η / this.
+    /// `delay_ms` after the generalisation phase: κ in pulse mode; in the decaying mode, where
+    /// one unit of D acts on component m for τ_dc,m, `Σ_m amp_m κ_m τ_dc,m`. The agent's
+    /// η_s = η / this.
     pub fn dopamine_per_unit(&self, rho_max_hz: f64, f_bump_hz: f64, t_gen_ms: f64, delay_ms: f64) -> f64 {
-        let kappa = self.expected_tag_per_unit(rho_max_hz, f_bump_hz, t_gen_ms, delay_ms);
         match self.dopamine {
-            DopamineMode::Pulse => kappa,
-            DopamineMode::Decaying => kappa * self.tau_dc_ms(),
+            DopamineMode::Pulse => self.expected_tag_per_unit(rho_max_hz, f_bump_hz, t_gen_ms, delay_ms),
+            // One component: κ τ_dc, in this order (bit-identical to the formula before kernels).
+            DopamineMode::Decaying if self.components().len() == 1 => {
+                self.expected_tag_per_unit(rho_max_hz, f_bump_hz, t_gen_ms, delay_ms) * self.tau_dc_ms()
+            }
+            DopamineMode::Decaying => self.per_unit(rho_max_hz, f_bump_hz, t_gen_ms, delay_ms, |c| self.tau_dc_of(c)),
         }
     }
 }
@@ -338,6 +449,8 @@ mod tests {
             kernel: TagKernel::Exponential,
             dopamine: DopamineMode::Pulse,
             tau_d_ms: 200.0,
+            dopamine_baseline: 0.0,
+            weight_bounds: None,
         };
         let c = p.components().as_slice()[0];
         let (mut x, mut y) = (ExpTrace::new(1, 20.0), ExpTrace::new(1, 10.0));
@@ -361,6 +474,8 @@ mod tests {
             kernel: TagKernel::Exponential,
             dopamine: DopamineMode::Decaying,
             tau_d_ms: 200.0,
+            dopamine_baseline: 0.0,
+            weight_bounds: None,
         };
         let c = p.components().as_slice()[0];
         let mut d = Dopamine::default();

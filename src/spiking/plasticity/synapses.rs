@@ -302,6 +302,7 @@ impl PlasticSynapses {
                     self.dense_axpy(m, k);
                 }
             }
+            self.clip_weights();
             self.d.clear(t_ms);
         }
         self.sync();
@@ -320,6 +321,10 @@ impl PlasticSynapses {
     /// A_- > 0.
     #[inline(always)]
     pub fn on_pre_spike(&mut self, j: usize, t_ms: f64, plastic: bool) {
+        if self.rule.weight_bounds.is_some() && self.rule.dopamine == DopamineMode::Decaying {
+            // Bounded weights are updated (and clipped) at each pre spike, as NEST does.
+            self.flush(t_ms);
+        }
         if plastic && self.rule.a_minus > 0.0 {
             self.check_rebase(t_ms);
             let kw = self.dopamine_correction(t_ms);
@@ -439,7 +444,7 @@ impl PlasticSynapses {
     /// dopamine acts).
     #[inline]
     fn dopamine_correction(&mut self, t_ms: f64) -> Option<[f64; MAX_COMPONENTS]> {
-        if self.rule.dopamine == DopamineMode::Pulse || (self.d.is_zero() && self.g.iter().all(|&g| g == 0.0)) {
+        if self.rule.dopamine_idle(&self.d) && self.g.iter().all(|&g| g == 0.0) {
             return None;
         }
         self.advance_g(t_ms);
@@ -473,8 +478,30 @@ impl PlasticSynapses {
                     self.dense_axpy(m, k);
                 }
             }
+            self.clip_weights();
             self.g = [0.0; MAX_COMPONENTS];
             self.g_t_ms = t_ms;
+        }
+    }
+
+    /// Weights into `[w_min, w_max]` (only with bounds, where nothing is deferred).
+    fn clip_weights(&mut self) {
+        if self.rule.weight_bounds.is_some() {
+            debug_assert!(!self.log.on);
+            let rule = &self.rule;
+            self.w.iter_mut().for_each(|w| *w = rule.clip(*w));
+        }
+    }
+
+    /// The weights at t as [`Self::weights`] gives them after a flush at t, without flushing
+    /// (reads only: a copy is flushed). For observers such as the trace lab.
+    pub fn weights_at(&self, t_ms: f64) -> Vec<f64> {
+        if self.rule.dopamine == DopamineMode::Decaying {
+            let mut copy = self.clone();
+            copy.flush(t_ms);
+            copy.weights()
+        } else {
+            self.weights()
         }
     }
 
@@ -488,8 +515,12 @@ impl PlasticSynapses {
                     let k = self.eta_s * delta * c.factor(t_ms, self.tag_t0_ms) * c.amp;
                     self.dense_axpy(m, k);
                 }
+                self.clip_weights();
             }
             DopamineMode::Decaying => {
+                if self.rule.weight_bounds.is_some() {
+                    self.flush(t_ms);
+                }
                 self.advance_g(t_ms);
                 self.d.add(t_ms, delta, self.rule.tau_d_ms);
             }
@@ -512,6 +543,8 @@ mod tests {
             kernel: TagKernel::Exponential,
             dopamine,
             tau_d_ms: 200.0,
+            dopamine_baseline: 0.0,
+            weight_bounds: None,
         }
     }
 
