@@ -296,4 +296,22 @@ mod tests {
         let delta = agent.learn(&step, &mut rec);
         assert!((delta - (0.9 * q_next - q_taken)).abs() < 1e-12 && delta > 0.0);
     }
+
+    /// The rise–decay trace: one unit of input gives p_n = k (α^n − α_rise^n), the spiking
+    /// kernel sampled once per cycle (SPEC §8).
+    #[test]
+    fn rise_decay_trace_samples_the_kernel() {
+        let (tc, tr, cycle) = (1000.0f64, 300.0f64, 100.0f64);
+        let (alpha, alpha_r) = ((-cycle / tc).exp(), (-cycle / tr).exp());
+        let k = tc / (tc - tr);
+        let coupling = k * (alpha - alpha_r);
+        let (mut p, mut e) = (vec![0.0], vec![0.0]);
+        update_trace_rise_decay(&mut p, &mut e, (alpha, alpha_r, coupling), &[1.0], &[1.0]);
+        assert_eq!(p[0], 0.0);
+        for n in 1..40 {
+            update_trace_rise_decay(&mut p, &mut e, (alpha, alpha_r, coupling), &[0.0], &[0.0]);
+            let want = k * (alpha.powi(n) - alpha_r.powi(n));
+            assert!((p[0] - want).abs() < 1e-12, "n = {n}: {} vs {want}", p[0]);
+        }
+    }
 }

@@ -638,4 +638,146 @@ mod tests {
         }
         assert!(c[1] > 0.0 && c[0] == 0.0 && c[2] == 0.0);
     }
+
+    /// The rise–decay kernel (two components) against an exact per-dt propagation of e and c
+    /// (`e ← a_r e`, `c ← a_c c + k (a_c − a_r) e`), with LTP, LTD and rebases.
+    #[test]
+    fn rise_decay_equals_per_dt_reference() {
+        let (n_post, n_pre, dt) = (3, 4, 0.1);
+        let mut p = params(300.0, DopamineMode::Pulse);
+        p.kernel = TagKernel::RiseDecay { tau_rise_ms: 90.0 };
+        let mut syn = PlasticSynapses::new(p.clone(), n_post, n_pre);
+        let (tc, tr) = (300.0f64, 90.0f64);
+        let (a_c, a_r, k) = ((-dt / tc).exp(), (-dt / tr).exp(), tc / (tc - tr));
+        let (mut x, mut y) = (vec![0.0; n_pre], vec![0.0; n_post]);
+        let (mut e, mut c) = (vec![0.0; n_post * n_pre], vec![0.0; n_post * n_pre]);
+        let steps = 120_000; // 12 s: crosses tag rebases (τ_rise · 100 = 9 s).
+        for step in 1..=steps {
+            let t = step as f64 * dt;
+            x.iter_mut().for_each(|v| *v *= (-dt / p.tau_plus_ms).exp());
+            y.iter_mut().for_each(|v| *v *= (-dt / p.tau_minus_ms).exp());
+            for (c, e) in c.iter_mut().zip(e.iter_mut()) {
+                *c = a_c * *c + k * (a_c - a_r) * *e;
+                *e *= a_r;
+            }
+            if step % 37 == 0 {
+                let j = (step / 37) % n_pre;
+                for i in 0..n_post {
+                    e[i * n_pre + j] -= p.a_minus * y[i];
+                }
+                x[j] += 1.0;
+                syn.on_pre_spike(j, t, true);
+            }
+            if step % 53 == 0 {
+                let i = (step / 53) % n_post;
+                for j in 0..n_pre {
+                    e[i * n_pre + j] += p.a_plus * x[j];
+                }
+                y[i] += 1.0;
+                syn.on_post_spike(i, t, true);
+            }
+        }
+        let t = steps as f64 * dt;
+        let mut tags = Vec::new();
+        syn.tags_at_into(t, &mut tags);
+        let scale = c.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        assert!(scale > 0.1);
+        for (a, b) in tags.iter().zip(&c) {
+            assert!((a - b).abs() < 1e-9 * scale, "{a} vs {b}");
+        }
+        for (n, want) in e.iter().enumerate() {
+            let parts = syn.tag_components_at(n / n_pre, n % n_pre, t);
+            let got = p.kernel.precursor(&parts, tc).unwrap();
+            assert!((got - want).abs() < 1e-9 * scale, "e: {got} vs {want}");
+        }
+    }
+
+    /// Deferred (pulse mode without LTD) and eager updates give the same bits for both kernels:
+    /// the eager engine is forced by weight bounds too wide to act.
+    #[test]
+    fn deferred_equals_eager_for_every_kernel() {
+        use rand::{Rng, SeedableRng};
+        for kernel in [TagKernel::Exponential, TagKernel::RiseDecay { tau_rise_ms: 15.0 }] {
+            let mut p = params(40.0, DopamineMode::Pulse);
+            p.a_minus = 0.0;
+            p.kernel = kernel;
+            let mut eager_p = p.clone();
+            eager_p.weight_bounds = Some([-1e300, 1e300]);
+            let (n_post, n_pre) = (5, 23);
+            let mut lazy = PlasticSynapses::new(p, n_post, n_pre);
+            let mut eager = PlasticSynapses::new(eager_p, n_post, n_pre);
+            assert!(lazy.log.on && !eager.log.on);
+            lazy.eta_s = 0.3;
+            eager.eta_s = 0.3;
+            let (mut c1, mut c2) = (vec![0.0 as State; n_post], vec![0.0 as State; n_post]);
+            let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(3);
+            let mut t = 0.0;
+            for _ in 0..200_000 {
+                t += 0.1;
+                match rng.gen_range(0..100) {
+                    0..=39 => {
+                        let j = rng.gen_range(0..n_pre);
+                        for (s, c) in [(&mut lazy, &mut c1), (&mut eager, &mut c2)] {
+                            s.on_pre_spike(j, t, true);
+                            s.deliver(j, t, 0.7, c);
+                        }
+                    }
+                    40..=79 => {
+                        let i = rng.gen_range(0..n_post);
+                        lazy.on_post_spike(i, t, true);
+                        eager.on_post_spike(i, t, true);
+                    }
+                    80..=97 => {}
+                    _ => {
+                        let d = rng.gen_range(-1.0..1.0);
+                        lazy.dopamine(t, d);
+                        eager.dopamine(t, d);
+                    }
+                }
+            }
+            let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(a, b)| a.to_bits() == b.to_bits());
+            assert!(same(&lazy.weights(), &eager.weights()), "{kernel:?}: weights");
+            let (mut ta, mut tb) = (Vec::new(), Vec::new());
+            lazy.tags_at_into(t, &mut ta);
+            eager.tags_at_into(t, &mut tb);
+            assert!(same(&ta, &tb), "{kernel:?}: tags");
+            assert!(c1.iter().zip(&c2).all(|(a, b)| a.to_bits() == b.to_bits()), "{kernel:?}: currents");
+        }
+    }
+
+    /// Decaying dopamine on the rise–decay kernel: `∫ η_s D c dt` against a fine per-dt sum.
+    #[test]
+    fn decaying_dopamine_on_rise_decay_integrates_d_times_c() {
+        let mut p = params(500.0, DopamineMode::Decaying);
+        p.kernel = TagKernel::RiseDecay { tau_rise_ms: 150.0 };
+        p.a_minus = 0.0;
+        let mut syn = PlasticSynapses::new(p.clone(), 1, 1);
+        syn.eta_s = 0.01;
+        let dt = 0.01;
+        let (a_c, a_r, k) = ((-dt / 500.0f64).exp(), (-dt / 150.0f64).exp(), 500.0 / 350.0);
+        let (mut x, mut e, mut c, mut d, mut w) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for step in 1..=100_000 {
+            let t = step as f64 * dt;
+            w += syn.eta_s * d * c * dt;
+            x *= (-dt / p.tau_plus_ms).exp();
+            c = a_c * c + k * (a_c - a_r) * e;
+            e *= a_r;
+            d *= (-dt / p.tau_d_ms).exp();
+            if step % 1000 == 0 {
+                x += 1.0;
+                syn.on_pre_spike(0, t, true);
+            }
+            if step % 1300 == 0 {
+                e += p.a_plus * x;
+                syn.on_post_spike(0, t, true);
+            }
+            if step % 7000 == 0 {
+                d += 1.0;
+                syn.dopamine(t, 1.0);
+            }
+        }
+        syn.flush(100_000.0 * dt);
+        let got = syn.weights()[0];
+        assert!((got - w).abs() < 2e-3 * w.abs(), "{got} vs {w}");
+    }
 }
