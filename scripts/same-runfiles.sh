@@ -2,7 +2,8 @@
 # Behaviour unchanged? Build git revision REV (default: main) in a scratch worktree, run the same
 # models with it and with this tree's release binary, and compare the run files dataset by
 # dataset (`spikenav compare-summaries`; every attribute too, except the root `model` text,
-# which gains new keys when parameters are added, and `spikenav_version`).
+# which gains new keys when parameters are added, and `spikenav_version`). Each binary reads
+# the model files of its own revision.
 #   scripts/same-runfiles.sh [REV]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,8 +23,9 @@ runs=(
 )
 status=0
 for k in "${!runs[@]}"; do
+  # Each binary with its own revision's model files (a new key is unknown to the old one).
   # shellcheck disable=SC2086
-  "$old" run ${runs[$k]} --out "$scratch/old$k.h5" >/dev/null
+  (cd "$scratch/tree" && "$old" run ${runs[$k]} --out "$scratch/old$k.h5" >/dev/null)
   # shellcheck disable=SC2086
   "$new" run ${runs[$k]} --out "$scratch/new$k.h5" >/dev/null
   diffs=$("$new" compare-summaries "$scratch/old$k.h5" "$scratch/new$k.h5" 2>&1 | grep -v -e '^/@model' -e '^/@spikenav_version' -e '^error: ' -e 'hold identical' || true)

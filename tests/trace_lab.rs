@@ -176,6 +176,8 @@ fn protocol_errors_name_field_value_and_range() {
     assert!(e.contains("rule.tau_c_ms") && e.contains("-5") && e.contains("≥ 0"), "{e}");
     let e = err(&["rule.tau_d_ms=inf"]);
     assert!(e.contains("rule.tau_d_ms") && e.contains("inf") && e.contains("finite"), "{e}");
+    let e = err(&["w_initial=-inf"]);
+    assert!(e.contains("w_initial") && e.contains("-inf") && e.contains("finite"), "{e}");
     let e = err(&["eta_s=nan"]);
     assert!(e.contains("eta_s") && e.contains("NaN"), "{e}");
     let e = err(&["rule.tau_rise_ms=2000.0"]);

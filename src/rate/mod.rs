@@ -314,4 +314,33 @@ mod tests {
             assert!((p[0] - want).abs() < 1e-12, "n = {n}: {} vs {want}", p[0]);
         }
     }
+
+    /// A spiking model with the rise–decay kernel gives its rate twin (shadow mode) the
+    /// second-order trace: after one step the input sits in the precursor, p is still 0, and
+    /// one step later p = k (α − α_rise) ²r r.
+    #[test]
+    fn shadow_rate_model_follows_the_spiking_kernel() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/models/spiking.toml");
+        let set = ["spiking.tag_kernel=rise_decay".to_string()];
+        let cfg = ModelConfig::load(std::path::Path::new(path), &set).unwrap();
+        let mut agent = RateAgent::new(&cfg, RunId::new(1, 0));
+        let mut rec = crate::record::NullRecorder;
+        agent.begin_trial(1, false, &mut rec);
+        agent.evaluate([40.0, 40.0], &mut rec);
+        agent.act(0.0, &mut rec);
+        assert!(agent.trace().iter().all(|&p| p == 0.0), "rise_decay: the input is in e, not yet in p");
+        let step = Outcome { position: [45.0, 40.0], reward: 0.0, terminal: false, direct_reward: false };
+        agent.learn(&step, &mut rec);
+        let first: Vec<f64> = agent.e.clone();
+        agent.evaluate([45.0, 40.0], &mut rec);
+        agent.act(0.0, &mut rec);
+        let (alpha_rise, coupling) =
+            cfg.spiking.as_ref().unwrap().rise_decay_trace(cfg.learning.tau_c_ms, 100.0).unwrap();
+        assert!(alpha_rise > 0.0 && coupling > 0.0);
+        let n = agent.trace().iter().filter(|&&p| p > 0.0).count();
+        assert!(n > 0);
+        for (p, e) in agent.trace().iter().zip(&first) {
+            assert!((p - coupling * e).abs() <= 1e-15, "{p} vs {}", coupling * e);
+        }
+    }
 }
