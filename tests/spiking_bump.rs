@@ -1,78 +1,114 @@
-//! V3 of SPEC §4: the generalisation-phase activity bump has its centre at a^x and the width
-//! σ_AC of the rate model's profile ²r.
+//! V3 of SPEC §4 and the ring attractor: the generalisation-phase bump has its centre at a^x
+//! and the width σ_AC of the rate model's profile ²r, the ring (not a per-cell current) makes
+//! it, and it outlives a brief cue.
 
 mod common;
 
 use spikenav::agent::Agent;
+use spikenav::cells::action::{angle_diff, circular_distance};
 use spikenav::record::NullRecorder;
 use spikenav::rng::RunId;
 use spikenav::spiking::SpikingAgent;
-use std::f64::consts::TAU;
+use spikenav::validate::fit_gaussian;
+use std::f64::consts::{PI, TAU};
 
-/// Circular mean (rad) and Gaussian width from the resultant length, σ = √(−2 ln R) (rad),
-/// of a rate profile over the ring.
-fn centre_and_width(rates: &[f64]) -> (f64, f64) {
-    let n = rates.len();
-    let (mut c, mut s, mut total) = (0.0, 0.0, 0.0);
-    for (i, &f) in rates.iter().enumerate() {
-        let phi = TAU * i as f64 / n as f64;
-        c += f * phi.cos();
-        s += f * phi.sin();
-        total += f;
-    }
-    let r = c.hypot(s) / total;
-    (s.atan2(c).rem_euclid(TAU), (-2.0 * r.ln()).sqrt())
+/// What `cycles` generalisation phases at random a^x give: the mean profile aligned on a^x
+/// (fitted: width σ deg, baseline, amplitude) and the per-cycle centre errors (deg, sorted).
+struct Bump {
+    sigma_deg: f64,
+    base_hz: f64,
+    amp_hz: f64,
+    peak_hz: f64,
+    centre_err_deg: Vec<f64>,
 }
 
-#[test]
-fn bump_centre_and_width_match_a_x_and_sigma_ac() {
-    let cfg = common::spiking_model(&[]);
-    let sigma = cfg.action_cells.sigma_ac_deg.to_radians();
+impl Bump {
+    fn mean_err(&self) -> f64 {
+        self.centre_err_deg.iter().sum::<f64>() / self.centre_err_deg.len() as f64
+    }
+    fn p95_err(&self) -> f64 {
+        self.centre_err_deg[(0.95 * self.centre_err_deg.len() as f64) as usize]
+    }
+}
+
+fn measure(set: &[&str], cycles: usize) -> Bump {
+    let cfg = common::spiking_model(set);
     let mut agent = SpikingAgent::new(&cfg, RunId::new(5, 0));
     agent.set_learning_frozen(true);
     let mut rec = NullRecorder;
     agent.begin_trial(1, false, &mut rec);
     let n = agent.ring().len();
-    let mut aligned = vec![0.0; n];
-    let cycles = 120;
-    let mut worst_centre = 0.0f64;
+    let bin = TAU / n as f64;
+    let (mut sum, mut cnt) = (vec![0.0; n], vec![0usize; n]);
+    let mut errs = Vec::new();
     for k in 0..cycles {
         // Directions between the cells' preferred ones too.
         let a_x = (k as f64 * 0.37).rem_euclid(TAU);
         agent.evaluate([40.0, 40.0], &mut rec);
         agent.act(a_x, &mut rec);
         let rates = agent.last_bump_rates().to_vec();
-        // Align each profile on a_x (nearest cell) and sum.
-        let shift = (a_x / TAU * n as f64).round() as usize % n;
-        for i in 0..n {
-            aligned[(i + n - shift) % n] += rates[i];
+        match agent.ring().population_vector(&rates) {
+            Some(c) => errs.push(circular_distance(c, a_x).to_degrees()),
+            None => errs.push(180.0),
         }
-        // Each single-cycle centre within a few degrees of a^x.
-        let (c, _) = centre_and_width(&rates);
-        let err = spikenav::cells::action::circular_distance(c, a_x).to_degrees();
-        worst_centre = worst_centre.max(err);
+        for (i, &r) in rates.iter().enumerate() {
+            let d = angle_diff(agent.ring().preferred(i), a_x);
+            let b = (((d + PI) / bin).round() as usize) % n;
+            sum[b] += r;
+            cnt[b] += 1;
+        }
     }
-    assert!(worst_centre < 6.0, "single-cycle bump centre off a^x by up to {worst_centre:.1}°");
-    let mean: Vec<f64> = aligned.iter().map(|f| f / cycles as f64).collect();
-    let (c, w) = centre_and_width(&mean);
-    let centre_err = spikenav::cells::action::circular_distance(c, 0.0).to_degrees();
-    // Rounding a^x to the nearest cell spreads the aligned profile by Δφ/√12 in quadrature.
-    let dphi = TAU / n as f64;
-    let width = (w * w - dphi * dphi / 12.0).sqrt();
+    errs.sort_by(f64::total_cmp);
+    let offsets: Vec<f64> = (0..n).map(|b| (b as f64 * bin - PI).to_degrees()).collect();
+    let profile: Vec<f64> = sum.iter().zip(&cnt).map(|(s, &c)| s / c.max(1) as f64).collect();
+    let (sigma_deg, base_hz, amp_hz) = fit_gaussian(&offsets, &profile);
+    let peak_hz = profile.iter().cloned().fold(0.0, f64::max);
+    let b = Bump { sigma_deg, base_hz, amp_hz, peak_hz, centre_err_deg: errs };
     eprintln!(
-        "bump: centre error {centre_err:.2}°, width {:.2}° vs σ_AC {:.1}°",
-        width.to_degrees(),
-        sigma.to_degrees()
+        "{set:?}: width {:.1}°, baseline {:.1} Hz, amplitude {:.0} Hz, peak {:.0} Hz, centre error mean {:.2}° p95 {:.1}°",
+        b.sigma_deg,
+        b.base_hz,
+        b.amp_hz,
+        b.peak_hz,
+        b.mean_err(),
+        b.p95_err()
     );
-    assert!(centre_err < 1.5, "mean bump centre off by {centre_err:.2}°");
-    assert!(
-        (width - sigma).abs() < 0.08 * sigma,
-        "bump width {:.1}° vs σ_AC {:.1}°",
-        width.to_degrees(),
-        sigma.to_degrees()
-    );
-    // Peak near bump_rate_hz.
-    let peak = mean.iter().cloned().fold(0.0, f64::max);
+    b
+}
+
+#[test]
+fn ring_bump_centre_and_width_match_a_x_and_sigma_ac() {
+    let cfg = common::spiking_model(&[]);
+    let sigma = cfg.action_cells.sigma_ac_deg;
+    let b = measure(&[], 300);
+    assert!(b.mean_err() < 5.0, "bump centre off a^x by {:.2}° on average", b.mean_err());
+    assert!(b.p95_err() < 12.0, "bump centre off a^x by {:.1}° (95th percentile)", b.p95_err());
+    assert!((b.sigma_deg - sigma).abs() < 0.08 * sigma, "bump width {:.1}° vs σ_AC {sigma}°", b.sigma_deg);
     let want = cfg.spiking.as_ref().unwrap().bump_rate_hz;
-    assert!((peak - want).abs() < 0.15 * want, "bump peak {peak:.0} Hz vs {want} Hz");
+    assert!((b.peak_hz - want).abs() < 0.1 * want, "bump peak {:.0} Hz vs bump_rate_hz {want} Hz (κ uses it)", b.peak_hz);
+}
+
+/// Mutation check: with the ring weights at 0 the cue alone makes no bump — a low profile
+/// far wider than σ_AC.
+#[test]
+fn no_ring_no_bump() {
+    let sigma = common::spiking_model(&[]).action_cells.sigma_ac_deg;
+    let on = measure(&[], 100);
+    let off = measure(&["spiking.ring_excitation_mv=0", "spiking.ring_inhibition_mv=0"], 100);
+    assert!(off.amp_hz < 0.4 * on.amp_hz, "ring off: amplitude {:.0} Hz vs {:.0} Hz with the ring", off.amp_hz, on.amp_hz);
+    assert!(off.sigma_deg > 1.3 * sigma, "ring off: width {:.1}° (σ_AC {sigma}°): the cue alone shaped a bump", off.sigma_deg);
+}
+
+/// The bump is the ring's own state: after a 10 ms cue it persists for the rest of a 200 ms
+/// phase with the ring, and dies without it.
+#[test]
+fn bump_persists_after_a_brief_cue() {
+    let long = ["theta.generalisation_ms=200", "spiking.cue_ms=10"];
+    let on = measure(&long, 40);
+    let off = measure(&[&long[..], &["spiking.ring_excitation_mv=0", "spiking.ring_inhibition_mv=0"]].concat(), 40);
+    let want = common::spiking_model(&[]).spiking.unwrap().bump_rate_hz;
+    // Averaged over 200 ms of which 190 ms without the cue.
+    assert!(on.peak_hz > 0.5 * want, "bump after a brief cue: peak {:.0} Hz averaged over the phase", on.peak_hz);
+    assert!(on.mean_err() < 15.0, "bump drifted {:.1}° from a^x on average", on.mean_err());
+    assert!(off.peak_hz < 0.2 * want, "ring off: {:.0} Hz after a brief cue", off.peak_hz);
 }

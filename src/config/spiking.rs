@@ -15,6 +15,20 @@ pub enum DopamineMode {
     Decaying,
 }
 
+/// What shapes the generalisation-phase activity bump (SPEC §4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Generalisation {
+    /// The lateral ring makes the bump: a uniform subthreshold bias, a weak broad cue at a^x
+    /// that selects where the bump forms, and the ring's Mexican-hat connectivity that makes
+    /// its shape and keeps it (an attractor). The default.
+    Ring,
+    /// An *imposed* bump: each cell gets the constant drive that gives it its target rate
+    /// `bump_rate_hz · ²r_i` (inverse f–I curve) minus the ring's mean input; the ring does
+    /// no work. Kept as a reference.
+    Imposed,
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SpikingConfig {
@@ -49,7 +63,24 @@ pub struct SpikingConfig {
     pub reset_at_generalisation: bool,
     /// Whether PC→AC current flows during the generalisation phase (pre traces always run).
     pub pc_current_in_generalisation: bool,
-    /// Peak rate of the generalisation bump (Hz).
+    /// What makes the generalisation bump: the ring (attractor) or an imposed profile.
+    pub generalisation: Generalisation,
+    /// Ring mode: uniform drive of every action cell in the bump phase (mV), below rheobase so
+    /// that the ring rests without a cue.
+    pub ring_bias_mv: f64,
+    /// Ring mode: peak of the cue drive at a^x (mV), Gaussian over the preferred directions.
+    pub cue_mv: f64,
+    /// Ring mode: width of the cue (degrees).
+    pub cue_width_deg: f64,
+    /// Ring mode: how long the cue is on from the start of the bump phase (ms).
+    pub cue_ms: f64,
+    /// Background input of the action cells: rate of each of its excitatory and inhibitory
+    /// Poisson trains (Hz); 0 = none.
+    pub background_rate_hz: f64,
+    /// Background input: current jump per event (mV), + for excitatory, − for inhibitory.
+    pub background_jump_mv: f64,
+    /// Peak rate of the generalisation bump (Hz): the target of the imposed bump; in ring mode
+    /// the measured peak of the ring's bump, which κ uses.
     pub bump_rate_hz: f64,
     /// Bump cells with a target rate below this (Hz) get no compensation of the ring's mean
     /// drive (see `spiking::ring`).
@@ -119,6 +150,23 @@ impl SpikingConfig {
             self.bump_rate_hz > 0.0 && self.bump_rate_hz < max_rate,
             &format!("in (0, 1000/t_ref_ms = {max_rate})"),
         )?;
+        check("spiking.cue_width_deg", self.cue_width_deg, self.cue_width_deg > 0.0, "> 0")?;
+        check("spiking.cue_mv", self.cue_mv, self.cue_mv >= 0.0, "≥ 0")?;
+        check(
+            "spiking.cue_ms",
+            self.cue_ms,
+            self.cue_ms > 0.0 && self.cue_ms <= th.generalisation_ms,
+            &format!("in (0, theta.generalisation_ms = {}]", th.generalisation_ms),
+        )?;
+        let rheo = self.v_threshold_mv - self.v_rest_mv;
+        check(
+            "spiking.ring_bias_mv",
+            self.ring_bias_mv,
+            self.ring_bias_mv >= 0.0 && self.ring_bias_mv < rheo,
+            &format!("in [0, rheobase v_threshold_mv − v_rest_mv = {rheo}) (the ring must rest without a cue)"),
+        )?;
+        check("spiking.background_rate_hz", self.background_rate_hz, self.background_rate_hz >= 0.0, "≥ 0")?;
+        check("spiking.background_jump_mv", self.background_jump_mv, self.background_jump_mv >= 0.0, "≥ 0")?;
         check("spiking.tau_plus_ms", self.tau_plus_ms, self.tau_plus_ms > 0.0, "> 0")?;
         check("spiking.tau_minus_ms", self.tau_minus_ms, self.tau_minus_ms > 0.0, "> 0")?;
         check("spiking.a_plus", self.a_plus, self.a_plus > 0.0, "> 0")?;
@@ -135,7 +183,11 @@ impl SpikingConfig {
         check("spiking.ring_width_deg", self.ring_width_deg, self.ring_width_deg > 0.0, "> 0")?;
         check("spiking.ring_excitation_mv", self.ring_excitation_mv, self.ring_excitation_mv >= 0.0, "≥ 0")?;
         check("spiking.ring_inhibition_mv", self.ring_inhibition_mv, self.ring_inhibition_mv >= 0.0, "≥ 0")?;
-        for (field, v) in [("theta.evaluation_ms", th.evaluation_ms), ("theta.generalisation_ms", th.generalisation_ms)]
+        for (field, v) in [
+            ("theta.evaluation_ms", th.evaluation_ms),
+            ("theta.generalisation_ms", th.generalisation_ms),
+            ("spiking.cue_ms", self.cue_ms),
+        ]
         {
             let steps = v / self.dt_ms;
             check(

@@ -20,12 +20,12 @@
 use super::lif::{LifParams, LifPopulation};
 use super::network::{frozen_evaluation, Network, Phase};
 use super::plasticity::{PlasticSynapses, StdpParams};
-use super::poisson::PoissonPopulation;
+use super::poisson::{Background, PoissonPopulation};
 use super::readout::Readout;
 use super::ring::Ring;
 use crate::agent::{Agent, Outcome, WeightsView};
 use crate::cells::{ActionRing, PlaceCells};
-use crate::config::spiking::DopamineMode;
+use crate::config::spiking::{DopamineMode, Generalisation};
 use crate::config::{ModelConfig, SpikingConfig};
 use crate::rate;
 use crate::record::{Population, Recorder};
@@ -50,12 +50,21 @@ pub struct SpikingAgent {
     /// Navigation-map evaluations: own cells and stream, so maps leave the trajectory alone.
     map_lif: LifPopulation,
     map_pcs: PoissonPopulation,
+    map_bg: Background,
     map_rng: SimRng,
     map_counts: Vec<u32>,
     map_q: Vec<f64>,
     rho_max_hz: f64,
     bump_rate_hz: f64,
     bump_min_rate_hz: f64,
+    generalisation: Generalisation,
+    ring_bias_mv: f64,
+    cue_mv: f64,
+    cue_width_deg: f64,
+    /// Ring mode: the bump phase split into the cue part and the rest (0 steps when the cue
+    /// lasts the whole phase).
+    cue_phase: Phase,
+    rest_phase: Phase,
     t_gen_ms: f64,
     gamma: f64,
     eta: f64,
@@ -125,7 +134,9 @@ impl SpikingAgent {
         let psp = readout.mv_per_q() / (cfg.place_cells.rho_max_hz / 1000.0 * s.tau_syn_ms);
         let ring = Ring::new(&geometry, s.ring_excitation_mv, s.ring_inhibition_mv, s.ring_width_deg);
         let syn = PlasticSynapses::new(stdp_params(cfg), n_ac, n_pc);
-        let net = Network::new(LifPopulation::new(lif.clone(), n_ac), PoissonPopulation::new(n_pc), syn, ring, psp);
+        let mut net =
+            Network::new(LifPopulation::new(lif.clone(), n_ac), PoissonPopulation::new(n_pc), syn, ring, psp);
+        net.bg = Background::new(n_ac, s.background_rate_hz, s.background_jump_mv);
         let eval_phase =
             Phase { steps: steps(cfg.theta.evaluation_ms, s.dt_ms), pc_current: true, ring: false, plastic: false };
         let gen_phase = Phase {
@@ -134,9 +145,13 @@ impl SpikingAgent {
             ring: true,
             plastic: true,
         };
+        let cue_steps = steps(s.cue_ms, s.dt_ms).min(gen_phase.steps);
+        let cue_phase = Phase { steps: cue_steps, ..gen_phase };
+        let rest_phase = Phase { steps: gen_phase.steps - cue_steps, ..gen_phase };
         Self {
             map_lif: LifPopulation::new(lif, n_ac),
             map_pcs: PoissonPopulation::new(n_pc),
+            map_bg: Background::new(n_ac, s.background_rate_hz, s.background_jump_mv),
             map_rng: run.stream(Purpose::Map),
             map_counts: Vec::new(),
             map_q: Vec::new(),
@@ -144,6 +159,12 @@ impl SpikingAgent {
             rho_max_hz: cfg.place_cells.rho_max_hz,
             bump_rate_hz: s.bump_rate_hz,
             bump_min_rate_hz: s.bump_min_rate_hz,
+            generalisation: s.generalisation,
+            ring_bias_mv: s.ring_bias_mv,
+            cue_mv: s.cue_mv,
+            cue_width_deg: s.cue_width_deg,
+            cue_phase,
+            rest_phase,
             t_gen_ms: cfg.theta.generalisation_ms,
             gamma: cfg.learning.gamma,
             eta: cfg.learning.eta,
@@ -305,23 +326,48 @@ impl Agent for SpikingAgent {
             self.net.syn.clear_tags(t);
         }
         self.net.syn.restart_post_trace(t);
-        self.net.ring.bump_drive(
-            &self.geometry,
-            &self.net.lif.params,
-            a_x,
-            self.bump_rate_hz,
-            self.bump_min_rate_hz,
-            self.gen_phase.ring,
-            &mut self.target_hz,
-            &mut self.scratch,
-            &mut self.drive_mv,
-        );
-        if self.reset_at_generalisation {
-            self.net.lif.reset_phases_each(&self.drive_mv, &mut self.rng);
-        }
-        self.net.lif.set_drive(&self.drive_mv);
         self.net.log_spikes = self.recording;
-        self.net.run_phase(&self.gen_phase, &mut self.rng);
+        match self.generalisation {
+            Generalisation::Ring => {
+                // The theta reset: every cell at the resting state of the bias, so the cue
+                // (not the last evaluation or a random start) decides where the bump forms.
+                if self.reset_at_generalisation {
+                    self.net.lif.reset_to_rest(self.ring_bias_mv);
+                }
+                self.net.ring.cue_drive(
+                    &self.geometry,
+                    a_x,
+                    self.ring_bias_mv,
+                    self.cue_mv,
+                    self.cue_width_deg,
+                    &mut self.drive_mv,
+                );
+                self.net.lif.set_drive(&self.drive_mv);
+                self.net.run_phase(&self.cue_phase, &mut self.rng);
+                if self.rest_phase.steps > 0 {
+                    self.net.lif.set_uniform_drive(self.ring_bias_mv);
+                    self.net.continue_phase(&self.rest_phase, &mut self.rng);
+                }
+            }
+            Generalisation::Imposed => {
+                self.net.ring.bump_drive(
+                    &self.geometry,
+                    &self.net.lif.params,
+                    a_x,
+                    self.bump_rate_hz,
+                    self.bump_min_rate_hz,
+                    self.gen_phase.ring,
+                    &mut self.target_hz,
+                    &mut self.scratch,
+                    &mut self.drive_mv,
+                );
+                if self.reset_at_generalisation {
+                    self.net.lif.reset_phases_each(&self.drive_mv, &mut self.rng);
+                }
+                self.net.lif.set_drive(&self.drive_mv);
+                self.net.run_phase(&self.gen_phase, &mut self.rng);
+            }
+        }
         self.emit_spikes(rec);
         self.net.syn.flush(self.net.now_ms);
         let per_s = 1000.0 / self.t_gen_ms;
@@ -364,6 +410,7 @@ impl Agent for SpikingAgent {
         frozen_evaluation(
             &mut self.map_lif,
             &mut self.map_pcs,
+            &mut self.map_bg,
             &self.net.syn,
             self.net.psp_mv_per_weight,
             self.eval_phase.steps,

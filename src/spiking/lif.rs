@@ -211,6 +211,18 @@ impl LifPopulation {
         }
     }
 
+    /// Zero the synaptic currents and put every cell at the resting state of a subthreshold
+    /// drive μ (`V = V_rest + μ`, not refractory): the same state for all cells, so that the
+    /// next phase's inputs alone (cue, ring, noise) decide which cells fire first.
+    pub fn reset_to_rest(&mut self, drive_mv: f64) {
+        debug_assert!(drive_mv < self.params.rheobase_mv(), "reset_to_rest needs a subthreshold drive");
+        self.i_syn.iter_mut().for_each(|x| *x = 0.0);
+        let v = (self.params.v_rest_mv + drive_mv) as State;
+        self.v.iter_mut().for_each(|x| *x = v);
+        let now = self.step_index;
+        self.refractory_until.iter_mut().for_each(|r| *r = now);
+    }
+
     fn redraw<R: Rng>(&mut self, k: usize, drive_mv: f64, rng: &mut R) {
         let rate = self.params.rate_hz(drive_mv);
         let p = &self.params;

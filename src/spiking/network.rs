@@ -10,7 +10,7 @@
 
 use super::lif::LifPopulation;
 use super::plasticity::PlasticSynapses;
-use super::poisson::PoissonPopulation;
+use super::poisson::{Background, PoissonPopulation};
 use super::ring::Ring;
 use rand::Rng;
 
@@ -25,6 +25,19 @@ pub struct Phase {
     pub ring: bool,
     /// STDP updates the tags.
     pub plastic: bool,
+}
+
+/// Operations the network performed, counted where they are done (the bench reports them).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct NetworkOps {
+    /// Membrane updates: cells × steps integrated.
+    pub lif_updates: u64,
+    /// Synaptic-current increments of PC→AC spikes (spikes delivered × N_AC).
+    pub pc_psp_deliveries: u64,
+    /// Synaptic-current increments of ring spikes (AC spikes delivered × N_AC).
+    pub ring_psp_deliveries: u64,
+    /// Background events delivered (one cell each).
+    pub background_events: u64,
 }
 
 /// Spikes of one phase, per population in time order, for a recorder.
@@ -51,6 +64,10 @@ pub struct Network {
     pub pcs: PoissonPopulation,
     pub syn: PlasticSynapses,
     pub ring: Ring,
+    /// Background input of the action cells (off when its rate is 0).
+    pub bg: Background,
+    /// Operations performed since construction.
+    pub ops: NetworkOps,
     /// Current jump (mV) per PC spike per unit of rate-model weight.
     pub psp_mv_per_weight: f64,
     /// Simulated time (ms), continuous across the run.
@@ -75,6 +92,8 @@ impl Network {
             pcs,
             syn,
             ring,
+            bg: Background::new(n_ac, 0.0, 0.0),
+            ops: NetworkOps::default(),
             psp_mv_per_weight: psp,
             now_ms: 0.0,
             counts: vec![0; n_ac],
@@ -88,9 +107,17 @@ impl Network {
     }
 
     /// Run one phase from `now_ms`; afterwards `counts` holds each action cell's spikes.
+    pub fn run_phase<R: Rng>(&mut self, phase: &Phase, rng: &mut R) {
+        self.counts.iter_mut().for_each(|c| *c = 0);
+        self.log.clear();
+        self.continue_phase(phase, rng);
+    }
+
+    /// Run `phase.steps` more steps, adding to `counts` and the log of the phase in progress
+    /// (a phase whose constant drive changes part-way, e.g. a brief cue).
     /// Where the CPU has AVX2 the phase loop (with the tag rows and current deliveries inlined
     /// into it) is compiled for it; without FMA, so the results are bit-identical either way.
-    pub fn run_phase<R: Rng>(&mut self, phase: &Phase, rng: &mut R) {
+    pub fn continue_phase<R: Rng>(&mut self, phase: &Phase, rng: &mut R) {
         dispatch_avx2!(self.run_phase_avx2(phase, rng), self.run_phase_impl(phase, rng))
     }
 
@@ -102,10 +129,12 @@ impl Network {
 
     #[inline(always)]
     fn run_phase_impl<R: Rng>(&mut self, phase: &Phase, rng: &mut R) {
-        self.counts.iter_mut().for_each(|c| *c = 0);
-        self.log.clear();
         let dt = self.lif.params.dt_ms;
         let t0 = self.now_ms;
+        let n_ac = self.lif.len() as u64;
+        // Memoryless: restarting the background at each phase is exact (draws nothing when off).
+        self.bg.restart(t0, rng);
+        let (mut pc_delivered, mut ring_delivered, mut bg_events) = (0u64, 0u64, 0u64);
         for k in 0..phase.steps {
             let t_end = t0 + (k + 1) as f64 * dt;
             self.pc_buf.clear();
@@ -114,8 +143,10 @@ impl Network {
                 self.syn.on_pre_spike(j as usize, t, phase.plastic);
                 if phase.pc_current {
                     self.syn.deliver(j as usize, t, self.psp_mv_per_weight, &mut self.lif.i_syn);
+                    pc_delivered += 1;
                 }
             }
+            bg_events += self.bg.deliver_before(t_end, rng, &mut self.lif.i_syn);
             self.total_pc_spikes += self.pc_buf.len() as u64;
             if self.log_spikes {
                 self.log.pc_times_ms.extend(self.pc_buf.iter().map(|s| s.0));
@@ -129,6 +160,7 @@ impl Network {
                 self.syn.on_post_spike(i, t_end, phase.plastic);
                 if phase.ring {
                     self.ring.deliver(i, &mut self.lif.i_syn);
+                    ring_delivered += 1;
                 }
             }
             self.total_ac_spikes += self.spiked.len() as u64;
@@ -138,6 +170,10 @@ impl Network {
             }
         }
         self.now_ms = t0 + phase.steps as f64 * dt;
+        self.ops.lif_updates += phase.steps as u64 * n_ac;
+        self.ops.pc_psp_deliveries += pc_delivered * n_ac;
+        self.ops.ring_psp_deliveries += ring_delivered * n_ac;
+        self.ops.background_events += bg_events;
     }
 }
 
@@ -145,9 +181,11 @@ impl Network {
 /// place cells (`lif`, `pcs`, already set up by the caller), the weights of `syn` as they are
 /// (read only; exact after a flush), no ring, no plasticity, its own clock from 0. Counts per
 /// action cell go to `counts`. Navigation maps use it.
+#[allow(clippy::too_many_arguments)]
 pub fn frozen_evaluation<R: Rng>(
     lif: &mut LifPopulation,
     pcs: &mut PoissonPopulation,
+    bg: &mut Background,
     syn: &PlasticSynapses,
     psp_mv_per_weight: f64,
     steps: usize,
@@ -159,12 +197,15 @@ pub fn frozen_evaluation<R: Rng>(
     counts.resize(lif.len(), 0);
     let dt = lif.params.dt_ms;
     let (mut buf, mut spiked) = (Vec::new(), Vec::new());
+    bg.restart(0.0, rng);
     for k in 0..steps {
         buf.clear();
-        pcs.spikes_before((k + 1) as f64 * dt, rng, &mut buf);
+        let t_end = (k + 1) as f64 * dt;
+        pcs.spikes_before(t_end, rng, &mut buf);
         for &(_, j) in &buf {
             syn.deliver_frozen(j as usize, psp_mv_per_weight, 0.0, &mut lif.i_syn);
         }
+        bg.deliver_before(t_end, rng, &mut lif.i_syn);
         spiked.clear();
         lif.step(&mut spiked);
         for &i in &spiked {

@@ -72,6 +72,61 @@ impl PoissonPopulation {
     }
 }
 
+/// Background input of the action cells (a model option, `[spiking] background_*`): each cell
+/// receives an excitatory and an inhibitory Poisson train of rate ν, each event a jump of ±J
+/// (mV) in its synaptic current. Balanced, so the mean drive is unchanged; the membrane
+/// fluctuates with variance ≈ ν J² τ_syn²/(τ_m + τ_syn) (shot noise through the synapse and
+/// the membrane), which makes the cells fire irregularly, as cortical cells do, so that a
+/// count carries information below one spike's worth.
+///
+/// The 2N trains are drawn as one merged Poisson process of rate 2Nν (exact: a superposition
+/// of independent Poisson processes), each event assigned to a uniformly drawn cell and sign:
+/// two random numbers per event and no per-cell state beyond the next event time.
+#[derive(Debug, Clone)]
+pub struct Background {
+    n: usize,
+    /// Total event rate 2Nν (per ms); 0 = off.
+    total_per_ms: f64,
+    /// Jump per event (mV).
+    pub jump_mv: f64,
+    next_ms: f64,
+}
+
+impl Background {
+    /// `rate_hz` ν per cell and sign, `jump_mv` J; ν = 0 or J = 0 switches it off.
+    pub fn new(n: usize, rate_hz: f64, jump_mv: f64) -> Self {
+        let on = rate_hz > 0.0 && jump_mv != 0.0 && n > 0;
+        Self { n, total_per_ms: if on { 2.0 * n as f64 * rate_hz / 1000.0 } else { 0.0 }, jump_mv, next_ms: f64::INFINITY }
+    }
+
+    pub fn is_on(&self) -> bool {
+        self.total_per_ms > 0.0
+    }
+
+    /// Start the process afresh at `t_ms` (memoryless: exact at any time).
+    pub fn restart<R: Rng>(&mut self, t_ms: f64, rng: &mut R) {
+        self.next_ms = if self.is_on() {
+            t_ms + <Exp1 as Distribution<f64>>::sample(&Exp1, rng) / self.total_per_ms
+        } else {
+            f64::INFINITY
+        };
+    }
+
+    /// Add every event before `t_end_ms` to the synaptic currents `i_syn`; returns how many.
+    #[inline]
+    pub fn deliver_before<R: Rng>(&mut self, t_end_ms: f64, rng: &mut R, i_syn: &mut [super::lif::State]) -> u64 {
+        let mut k = 0;
+        while self.next_ms < t_end_ms {
+            let u = rng.gen_range(0..2 * self.n);
+            let (cell, sign) = (u >> 1, if u & 1 == 0 { 1.0 } else { -1.0 });
+            i_syn[cell] += (sign * self.jump_mv) as super::lif::State;
+            k += 1;
+            self.next_ms += <Exp1 as Distribution<f64>>::sample(&Exp1, rng) / self.total_per_ms;
+        }
+        k
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,16 +1,26 @@
 //! Lateral ring of the action cells (SPEC §4, generalisation phase): local excitation and broad
-//! inhibition between action cells, on only when the phase gates it on, and the cue drive that
-//! centres the activity bump on the executed action a^x with the profile ²r_i (width σ_AC).
+//! inhibition between action cells, on only when the phase gates it on, and the drive of the
+//! bump phase.
 //!
 //! Ring weight from cell k to cell i (a jump of i's synaptic current per spike of k, mV):
-//! `W_ik = (J_exc e^{−Δφ_ik²/2σ_ring²} − J_inh) / N_AC`, no self-connection. Dividing by N_AC
-//! keeps the mean lateral drive of a given activity profile independent of N_AC.
+//! `W_ik = (J_exc e^{−Δφ_ik²/2σ_ring²} − J_inh) / N_AC`, no self-connection: a signed
+//! Mexican-hat kernel (one current-based synapse per pair, τ_syn) rather than separate E and I
+//! pathways. Dividing by N_AC keeps the mean lateral drive of a given activity profile
+//! independent of N_AC.
 //!
-//! Cue: the bump is asked to have the rates `f_i = f_bump · ²r_i`. The drive that gives cell i
-//! that rate is the inverse f–I curve μ_i = F⁻¹(f_i); the ring already supplies, on average,
-//! `Σ_k W_ik f_k τ_syn`, so the constant drive of the phase (bias plus cue) is the difference.
-//! The ring's mean is compensated, its fluctuations are not: the measured bump is what the
-//! network makes of this (checked against σ_AC and a^x in `tests/spiking_bump.rs`).
+//! Two ways to drive the bump phase (`[spiking] generalisation`):
+//!
+//! - **ring** (default, [`Ring::cue_drive`]): every cell gets the same subthreshold bias plus a
+//!   weak Gaussian cue centred on a^x, broader than σ_AC. Alone (ring weights 0) the cue gives
+//!   a low, wide profile; the ring's local excitation recruits the cells near the cue's peak,
+//!   its broad inhibition silences the rest, and the bump that results has the width the
+//!   connectivity sets (tuned to σ_AC by measurement) and outlives the cue (an attractor: the
+//!   bias is subthreshold, so the uniform silent state is stable too and only a cue starts a
+//!   bump).
+//! - **imposed** ([`Ring::bump_drive`]): the bump is asked to have the rates
+//!   `f_i = f_bump · ²r_i`; each cell gets the inverse f–I drive μ_i = F⁻¹(f_i) minus the
+//!   ring's mean supply `Σ_k W_ik f_k τ_syn`. The profile is then imposed cell by cell and the
+//!   ring does no work (ring weights 0 give the same bump); kept as a reference.
 
 use super::lif::{LifParams, State};
 use crate::cells::action::circular_distance;
@@ -70,7 +80,26 @@ impl Ring {
         }
     }
 
-    /// Constant drive (mV) per cell for a generalisation phase around `a_x`: the bump rates
+    /// Ring mode: the drive (mV) per cell while the cue is on, `bias + cue·e^{−Δφ²/2σ_cue²}`
+    /// around `a_x`.
+    pub fn cue_drive(
+        &self,
+        geometry: &ActionRing,
+        a_x: f64,
+        bias_mv: f64,
+        cue_mv: f64,
+        cue_width_deg: f64,
+        drive_mv: &mut Vec<f64>,
+    ) {
+        let inv = 1.0 / (2.0 * cue_width_deg.to_radians().powi(2));
+        drive_mv.clear();
+        drive_mv.extend((0..self.n).map(|i| {
+            let d = circular_distance(geometry.preferred(i), a_x);
+            bias_mv + cue_mv * (-d * d * inv).exp()
+        }));
+    }
+
+    /// Imposed mode: constant drive (mV) per cell for a generalisation phase around `a_x`: the bump rates
     /// `f_bump · ²r_i` through the inverse f–I curve, minus the ring's mean contribution
     /// (when `ring_on`). Also returns the target rates in `target_hz`.
     #[allow(clippy::too_many_arguments)]
