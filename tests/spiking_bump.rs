@@ -85,7 +85,11 @@ fn ring_bump_centre_and_width_match_a_x_and_sigma_ac() {
     assert!(b.p95_err() < 12.0, "bump centre off a^x by {:.1}° (95th percentile)", b.p95_err());
     assert!((b.sigma_deg - sigma).abs() < 0.08 * sigma, "bump width {:.1}° vs σ_AC {sigma}°", b.sigma_deg);
     let want = cfg.spiking.as_ref().unwrap().bump_rate_hz;
-    assert!((b.peak_hz - want).abs() < 0.1 * want, "bump peak {:.0} Hz vs bump_rate_hz {want} Hz (κ uses it)", b.peak_hz);
+    assert!(
+        (b.peak_hz - want).abs() < 0.1 * want,
+        "bump peak {:.0} Hz vs bump_rate_hz {want} Hz (κ uses it)",
+        b.peak_hz
+    );
 }
 
 /// Mutation check: with the ring weights at 0 the cue alone makes no bump — a low profile
@@ -95,8 +99,17 @@ fn no_ring_no_bump() {
     let sigma = common::spiking_model(&[]).action_cells.sigma_ac_deg;
     let on = measure(&[], 100);
     let off = measure(&["spiking.ring_excitation_mv=0", "spiking.ring_inhibition_mv=0"], 100);
-    assert!(off.amp_hz < 0.4 * on.amp_hz, "ring off: amplitude {:.0} Hz vs {:.0} Hz with the ring", off.amp_hz, on.amp_hz);
-    assert!(off.sigma_deg > 1.3 * sigma, "ring off: width {:.1}° (σ_AC {sigma}°): the cue alone shaped a bump", off.sigma_deg);
+    assert!(
+        off.amp_hz < 0.4 * on.amp_hz,
+        "ring off: amplitude {:.0} Hz vs {:.0} Hz with the ring",
+        off.amp_hz,
+        on.amp_hz
+    );
+    assert!(
+        off.sigma_deg > 1.3 * sigma,
+        "ring off: width {:.1}° (σ_AC {sigma}°): the cue alone shaped a bump",
+        off.sigma_deg
+    );
 }
 
 /// The bump is the ring's own state: after a 10 ms cue it persists for the rest of a 200 ms

@@ -187,8 +187,7 @@ impl SpikingConfig {
             ("theta.evaluation_ms", th.evaluation_ms),
             ("theta.generalisation_ms", th.generalisation_ms),
             ("spiking.cue_ms", self.cue_ms),
-        ]
-        {
+        ] {
             let steps = v / self.dt_ms;
             check(
                 field,

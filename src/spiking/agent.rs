@@ -38,6 +38,7 @@ struct CachedEvaluation {
     position: [f64; 2],
     a_o: Option<f64>,
     start_ms: f64,
+    flatness: (f64, f64),
 }
 
 #[derive(Debug, Clone)]
@@ -77,6 +78,8 @@ pub struct SpikingAgent {
     gen_phase: Phase,
     q_hat: Vec<f64>,
     q_taken: f64,
+    /// (at baseline, at floor or ceiling) fractions of the last evaluation's counts (V6).
+    flatness: (f64, f64),
     cached: Option<CachedEvaluation>,
     gen_end_ms: f64,
     recording: bool,
@@ -134,8 +137,7 @@ impl SpikingAgent {
         let psp = readout.mv_per_q() / (cfg.place_cells.rho_max_hz / 1000.0 * s.tau_syn_ms);
         let ring = Ring::new(&geometry, s.ring_excitation_mv, s.ring_inhibition_mv, s.ring_width_deg);
         let syn = PlasticSynapses::new(stdp_params(cfg), n_ac, n_pc);
-        let mut net =
-            Network::new(LifPopulation::new(lif.clone(), n_ac), PoissonPopulation::new(n_pc), syn, ring, psp);
+        let mut net = Network::new(LifPopulation::new(lif.clone(), n_ac), PoissonPopulation::new(n_pc), syn, ring, psp);
         net.bg = Background::new(n_ac, s.background_rate_hz, s.background_jump_mv);
         let eval_phase =
             Phase { steps: steps(cfg.theta.evaluation_ms, s.dt_ms), pc_current: true, ring: false, plastic: false };
@@ -176,6 +178,7 @@ impl SpikingAgent {
             gen_phase,
             q_hat: vec![0.0; n_ac],
             q_taken: 0.0,
+            flatness: (0.0, 0.0),
             cached: None,
             gen_end_ms: 0.0,
             recording: false,
@@ -278,6 +281,7 @@ impl SpikingAgent {
         self.emit_spikes(rec);
         self.net.syn.flush(self.net.now_ms);
         self.readout.q_hat(&self.net.counts, &mut self.q_hat);
+        self.flatness = self.readout.flatness(&self.net.counts);
         self.geometry.population_vector(&self.q_hat)
     }
 
@@ -306,14 +310,16 @@ impl Agent for SpikingAgent {
     }
 
     fn evaluate(&mut self, position: [f64; 2], rec: &mut dyn Recorder) -> Option<f64> {
-        let (a_o, start) = match self.cached.take() {
-            Some(c) if c.position == position => (c.a_o, c.start_ms),
+        let (a_o, start, flat) = match self.cached.take() {
+            Some(c) if c.position == position => (c.a_o, c.start_ms, c.flatness),
             _ => {
                 let start = self.net.now_ms;
-                (self.evaluation(position, rec), start)
+                (self.evaluation(position, rec), start, self.flatness)
             }
         };
         rec.step_value("steps/eval_start_ms", start);
+        rec.step_value("steps/readout_at_baseline", flat.0);
+        rec.step_value("steps/readout_at_floor_or_ceiling", flat.1);
         a_o
     }
 
@@ -383,7 +389,8 @@ impl Agent for SpikingAgent {
         } else {
             let start = self.net.now_ms;
             let a_o = self.evaluation(outcome.position, rec);
-            self.cached = Some(CachedEvaluation { position: outcome.position, a_o, start_ms: start });
+            self.cached =
+                Some(CachedEvaluation { position: outcome.position, a_o, start_ms: start, flatness: self.flatness });
             Some(rate::greedy_value(&self.geometry, &self.q_hat))
         };
         let delta = rate::td_error(outcome.reward, self.gamma, q_next, self.q_taken);

@@ -96,7 +96,12 @@ impl Background {
     /// `rate_hz` ν per cell and sign, `jump_mv` J; ν = 0 or J = 0 switches it off.
     pub fn new(n: usize, rate_hz: f64, jump_mv: f64) -> Self {
         let on = rate_hz > 0.0 && jump_mv != 0.0 && n > 0;
-        Self { n, total_per_ms: if on { 2.0 * n as f64 * rate_hz / 1000.0 } else { 0.0 }, jump_mv, next_ms: f64::INFINITY }
+        Self {
+            n,
+            total_per_ms: if on { 2.0 * n as f64 * rate_hz / 1000.0 } else { 0.0 },
+            jump_mv,
+            next_ms: f64::INFINITY,
+        }
     }
 
     pub fn is_on(&self) -> bool {

@@ -87,6 +87,18 @@ impl Readout {
         self.gain_hz_per_q
     }
 
+    /// How flat the counts are (V6): the fractions of cells whose count is exactly the
+    /// baseline count f_b·T_eval (no information below one spike: such a cell reads Q̂ = 0
+    /// exactly) and at the read-out's floor (0 spikes) or ceiling.
+    pub fn flatness(&self, counts: &[u32]) -> (f64, f64) {
+        let baseline = self.lif.rate_hz(self.baseline_drive_mv) * self.t_eval_ms / 1000.0;
+        let ceiling = self.ceiling_hz * self.t_eval_ms / 1000.0;
+        let n = counts.len().max(1) as f64;
+        let at_base = counts.iter().filter(|&&c| (c as f64 - baseline).abs() < 1e-9).count() as f64;
+        let at_edge = counts.iter().filter(|&&c| c == 0 || c as f64 >= ceiling).count() as f64;
+        (at_base / n, at_edge / n)
+    }
+
     /// Q̂ from the evaluation-phase counts, into `q_hat`.
     pub fn q_hat(&mut self, counts: &[u32], q_hat: &mut Vec<f64>) {
         self.raw.clear();

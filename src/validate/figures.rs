@@ -96,16 +96,19 @@ pub const CRITERION_RATIO: f64 = 2.0;
 /// Mean trials to criterion over runs (per run as [`crate::stats::trials_to_criterion`]
 /// defines it; a run that never reaches it counts as trials + 1, as experiment summaries do).
 pub fn trials_to_criterion(runs: &[TrialSummary]) -> f64 {
-    let per_run: Vec<f64> = runs
-        .iter()
+    crate::stats::mean(&trials_to_criterion_per_run(runs))
+}
+
+/// Trials to criterion of each run (never: trials + 1).
+pub fn trials_to_criterion_per_run(runs: &[TrialSummary]) -> Vec<f64> {
+    runs.iter()
         .map(|r| {
             let lat: Vec<f64> = r.trials.iter().map(|t| t.latency as f64).collect();
             let opt: Vec<f64> = r.trials.iter().map(|t| t.optimal_latency as f64).collect();
             crate::stats::trials_to_criterion(&lat, &opt, CRITERION_WINDOW, CRITERION_RATIO)
                 .map_or((lat.len() + 1) as f64, |k| k as f64)
         })
-        .collect();
-    crate::stats::mean(&per_run)
+        .collect()
 }
 
 /// How the criterion is defined, in words (stored with the figures).

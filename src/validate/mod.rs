@@ -96,6 +96,17 @@ pub struct ValidationSeries {
     pub v4_latency_spiking: Vec<f64>,
     pub v4_optimal: Vec<f64>,
     pub v4_shape: (usize, usize),
+    /// V6 per block of [`figures::CRITERION_WINDOW`] trials: first trial of the block, the
+    /// fraction of evaluations with an undefined greedy direction (rate, spiking), and for the
+    /// spiking model the mean fraction of cells at exactly the baseline count and at the
+    /// read-out's floor or ceiling.
+    pub v6_block_first_trial: Vec<f64>,
+    pub v6_undefined_rate: Vec<f64>,
+    pub v6_undefined_spiking: Vec<f64>,
+    pub v6_at_baseline: Vec<f64>,
+    pub v6_floor_or_ceiling: Vec<f64>,
+    /// V4 per seed: spiking − rate trials to criterion (paired seeds).
+    pub v4_ttc_difference: Vec<f64>,
     /// Final maps of replicate 0 of each model.
     pub v5_map_rate: Option<NavigationMap>,
     pub v5_map_spiking: Option<NavigationMap>,
@@ -209,8 +220,59 @@ pub fn fit_gaussian(offsets_deg: &[f64], rates: &[f64]) -> (f64, f64, f64) {
     (best.1, best.2, best.3)
 }
 
-/// One learning run: its trials and its final navigation map.
-pub type LearningRun = (TrialSummary, NavigationMap);
+/// One learning run: its trials, its final navigation map and its read-out tallies.
+pub type LearningRun = (TrialSummary, NavigationMap, ReadoutTally);
+
+/// Per trial of one run (V6): evaluations, those with an undefined greedy direction, and (spiking)
+/// the summed fractions of cells at the baseline count and at floor or ceiling.
+#[derive(Debug, Clone, Default)]
+pub struct ReadoutTally {
+    pub evaluations: Vec<f64>,
+    pub undefined: Vec<f64>,
+    pub at_baseline: Vec<f64>,
+    pub floor_or_ceiling: Vec<f64>,
+}
+
+impl ReadoutTally {
+    fn from_recorder(rec: &MemoryRecorder, trials: usize) -> Self {
+        let mut t = Self {
+            evaluations: vec![0.0; trials],
+            undefined: vec![0.0; trials],
+            at_baseline: vec![0.0; trials],
+            floor_or_ceiling: vec![0.0; trials],
+        };
+        let base = rec.step_values.get("steps/readout_at_baseline");
+        let edge = rec.step_values.get("steps/readout_at_floor_or_ceiling");
+        for (k, s) in rec.steps.iter().enumerate() {
+            let i = s.trial as usize - 1;
+            t.evaluations[i] += 1.0;
+            t.undefined[i] += f64::from(u8::from(s.greedy_rad.is_nan()));
+            t.at_baseline[i] += base.map_or(0.0, |b| b[k]);
+            t.floor_or_ceiling[i] += edge.map_or(0.0, |e| e[k]);
+        }
+        t
+    }
+}
+
+/// V6 per block of `block` trials over runs: (first trial, undefined fraction, at-baseline
+/// fraction, floor-or-ceiling fraction), each the ratio of sums over the block's evaluations.
+pub fn v6_blocks(runs: &[LearningRun], trials: usize, block: usize) -> Vec<(f64, f64, f64, f64)> {
+    (0..trials.div_ceil(block))
+        .map(|b| {
+            let (mut n, mut u, mut z, mut e) = (0.0, 0.0, 0.0, 0.0);
+            for (_, _, t) in runs {
+                for i in b * block..((b + 1) * block).min(trials) {
+                    n += t.evaluations[i];
+                    u += t.undefined[i];
+                    z += t.at_baseline[i];
+                    e += t.floor_or_ceiling[i];
+                }
+            }
+            let n = n.max(1.0);
+            ((b * block + 1) as f64, u / n, z / n, e / n)
+        })
+        .collect()
+}
 
 /// V4/V5: both models learning over seeds, with maps after the trials of `plan.v5_trials`;
 /// each run's final navigation map comes along.
@@ -229,7 +291,8 @@ pub fn v4_learning(cfg: &ModelConfig, plan: &ValidationPlan) -> (Vec<LearningRun
             let mut rec = MemoryRecorder::new();
             let summary = run_trials(&cfg, run, plan.v4_trials, agent.as_mut(), &mut rec, |_| {});
             let map = rec.maps.remove(&(String::new(), None)).expect("run_trials records the final map");
-            (spiking, (summary, map))
+            let tally = ReadoutTally::from_recorder(&rec, plan.v4_trials);
+            (spiking, (summary, map, tally))
         })
         .collect();
     let (mut rate, mut spiking) = (vec![], vec![]);
@@ -246,7 +309,7 @@ pub fn v4_learning(cfg: &ModelConfig, plan: &ValidationPlan) -> (Vec<LearningRun
 /// Mean latency over runs and trials `lo..=hi` (1-based) divided by the mean optimal latency.
 fn latency_ratio(runs: &[LearningRun], lo: usize, hi: usize) -> f64 {
     let (mut lat, mut opt) = (0.0, 0.0);
-    for (r, _) in runs {
+    for (r, _, _) in runs {
         for t in r.trials.iter().take(hi).skip(lo - 1) {
             lat += t.latency as f64;
             opt += t.optimal_latency as f64;
@@ -260,7 +323,7 @@ fn map_error_after(runs: &[LearningRun], trial: usize) -> f64 {
     mean(
         &runs
             .iter()
-            .filter_map(|(r, _)| r.map_errors_deg.iter().find(|(k, _)| *k == trial).map(|x| x.1))
+            .filter_map(|(r, _, _)| r.map_errors_deg.iter().find(|(k, _)| *k == trial).map(|x| x.1))
             .collect::<Vec<_>>(),
     )
 }
@@ -290,8 +353,22 @@ pub fn validate(
     s.v4_latency_rate = rate.iter().flat_map(|r| r.0.trials.iter().map(|x| x.latency as f64)).collect();
     s.v4_latency_spiking = spiking.iter().flat_map(|r| r.0.trials.iter().map(|x| x.latency as f64)).collect();
     s.v4_optimal = spiking.iter().flat_map(|r| r.0.trials.iter().map(|x| x.optimal_latency as f64)).collect();
-    let ttc_rate = figures::trials_to_criterion(&rate.iter().map(|r| r.0.clone()).collect::<Vec<_>>());
-    let ttc_spiking = figures::trials_to_criterion(&spiking.iter().map(|r| r.0.clone()).collect::<Vec<_>>());
+    let per_rate = figures::trials_to_criterion_per_run(&rate.iter().map(|r| r.0.clone()).collect::<Vec<_>>());
+    let per_spiking = figures::trials_to_criterion_per_run(&spiking.iter().map(|r| r.0.clone()).collect::<Vec<_>>());
+    let (ttc_rate, ttc_spiking) = (mean(&per_rate), mean(&per_spiking));
+    // Paired by seed: run r of both models shares the run id, hence the start positions.
+    s.v4_ttc_difference = per_spiking.iter().zip(&per_rate).map(|(a, b)| a - b).collect();
+    let (diff, half) = crate::stats::mean_ci(&s.v4_ttc_difference);
+    progress("V6 read-out flatness");
+    let blocks_rate = v6_blocks(&rate, t, figures::CRITERION_WINDOW);
+    let blocks_spiking = v6_blocks(&spiking, t, figures::CRITERION_WINDOW);
+    s.v6_block_first_trial = blocks_rate.iter().map(|b| b.0).collect();
+    s.v6_undefined_rate = blocks_rate.iter().map(|b| b.1).collect();
+    s.v6_undefined_spiking = blocks_spiking.iter().map(|b| b.1).collect();
+    s.v6_at_baseline = blocks_spiking.iter().map(|b| b.2).collect();
+    s.v6_floor_or_ceiling = blocks_spiking.iter().map(|b| b.3).collect();
+    let all = v6_blocks(&spiking, t, t)[0];
+    let last = blocks_spiking.len() - 1;
     let [k1, k2] = plan.v5_trials;
     let report = ValidationReport::new(vec![
         Figure::at_least("v1_corr_mean", "V1 tag–trace correlation, mean", mean(&s.v1_corr), 0.9),
@@ -302,7 +379,16 @@ pub fn validate(
         Figure::at_most("v3_centre_err_deg", "V3 bump centre error, mean (deg)", mean(&s.v3_centre_err_deg), 5.0),
         Figure::at_most("v4_trials_to_criterion_rate", "V4 trials to criterion, rate", ttc_rate, 15.0),
         Figure::at_most("v4_trials_to_criterion_spiking", "V4 trials to criterion, spiking", ttc_spiking, 15.0),
-        Figure::at_most("v4_criterion_ratio", "V4 trials to criterion, spiking / rate", ttc_spiking / ttc_rate, 1.5),
+        Figure::within(
+            "v4_criterion_ratio",
+            "V4 trials to criterion, spiking / rate",
+            ttc_spiking / ttc_rate,
+            0.5,
+            1.5,
+        ),
+        Figure::within("v4_ttc_difference", "V4 trials to criterion, spiking − rate", diff, -5.0, 5.0),
+        Figure::report("v4_ttc_difference_ci_lo", "V4 spiking − rate, 95 % interval, low", diff - half),
+        Figure::report("v4_ttc_difference_ci_hi", "V4 spiking − rate, 95 % interval, high", diff + half),
         Figure::at_most(
             "v4_latency_ratio_rate",
             "V4 latency / optimal, trials 21-30, rate",
@@ -337,6 +423,21 @@ pub fn validate(
             map_error_after(&spiking, k2),
             30.0,
         ),
+        Figure::report("v6_undefined_rate_first", "V6 undefined a^o, trials 1-5, rate", s.v6_undefined_rate[0]),
+        Figure::at_most(
+            "v6_undefined_spiking_first",
+            "V6 undefined a^o, trials 1-5, spiking",
+            s.v6_undefined_spiking[0],
+            0.01,
+        ),
+        Figure::at_most(
+            "v6_undefined_spiking_last",
+            &format!("V6 undefined a^o, trials {}-{t}, spiking", s.v6_block_first_trial[last]),
+            s.v6_undefined_spiking[last],
+            0.01,
+        ),
+        Figure::report("v6_at_baseline", "V6 cells at exactly baseline count, spiking", all.2),
+        Figure::at_most("v6_floor_or_ceiling", "V6 cells at floor or ceiling, spiking", all.3, 0.05),
     ]);
     s.v5_map_rate = rate.first().map(|r| r.1.clone());
     s.v5_map_spiking = spiking.first().map(|r| r.1.clone());

@@ -53,6 +53,13 @@ pub fn write(
             let arr = Array2::from_shape_vec((rows, cols), data.clone())?;
             g4.new_dataset_builder().with_data(&arr).create(name)?;
         }
+        write_vec(&g4, "ttc_difference", &s.v4_ttc_difference)?;
+        let g6 = ensure_group(&f, "validation/v6")?;
+        write_vec(&g6, "block_first_trial", &s.v6_block_first_trial)?;
+        write_vec(&g6, "undefined_rate", &s.v6_undefined_rate)?;
+        write_vec(&g6, "undefined_spiking", &s.v6_undefined_spiking)?;
+        write_vec(&g6, "at_baseline", &s.v6_at_baseline)?;
+        write_vec(&g6, "floor_or_ceiling", &s.v6_floor_or_ceiling)?;
         for (name, map) in [("map_rate", &s.v5_map_rate), ("map_spiking", &s.v5_map_spiking)] {
             if let Some(m) = map {
                 write_map(&f, &format!("validation/v5/{name}"), m)?;
