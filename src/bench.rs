@@ -58,6 +58,13 @@ pub struct BenchConfig {
     /// rates and K the scale: K times more place cells are active at each position, so the
     /// division keeps the drive's random walk (and with it the AC rate) the same at every scale.
     pub eta: f64,
+    /// The lateral ring of this workload (summed excitation and inhibition, mV; width, deg):
+    /// fixed here, not taken from the model file, so the workload stays the same work whatever
+    /// the learning model's ring becomes (these are the values it had when other simulators
+    /// were compared on it).
+    pub ring_excitation_mv: f64,
+    pub ring_inhibition_mv: f64,
+    pub ring_width_deg: f64,
     pub seed: u64,
 }
 
@@ -78,6 +85,9 @@ impl Default for BenchConfig {
             dopamine_delta: 0.1,
             ac_rate_hz: 27.5,
             eta: 0.03,
+            ring_excitation_mv: 30.0,
+            ring_inhibition_mv: 15.0,
+            ring_width_deg: 20.0,
             seed: 1,
         }
     }
@@ -103,6 +113,28 @@ pub struct BenchReport {
     pub ac_rate_hz: f64,
     /// Mean rate of one place cell (Hz).
     pub pc_rate_hz: f64,
+    /// Operations performed, counted by the code that performs them (all deferred work synced
+    /// inside the timed window).
+    pub ops: BenchOps,
+}
+
+/// What the workload did, operation by operation.
+#[derive(Debug, Clone, Copy, Serialize, PartialEq, Eq)]
+pub struct BenchOps {
+    pub steps: u64,
+    pub pc_spikes: u64,
+    pub ac_spikes: u64,
+    pub dopamine_pulses: u64,
+    /// Membrane updates (cells × steps).
+    pub lif_updates: u64,
+    /// Synaptic-current increments by PC spikes (PC spikes × N_AC).
+    pub pc_psp_deliveries: u64,
+    /// Synaptic-current increments by ring spikes (AC spikes × N_AC).
+    pub ring_psp_deliveries: u64,
+    /// STDP tag increments.
+    pub tag_updates: u64,
+    /// Weight changes by dopamine.
+    pub dopamine_weight_updates: u64,
 }
 
 /// Run the workload with the neurons of `model` (a spiking model).
@@ -130,7 +162,7 @@ pub fn run(cfg: &BenchConfig, model: &ModelConfig) -> anyhow::Result<BenchReport
         false,
     );
     let psp = readout.mv_per_q() / (cfg.rho_max_hz / 1000.0 * s.tau_syn_ms);
-    let ring = Ring::new(&geometry, s.ring_excitation_mv, s.ring_inhibition_mv, s.ring_width_deg);
+    let ring = Ring::new(&geometry, cfg.ring_excitation_mv, cfg.ring_inhibition_mv, cfg.ring_width_deg);
     let mut syn = PlasticSynapses::new(stdp.clone(), n_ac, place.len());
     // κ at the workload's rates: a pulse moves a pair by about η δ ²r r, as in the agent.
     let pair = stdp.a_plus * stdp.tau_plus_ms - stdp.a_minus * stdp.tau_minus_ms;
@@ -166,6 +198,10 @@ pub fn run(cfg: &BenchConfig, model: &ModelConfig) -> anyhow::Result<BenchReport
         let now = net.now_ms;
         net.syn.dopamine(now, delta);
     }
+    // Deferred tag and weight work belongs to the workload: done before the clock stops.
+    let now = net.now_ms;
+    net.syn.flush(now);
+    net.syn.sync();
     let wall_s = t0.elapsed().as_secs_f64();
     let sim_s = net.now_ms / 1000.0;
     let (pc, ac) = (net.total_pc_spikes as f64, net.total_ac_spikes as f64);
@@ -183,5 +219,16 @@ pub fn run(cfg: &BenchConfig, model: &ModelConfig) -> anyhow::Result<BenchReport
         ac_spikes_per_sim_s: ac / sim_s,
         ac_rate_hz: ac / sim_s / n_ac as f64,
         pc_rate_hz: pc / sim_s / place.len() as f64,
+        ops: BenchOps {
+            steps: (segments * phase.steps) as u64,
+            pc_spikes: net.total_pc_spikes,
+            ac_spikes: net.total_ac_spikes,
+            dopamine_pulses: segments as u64,
+            lif_updates: net.ops.lif_updates,
+            pc_psp_deliveries: net.ops.pc_psp_deliveries,
+            ring_psp_deliveries: net.ops.ring_psp_deliveries,
+            tag_updates: net.syn.ops.tag_updates,
+            dopamine_weight_updates: net.syn.ops.weight_updates,
+        },
     })
 }

@@ -85,6 +85,20 @@ fn bench_workload_runs_at_its_operating_point() {
     assert_eq!((r.n_pc, r.n_ac), (400, 72));
     assert!((25.0..=30.0).contains(&r.ac_rate_hz), "AC rate {:.1} Hz", r.ac_rate_hz);
     assert!((r.pc_spikes_per_sim_s - 1000.0).abs() < 100.0, "PC spikes/s {:.0}", r.pc_spikes_per_sim_s);
-    let events = r.pc_spikes_per_sim_s * 72.0 + r.ac_spikes_per_sim_s * 400.0;
-    assert!((events - r.synaptic_events_per_sim_s).abs() < 1e-6 * events);
+    // The operations the code counted where it did them, against what the workload asks for:
+    // every step updates every membrane; every PC spike reaches every AC and every AC spike
+    // every other AC (ring always on); every AC spike updates its whole tag row (plasticity
+    // always on, A_- = 0); every 100 ms pulse changes every weight. Deferred work is synced
+    // inside the run, so nothing is left over. Breaks if plasticity or dopamine is off.
+    let o = r.ops;
+    let (n_pc, n_ac) = (400u64, 72u64);
+    assert_eq!(o.steps, 50_000);
+    assert_eq!(o.dopamine_pulses, 50);
+    assert_eq!(o.lif_updates, o.steps * n_ac, "LIF updates");
+    assert_eq!(o.pc_psp_deliveries, o.pc_spikes * n_ac, "PC→AC PSP deliveries");
+    assert_eq!(o.ring_psp_deliveries, o.ac_spikes * n_ac, "ring PSP deliveries");
+    assert_eq!(o.tag_updates, o.ac_spikes * n_pc, "STDP tag updates (one row per AC spike)");
+    assert_eq!(o.dopamine_weight_updates, o.dopamine_pulses * n_pc * n_ac, "dopamine weight updates");
+    assert_eq!(o.pc_spikes as f64, r.pc_spikes_per_sim_s * r.sim_s);
+    assert_eq!(o.ac_spikes as f64, r.ac_spikes_per_sim_s * r.sim_s);
 }

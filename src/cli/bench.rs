@@ -64,6 +64,12 @@ pub fn run(a: BenchArgs) -> Result<()> {
         );
         println!("  AC rate             {:.1} Hz  ({:.0} spikes per simulated s)", r.ac_rate_hz, r.ac_spikes_per_sim_s);
         println!("  PC rate             {:.2} Hz  ({:.0} spikes per simulated s)", r.pc_rate_hz, r.pc_spikes_per_sim_s);
+        let o = &r.ops;
+        println!(
+            "  operations          {} LIF updates, {} PC→AC and {} ring PSP deliveries, {} tag updates, \
+             {} dopamine weight updates ({} pulses)",
+            o.lif_updates, o.pc_psp_deliveries, o.ring_psp_deliveries, o.tag_updates, o.dopamine_weight_updates, o.dopamine_pulses
+        );
     }
     Ok(())
 }

@@ -178,6 +178,7 @@ fn block_width(n_post: usize, n_pre: usize) -> usize {
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn replay_block(
+    ops: &mut SynapseOps,
     codes: &[u32],
     vals: &[f64],
     tag: &mut [f64],
@@ -197,10 +198,12 @@ fn replay_block(
         } else if code == PULSE {
             if let Some(w) = w.as_deref_mut() {
                 axpy_transposed(v, tag, w, n_post, ld, j0, j1);
+                ops.weight_updates += (n_post * (j1 - j0)) as u64;
             }
         } else {
             let i = code as usize;
             axpy_impl(v, xb, &mut tag[i * ld + j0..i * ld + j1]);
+            ops.tag_updates += (j1 - j0) as u64;
         }
     }
 }
@@ -285,6 +288,17 @@ fn tag_stride(n_pre: usize) -> usize {
     }
 }
 
+/// Synapse operations performed on the stored state, counted where they are done (eager or
+/// replayed; not the replays on copies that views such as [`PlasticSynapses::weights`] make).
+/// The bench reports them.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SynapseOps {
+    /// Tag increments c_ij += … (STDP on post spikes, and on pre spikes with LTD).
+    pub tag_updates: u64,
+    /// Weight changes w_ij += η_s δ c_ij by dopamine.
+    pub weight_updates: u64,
+}
+
 /// N_AC × N_PC weights and tags with their traces. The tags are row-major (a post spike updates
 /// one contiguous row), the weights PC-major, `w[j · n_post + i]` (the delivery of a spike of
 /// place cell j reads one contiguous row); a dopamine pulse walks both in cache-sized tiles.
@@ -332,6 +346,8 @@ pub struct PlasticSynapses {
     view: Vec<f64>,
     /// Learning rate η_s of the dopamine update (set by the agent from κ).
     pub eta_s: f64,
+    /// Operations performed so far.
+    pub ops: SynapseOps,
     /// Decaying dopamine: D(d_t0) and its reference time.
     d_value: f64,
     d_t0_ms: f64,
@@ -362,6 +378,7 @@ impl PlasticSynapses {
             done: vec![0; n_pre.div_ceil(block_width(n_post, n_pre))],
             xc: vec![0.0; n_pre],
             eta_s: 0.0,
+            ops: SynapseOps::default(),
             d_value: 0.0,
             d_t0_ms: 0.0,
             g: 0.0,
@@ -391,7 +408,8 @@ impl PlasticSynapses {
                 let from = self.done[b] as usize;
                 let mut xb = self.xc[j0..j1].to_vec();
                 let (codes, vals) = (&self.log_code[from..], &self.log_val[from..]);
-                replay_block(codes, vals, &mut tag, self.ld, Some(&mut w), n_post, j0, j1, &mut xb);
+                let mut view_ops = SynapseOps::default();
+                replay_block(&mut view_ops, codes, vals, &mut tag, self.ld, Some(&mut w), n_post, j0, j1, &mut xb);
             }
         }
         let mut out = vec![0.0; n_post * n_pre];
@@ -425,7 +443,8 @@ impl PlasticSynapses {
             let (j0, j1) = (b * self.block, ((b + 1) * self.block).min(self.n_pre));
             let (codes, vals) = (&self.log_code[from..to], &self.log_val[from..to]);
             let xb = &mut self.xc[j0..j1];
-            replay_block(codes, vals, &mut self.tag, self.ld, Some(&mut self.w), self.n_post, j0, j1, xb);
+            let ops = &mut self.ops;
+            replay_block(ops, codes, vals, &mut self.tag, self.ld, Some(&mut self.w), self.n_post, j0, j1, xb);
             debug_assert_eq!(xb, &self.pre.scaled[j0..j1]);
             self.done[b] = to as u32;
         }
@@ -478,6 +497,7 @@ impl PlasticSynapses {
             self.last_pulse_end = self.log_code.len();
         } else {
             axpy_transposed(k, &self.tag, &mut self.w, self.n_post, self.ld, 0, self.n_pre);
+            self.ops.weight_updates += (self.n_post * self.n_pre) as u64;
         }
     }
 
@@ -520,7 +540,8 @@ impl PlasticSynapses {
             let from = self.done[b] as usize;
             let mut xb = self.xc[j0..j1].to_vec();
             let (codes, vals) = (&self.log_code[from..], &self.log_val[from..]);
-            replay_block(codes, vals, out.as_mut_slice(), n, None, self.n_post, j0, j1, &mut xb);
+            let mut view_ops = SynapseOps::default();
+            replay_block(&mut view_ops, codes, vals, out.as_mut_slice(), n, None, self.n_post, j0, j1, &mut xb);
         }
         out.iter_mut().for_each(|c| *c *= f);
     }
@@ -570,6 +591,7 @@ impl PlasticSynapses {
             self.check_rebase(t_ms);
             let s = -self.p.a_minus * self.post.factor(t_ms) / self.tag_factor(t_ms);
             let kw = self.dopamine_correction(t_ms);
+            self.ops.tag_updates += self.n_post as u64;
             for i in 0..self.n_post {
                 let dc = s * self.post.scaled[i];
                 self.tag[i * self.ld + j] += dc;
@@ -611,6 +633,7 @@ impl PlasticSynapses {
                 self.log(i as u32, s);
             } else {
                 axpy(s, &self.pre.scaled, &mut self.tag[i * self.ld..i * self.ld + self.n_pre]);
+                self.ops.tag_updates += self.n_pre as u64;
                 if kw != 0.0 {
                     for (j, x) in self.pre.scaled.iter().enumerate() {
                         self.w[j * self.n_post + i] -= kw * s * x;
