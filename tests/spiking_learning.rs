@@ -27,7 +27,8 @@ fn spiking_agent_learns_the_task_over_twenty_seeds() {
     let late = mean(20, 30, &|t| t.latency as f64);
     let optimal = mean(20, 30, &|t| t.optimal_latency as f64);
     eprintln!("latency trials 1–3: {early:.1}, trials 20–30: {late:.1}, optimal {optimal:.1}");
-    assert!(late <= 3.0 * optimal, "late latency {late:.1} > 3 × optimal {optimal:.1}");
+    // Measured ≈1.25×; without the TD bootstrap (δ̂ := R) the agent fails this.
+    assert!(late <= 2.0 * optimal, "late latency {late:.1} > 2 × optimal {optimal:.1}");
     assert!(early >= 4.0 * late, "early latency {early:.1} not ≥ 4 × late {late:.1}");
 }
 
@@ -106,6 +107,35 @@ fn phase_boundaries_are_recorded_once_per_step_in_order() {
         assert!((c[k] - g[k] - t_gen).abs() < 1e-6, "step {k}: generalisation lasts T_gen");
         if k > 0 {
             assert!(e[k] >= c[k - 1] - 1e-9, "step {k} starts after step {} ends", k - 1);
+        }
+    }
+}
+
+/// Tags are the eligibility trace of one trial's path: a direct reward (goal or wall) clears
+/// them after its dopamine, an unrewarded move does not.
+#[test]
+fn tags_are_cleared_on_direct_reward_and_only_then() {
+    use spikenav::agent::{Agent, Outcome};
+    use spikenav::record::NullRecorder;
+    use spikenav::spiking::SpikingAgent;
+    let cfg = common::spiking_model(&[]);
+    let mut a = SpikingAgent::new(&cfg, RunId::new(4, 0));
+    let mut rec = NullRecorder;
+    a.begin_trial(1, false, &mut rec);
+    let total = |a: &mut SpikingAgent| a.tags().iter().map(|c| c.abs()).sum::<f64>();
+    let mut pos = [30.0, 30.0];
+    for direct in [false, true, false, true] {
+        a.evaluate(pos, &mut rec);
+        a.act(0.5, &mut rec);
+        assert!(total(&mut a) > 0.0, "the bump phase grows tags");
+        pos = [pos[0] + 4.4, pos[1] + 2.4];
+        let reward = if direct { -0.2 } else { 0.0 };
+        a.learn(&Outcome { position: pos, reward, terminal: false, direct_reward: direct }, &mut rec);
+        let left = total(&mut a);
+        if direct {
+            assert_eq!(left, 0.0, "tags survive a direct reward");
+        } else {
+            assert!(left > 0.0, "tags cleared without a direct reward");
         }
     }
 }

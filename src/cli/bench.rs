@@ -68,7 +68,12 @@ pub fn run(a: BenchArgs) -> Result<()> {
         println!(
             "  operations          {} LIF updates, {} PC→AC and {} ring PSP deliveries, {} tag updates, \
              {} dopamine weight updates ({} pulses)",
-            o.lif_updates, o.pc_psp_deliveries, o.ring_psp_deliveries, o.tag_updates, o.dopamine_weight_updates, o.dopamine_pulses
+            o.lif_updates,
+            o.pc_psp_deliveries,
+            o.ring_psp_deliveries,
+            o.tag_updates,
+            o.dopamine_weight_updates,
+            o.dopamine_pulses
         );
     }
     Ok(())

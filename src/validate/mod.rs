@@ -373,7 +373,8 @@ pub fn validate(
     let report = ValidationReport::new(vec![
         Figure::at_least("v1_corr_mean", "V1 tag–trace correlation, mean", mean(&s.v1_corr), 0.9),
         Figure::at_least("v1_corr_p5", "V1 tag–trace correlation, 5th percentile", quantile(&s.v1_corr, 0.05), 0.85),
-        Figure::at_most("v2_angle_mean_deg", "V2 read-out angle, mean (deg)", mean(&s.v2_angle_deg), 10.0),
+        // Two-sided: count noise must show (an analytic Σ w r in place of counts gives 0).
+        Figure::within("v2_angle_mean_deg", "V2 read-out angle, mean (deg)", mean(&s.v2_angle_deg), 1.0, 10.0),
         Figure::at_most("v2_angle_p95_deg", "V2 read-out angle, 95th pct (deg)", quantile(&s.v2_angle_deg, 0.95), 30.0),
         Figure::within("v3_width_ratio", "V3 bump width / σ_AC", sigma / cfg.action_cells.sigma_ac_deg, 0.75, 1.25),
         Figure::at_most("v3_centre_err_deg", "V3 bump centre error, mean (deg)", mean(&s.v3_centre_err_deg), 5.0),
