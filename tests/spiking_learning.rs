@@ -27,8 +27,9 @@ fn spiking_agent_learns_the_task_over_twenty_seeds() {
     let late = mean(20, 30, &|t| t.latency as f64);
     let optimal = mean(20, 30, &|t| t.optimal_latency as f64);
     eprintln!("latency trials 1–3: {early:.1}, trials 20–30: {late:.1}, optimal {optimal:.1}");
-    // Measured ≈1.25×; without the TD bootstrap (δ̂ := R) the agent fails this.
-    assert!(late <= 2.0 * optimal, "late latency {late:.1} > 2 × optimal {optimal:.1}");
+    // Measured 1.25× (8.5 vs 6.8 steps); without the TD bootstrap (δ̂ := R, the tags alone
+    // carrying reward back) 1.63×, which this bound rejects. Fixed seeds: deterministic.
+    assert!(late <= 1.45 * optimal, "late latency {late:.1} > 1.45 × optimal {optimal:.1}");
     assert!(early >= 4.0 * late, "early latency {early:.1} not ≥ 4 × late {late:.1}");
 }
 
