@@ -29,6 +29,18 @@ pub enum Generalisation {
     Imposed,
 }
 
+/// Where Q̂ comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ReadoutMode {
+    /// From the evaluation-phase spike counts (the model).
+    Counts,
+    /// A control, not a model: Q̂ = Σ_j w_ij r_j computed from the weights (smoothed as the
+    /// counts would be), the spikes of the evaluation phase ignored. Isolates what the
+    /// read-out's count noise does to learning (README, V4).
+    Analytic,
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SpikingConfig {
@@ -56,6 +68,8 @@ pub struct SpikingConfig {
     pub readout_floor_spikes: f64,
     /// Smooth Q̂ over neighbouring action cells with the σ_AC kernel.
     pub smooth_q: bool,
+    /// Q̂ from spike counts, or the analytic control.
+    pub readout: ReadoutMode,
     /// Zero synaptic currents and redraw membrane phases at the start of each evaluation phase.
     pub reset_at_evaluation: bool,
     /// Zero synaptic currents and redraw each membrane at a random phase of its own bump-rate
@@ -96,7 +110,8 @@ pub struct SpikingConfig {
     pub tau_minus_ms: f64,
     /// Tag increment per post spike, times the pre trace.
     pub a_plus: f64,
-    /// Tag decrement per pre spike, times the post trace (0 = LTP-only tags, as the paper).
+    /// Tag decrement per pre spike, times the post trace (0 = LTP-only tags, as the paper;
+    /// negative = potentiation for post-before-pre pairs, an anti-causal control).
     pub a_minus: f64,
     /// η_s = η/κ with κ the analytic expected tag per unit of ²r_i·r_j (true), or η_s = η.
     pub eta_from_kappa: bool,
@@ -169,8 +184,8 @@ impl SpikingConfig {
         check("spiking.background_jump_mv", self.background_jump_mv, self.background_jump_mv >= 0.0, "≥ 0")?;
         check("spiking.tau_plus_ms", self.tau_plus_ms, self.tau_plus_ms > 0.0, "> 0")?;
         check("spiking.tau_minus_ms", self.tau_minus_ms, self.tau_minus_ms > 0.0, "> 0")?;
-        check("spiking.a_plus", self.a_plus, self.a_plus > 0.0, "> 0")?;
-        check("spiking.a_minus", self.a_minus, self.a_minus >= 0.0, "≥ 0")?;
+        check("spiking.a_plus", self.a_plus, self.a_plus >= 0.0, "≥ 0")?;
+        check("spiking.a_minus", self.a_minus, self.a_minus.is_finite(), "finite (< 0: anti-causal potentiation)")?;
         check("spiking.tau_d_ms", self.tau_d_ms, self.tau_d_ms > 0.0, "> 0")?;
         check(
             "spiking.a_minus",

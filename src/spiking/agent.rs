@@ -25,7 +25,7 @@ use super::readout::Readout;
 use super::ring::Ring;
 use crate::agent::{Agent, Outcome, WeightsView};
 use crate::cells::{ActionRing, PlaceCells};
-use crate::config::spiking::{DopamineMode, Generalisation};
+use crate::config::spiking::{DopamineMode, Generalisation, ReadoutMode};
 use crate::config::{ModelConfig, SpikingConfig};
 use crate::rate;
 use crate::record::{Population, Recorder};
@@ -47,6 +47,7 @@ pub struct SpikingAgent {
     geometry: ActionRing,
     net: Network,
     readout: Readout,
+    readout_mode: ReadoutMode,
     rng: SimRng,
     /// Navigation-map evaluations: own cells and stream, so maps leave the trajectory alone.
     map_lif: LifPopulation,
@@ -158,6 +159,7 @@ impl SpikingAgent {
             map_counts: Vec::new(),
             map_q: Vec::new(),
             rng: run.stream(Purpose::Spikes),
+            readout_mode: s.readout,
             rho_max_hz: cfg.place_cells.rho_max_hz,
             bump_rate_hz: s.bump_rate_hz,
             bump_min_rate_hz: s.bump_min_rate_hz,
@@ -280,7 +282,10 @@ impl SpikingAgent {
         self.net.run_phase(&self.eval_phase, &mut self.rng);
         self.emit_spikes(rec);
         self.net.syn.flush(self.net.now_ms);
-        self.readout.q_hat(&self.net.counts, &mut self.q_hat);
+        match self.readout_mode {
+            ReadoutMode::Counts => self.readout.q_hat(&self.net.counts, &mut self.q_hat),
+            ReadoutMode::Analytic => self.readout.q_analytic(&self.net.syn.weights(), &self.r, &mut self.q_hat),
+        }
         self.flatness = self.readout.flatness(&self.net.counts);
         self.geometry.population_vector(&self.q_hat)
     }
@@ -424,7 +429,10 @@ impl Agent for SpikingAgent {
             &mut self.map_rng,
             &mut self.map_counts,
         );
-        self.readout.q_hat(&self.map_counts, &mut self.map_q);
+        match self.readout_mode {
+            ReadoutMode::Counts => self.readout.q_hat(&self.map_counts, &mut self.map_q),
+            ReadoutMode::Analytic => self.readout.q_analytic(&self.net.syn.weights(), &self.r, &mut self.map_q),
+        }
         self.geometry.population_vector(&self.map_q)
     }
 

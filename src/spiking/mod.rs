@@ -5,8 +5,8 @@
 //! | module | what lives there |
 //! |---|---|
 //! | [`lif`] | LIF action cells: exact integration, f–I curve and its inverse |
-//! | [`poisson`] | place-cell Poisson trains, drawn exactly |
-//! | [`ring`] | lateral ring weights and the cue drive of the generalisation bump |
+//! | [`poisson`] | place-cell Poisson trains, drawn exactly; the action cells' background input |
+//! | [`ring`] | lateral ring (Mexican hat) and the drive of the generalisation phase: the cue that selects where the ring's bump forms, or the imposed profile |
 //! | [`plasticity`] | PC→AC weights, STDP tags (the trace), dopamine (δ̂), κ |
 //! | [`readout`] | Q̂ from evaluation-phase counts |
 //! | [`network`] | one phase of the theta cycle, step by step |
@@ -25,6 +25,10 @@
 //!   `pc_current_in_generalisation`; tags grow only in that phase ([`network::Phase`]);
 //! - η_s = η/κ with κ analytic ([`plasticity::StdpParams::expected_tag_per_unit`]), checked
 //!   against simulated tags in `tests/spiking_kappa.rs`: `eta_from_kappa`;
+//! - the bump made by the ring (an attractor; weak broad cue, theta reset): `generalisation`,
+//!   `ring_*`, `cue_*`; the imposed profile as `generalisation = "imposed"` ([`ring`]);
+//! - background input so counts are noisy rate estimates, not a quantiser: `background_*`
+//!   ([`poisson::Background`]); the analytic read-out control `readout = "analytic"`;
 //! - signed weights in rate-model units (mapping in [`agent`]); dopamine pulse or decaying
 //!   (`dopamine`, `tau_d_ms`); τ_c = 0 gives tags that hold only the current cycle.
 

@@ -587,7 +587,7 @@ impl PlasticSynapses {
     /// A_- > 0.
     #[inline(always)]
     pub fn on_pre_spike(&mut self, j: usize, t_ms: f64, plastic: bool) {
-        if plastic && self.p.a_minus > 0.0 {
+        if plastic && self.p.a_minus != 0.0 {
             self.check_rebase(t_ms);
             let s = -self.p.a_minus * self.post.factor(t_ms) / self.tag_factor(t_ms);
             let kw = self.dopamine_correction(t_ms);
@@ -642,7 +642,7 @@ impl PlasticSynapses {
             }
         }
         // The post trace y only serves the LTD term: kept only when A_- > 0.
-        if self.p.a_minus > 0.0 {
+        if self.p.a_minus != 0.0 {
             self.post.spike(i, t_ms);
         }
     }

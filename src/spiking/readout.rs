@@ -106,6 +106,18 @@ impl Readout {
             let f = (n as f64 / self.t_eval_ms * 1000.0).clamp(self.floor_hz, self.ceiling_hz);
             self.raw.push((self.lif.drive_for_rate_mv(f) - self.baseline_drive_mv) / self.mv_per_q);
         }
+        self.smooth_into(q_hat);
+    }
+
+    /// The analytic control (`readout = "analytic"`): `Q_i = Σ_j w_ij r_j` from the row-major
+    /// N_AC × N_PC weights and the place-cell rates, smoothed as [`Self::q_hat`] smooths.
+    pub fn q_analytic(&mut self, weights: &[f64], r: &[f64], q_hat: &mut Vec<f64>) {
+        self.raw.clear();
+        self.raw.extend(weights.chunks_exact(r.len()).map(|row| row.iter().zip(r).map(|(w, x)| w * x).sum::<f64>()));
+        self.smooth_into(q_hat);
+    }
+
+    fn smooth_into(&self, q_hat: &mut Vec<f64>) {
         q_hat.clear();
         match &self.kernel {
             None => q_hat.extend_from_slice(&self.raw),
