@@ -1,7 +1,8 @@
 """SPEC §7's reference workload, as numbers any simulator can use (Brian2, NEST here).
 
 The workload's own numbers are those of `BenchConfig::default()` in `src/bench.rs` (SPEC §7);
-neuron, ring and STDP parameters come from `models/spiking.toml`, and the derived quantities
+neuron and STDP parameters come from `models/spiking.toml`, the ring is the workload's own
+(`BenchConfig`'s ring_* fields, fixed whatever the learning model's ring is), and the derived quantities
 (the action cells' drive for 27.5 Hz minus the ring's mean, the PSP per unit weight, η_s) are
 computed exactly as `src/bench.rs` computes them, so that every simulator runs the same
 network at the same operating point. `peers.py` checks N_PC and N_AC against `spikenav bench`.
@@ -23,7 +24,7 @@ ROOT = Path(__file__).resolve().parent.parent
 # BenchConfig::default() in src/bench.rs (SPEC §7).
 SPEC7 = dict(seconds=20.0, n_pc_per_side=20, arena_cm=80.0, sigma_pc_cm=5.0, rho_max_hz=100.0, n_ac=72,
              path_radius_cm=25.0, path_step_cm=5.0, segment_ms=100.0, tau_c_ms=500.0, dopamine_delta=0.1,
-             ac_rate_hz=27.5, eta=0.03)
+             ac_rate_hz=27.5, eta=0.03, ring_excitation_mv=30.0, ring_inhibition_mv=15.0, ring_width_deg=20.0)
 
 
 @dataclass
@@ -52,8 +53,8 @@ class Workload:
         self.phi = 2 * math.pi * np.arange(self.n_ac) / self.n_ac
         # Ring (src/spiking/ring.rs): w[k → i] = (E e^{−d²/2σ_r²} − I)/N_AC, no self-connection.
         d = np.abs(np.angle(np.exp(1j * (self.phi[:, None] - self.phi[None, :]))))
-        inv = 1.0 / (2.0 * math.radians(s["ring_width_deg"]) ** 2)
-        ring = (s["ring_excitation_mv"] * np.exp(-d * d * inv) - s["ring_inhibition_mv"]) / self.n_ac
+        inv = 1.0 / (2.0 * math.radians(w["ring_width_deg"]) ** 2)
+        ring = (w["ring_excitation_mv"] * np.exp(-d * d * inv) - w["ring_inhibition_mv"]) / self.n_ac
         np.fill_diagonal(ring, 0.0)
         self.ring_mv = ring  # [pre k, post i], a jump of the synaptic current (mV)
         f = w["ac_rate_hz"]

@@ -254,7 +254,7 @@ impl StdpParams {
     pub fn validate(&self, name: &dyn Fn(&str) -> String) -> Result<(), ConfigError> {
         let fin = |k: &str, v: f64, ok: bool, allowed: &str| check(&name(k), v, ok && v.is_finite(), allowed);
         fin("a_plus", self.a_plus, self.a_plus >= 0.0, "≥ 0, finite")?;
-        fin("a_minus", self.a_minus, self.a_minus >= 0.0, "≥ 0, finite")?;
+        fin("a_minus", self.a_minus, true, "finite (< 0: anti-causal potentiation, a control)")?;
         fin("tau_plus_ms", self.tau_plus_ms, self.tau_plus_ms > 0.0, "> 0, finite")?;
         fin("tau_minus_ms", self.tau_minus_ms, self.tau_minus_ms > 0.0, "> 0, finite")?;
         fin("tau_c_ms", self.tau_c_ms, self.tau_c_ms >= 0.0, "≥ 0 (0 = no trace), finite")?;

@@ -23,6 +23,17 @@ use super::simd::{axpy, axpy_transposed, tag_stride};
 use crate::config::spiking::DopamineMode;
 use crate::spiking::lif::State;
 
+/// Synapse operations performed on the stored state, counted where they are done (eager or
+/// replayed; not the replays on copies that views such as [`PlasticSynapses::weights`] make).
+/// The bench reports them.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SynapseOps {
+    /// Tag increments c_ij += … (STDP on post spikes, and on pre spikes with LTD), per component.
+    pub tag_updates: u64,
+    /// Weight changes w_ij += η_s δ c_ij by dopamine, per component.
+    pub weight_updates: u64,
+}
+
 /// N_AC × N_PC weights and tags with their traces. The tags are row-major (a post spike updates
 /// one contiguous row), one matrix per kernel component stacked (row `m · n_post + i`); the
 /// weights PC-major, `w[j · n_post + i]` (the delivery of a spike of place cell j reads one
@@ -51,6 +62,8 @@ pub struct PlasticSynapses {
     view: Vec<f64>,
     /// Learning rate η_s of the dopamine update (set by the agent from κ).
     pub eta_s: f64,
+    /// Operations performed so far.
+    pub ops: SynapseOps,
     /// Decaying dopamine D(t).
     d: Dopamine,
     /// G_m(t) since the last flush, and the time they were brought up to.
@@ -78,6 +91,7 @@ impl PlasticSynapses {
             tag_t0_ms: 0.0,
             view: Vec::new(),
             eta_s: 0.0,
+            ops: SynapseOps::default(),
             d: Dopamine::default(),
             g: [0.0; MAX_COMPONENTS],
             g_t_ms: 0.0,
@@ -147,7 +161,9 @@ impl PlasticSynapses {
     #[inline(always)]
     fn sync_block_impl(&mut self, b: usize) {
         let mut m = Matrices { tag: &mut self.tag, ld: self.ld, w: Some(&mut self.w), n_post: self.n_post };
-        self.log.sync_block(b, &mut m, &self.pre.scaled);
+        let (tags, weights) = self.log.sync_block(b, &mut m, &self.pre.scaled);
+        self.ops.tag_updates += tags;
+        self.ops.weight_updates += weights;
     }
 
     /// Bring block b up to date with the log.
@@ -197,6 +213,7 @@ impl PlasticSynapses {
         } else {
             let rows = self.rows(m);
             axpy_transposed(k, &self.tag[rows], &mut self.w, self.n_post, self.ld, 0, self.n_pre);
+            self.ops.weight_updates += (self.n_post * self.n_pre) as u64;
         }
     }
 
@@ -325,10 +342,11 @@ impl PlasticSynapses {
             // Bounded weights are updated (and clipped) at each pre spike, as NEST does.
             self.flush(t_ms);
         }
-        if plastic && self.rule.a_minus > 0.0 {
+        if plastic && self.rule.a_minus != 0.0 {
             self.check_rebase(t_ms);
             let kw = self.dopamine_correction(t_ms);
             let (n_post, ld, comps) = (self.n_post, self.ld, self.comps);
+            self.ops.tag_updates += (comps.len() * n_post) as u64;
             for (m, c) in comps.as_slice().iter().enumerate() {
                 let s = self.rule.depress_scale(c, &self.post, t_ms, self.tag_t0_ms);
                 let k = kw.map_or(0.0, |kw| kw[m]);
@@ -375,6 +393,7 @@ impl PlasticSynapses {
                     self.log(r as u32, s);
                 } else {
                     axpy(s, &self.pre.scaled, &mut self.tag[r * ld..r * ld + n_pre]);
+                    self.ops.tag_updates += n_pre as u64;
                     if let Some(kw) = kw {
                         if kw[m] != 0.0 {
                             for (j, x) in self.pre.scaled.iter().enumerate() {
@@ -386,7 +405,8 @@ impl PlasticSynapses {
             }
         }
         // The post trace y only serves the LTD term: kept only when A_- > 0 (or asked for).
-        if self.rule.a_minus > 0.0 || self.keep_post {
+        // (A_- < 0: the anti-causal control, potentiation for post-before-pre pairs.)
+        if self.rule.a_minus != 0.0 || self.keep_post {
             self.post.spike(i, t_ms);
         }
     }
