@@ -2,7 +2,8 @@
 # Behaviour unchanged? Build git revision REV (default: main) in a scratch worktree, run the same
 # models with it and with this tree's release binary, and compare the run files dataset by
 # dataset (`spikenav compare-summaries`; every attribute too, except the root `model` text,
-# which gains new keys when parameters are added, and `spikenav_version`).
+# which gains new keys when parameters are added, and `spikenav_version`). Each binary reads
+# the model files of its own revision.
 #   scripts/same-runfiles.sh [REV]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,7 +23,7 @@ runs=(
 )
 status=0
 for k in "${!runs[@]}"; do
-  # The old binary reads the old revision's model files (it refuses keys added since).
+  # Each binary with its own revision's model files (a new key is unknown to the old one).
   # shellcheck disable=SC2086
   (cd "$scratch/tree" && "$old" run ${runs[$k]} --out "$scratch/old$k.h5" >/dev/null)
   # shellcheck disable=SC2086

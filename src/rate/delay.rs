@@ -16,6 +16,11 @@
 //!
 //! At the end of a trial (goal or step limit) [`DelayedDopamine::rest`] delivers what is still
 //! pending: the agent rests, the trace only decays (no new pairs), every δ arrives once.
+//!
+//! With the `rise_decay` trace (SPEC §8; the rate model has it only as the shadow of a spiking
+//! model with that kernel) the delayed δ uses the same α^f p: the decay of p between steps,
+//! without the rise still feeding p from the precursor e meanwhile — exact for the
+//! single-exponential trace only.
 
 use super::update_weights;
 use std::collections::VecDeque;
@@ -70,26 +75,29 @@ impl DelayedDopamine {
     }
 
     /// Apply the δs due at step `step` (after its trace update and its own δ): `w += η δ α^f p`,
-    /// then clear p after a direct reward's δ.
-    pub fn deliver_due(&mut self, step: u64, w: &mut [f64], p: &mut [f64], eta: f64) {
+    /// then clear p (and the rise–decay precursor e, empty without that kernel) after a direct
+    /// reward's δ.
+    pub fn deliver_due(&mut self, step: u64, w: &mut [f64], p: &mut [f64], e: &mut [f64], eta: f64) {
         while let Some(d) = self.pending.front().copied().filter(|d| d.due_step <= step) {
             self.pending.pop_front();
             // α^f is 1 when f = 0, so D = 0 gives η δ p exactly (η · 1 = η).
             update_weights(w, eta * self.alpha_frac, d.delta, p);
             if d.clears_trace {
                 p.iter_mut().for_each(|x| *x = 0.0);
+                e.iter_mut().for_each(|x| *x = 0.0);
             }
         }
     }
 
     /// The rest at the end of a trial whose last step was `step`: every pending δ acts at its
     /// time on the trace of that step decayed without new pairs, `α^(due − step + f) p`.
-    pub fn rest(&mut self, step: u64, w: &mut [f64], p: &mut [f64], eta: f64) {
+    pub fn rest(&mut self, step: u64, w: &mut [f64], p: &mut [f64], e: &mut [f64], eta: f64) {
         while let Some(d) = self.pending.pop_front() {
             let decay = self.alpha.powf((d.due_step - step) as f64 + self.frac);
             update_weights(w, eta * decay, d.delta, p);
             if d.clears_trace {
                 p.iter_mut().for_each(|x| *x = 0.0);
+                e.iter_mut().for_each(|x| *x = 0.0);
             }
         }
     }

@@ -6,6 +6,7 @@
 //! | 1 | `Q_i = Σ_j w_ij r_j` | [`action_values`] |
 //! | 2 | a^o = population-vector angle of Q | [`ActionRing::population_vector`] |
 //! | 4–5 | `p_ij ← α p_ij + ²r_i r_j` | [`update_trace`] |
+//! | 4–5, `rise_decay` | `p ← α p + k(α − α_rise) e`, `e ← α_rise e + ²r r` (SPEC §8) | [`update_trace_rise_decay`] |
 //! | 7 | `δ = R + γ Q(s', a^o(s')) − Q(s, a^x)` | [`td_error`] |
 //! | 8 | `w_ij ← w_ij + η δ p_ij` | [`update_weights`] |
 //!
@@ -36,6 +37,25 @@ pub fn update_trace(p: &mut [f64], alpha: f64, profile: &[f64], r: &[f64]) {
     for (row, &g) in p.chunks_exact_mut(n_pc).zip(profile) {
         for (pij, &rj) in row.iter_mut().zip(r) {
             *pij = alpha * *pij + g * rj;
+        }
+    }
+}
+
+/// The second-order trace of the `rise_decay` tag kernel (SPEC §8): the input enters a
+/// precursor e, which feeds p, `p_ij ← α p_ij + coupling · e_ij`, `e_ij ← α_rise e_ij + ²r_i r_j`,
+/// with `coupling = k (α − α_rise)` from [`crate::config::SpikingConfig::rise_decay_trace`].
+pub fn update_trace_rise_decay(
+    p: &mut [f64],
+    e: &mut [f64],
+    (alpha, alpha_rise, coupling): (f64, f64, f64),
+    profile: &[f64],
+    r: &[f64],
+) {
+    let n_pc = r.len();
+    for ((row_p, row_e), &g) in p.chunks_exact_mut(n_pc).zip(e.chunks_exact_mut(n_pc)).zip(profile) {
+        for ((pij, eij), &rj) in row_p.iter_mut().zip(row_e.iter_mut()).zip(r) {
+            *pij = alpha * *pij + coupling * *eij;
+            *eij = alpha_rise * *eij + g * rj;
         }
     }
 }
@@ -76,6 +96,10 @@ pub struct RateAgent {
     w: Vec<f64>,
     /// Eligibility trace p_ij, same layout.
     p: Vec<f64>,
+    /// `rise_decay` kernel (read from `[spiking]`, so shadow mode follows the spiking model):
+    /// (α_rise, coupling) and the precursor e, same layout as p.
+    rise: Option<(f64, f64)>,
+    e: Vec<f64>,
     /// Place-cell rates ¹r^PC at the current position.
     r: Vec<f64>,
     /// Action values Q_i at the current position.
@@ -101,8 +125,11 @@ impl RateAgent {
         let place = PlaceCells::new(&cfg.place_cells, cfg.task.arena_cm, &mut layout);
         let ring = ActionRing::new(cfg.action_cells.n_ac, cfg.action_cells.sigma_ac_deg);
         let n = ring.len() * place.len();
+        let rise = cfg.spiking.as_ref().and_then(|s| s.rise_decay_trace(cfg.learning.tau_c_ms, cfg.theta.cycle_ms()));
         let alpha = cfg.learning.alpha(cfg.theta.cycle_ms());
         Self {
+            e: if rise.is_some() { vec![0.0; n] } else { Vec::new() },
+            rise,
             delayed: DelayedDopamine::new(cfg.learning.dopamine_delay_ms, cfg.theta.cycle_ms(), alpha),
             step: 0,
             alpha,
@@ -165,6 +192,7 @@ impl Agent for RateAgent {
     fn begin_trial(&mut self, _trial: usize, _record_spikes: bool, rec: &mut dyn Recorder) {
         self.end_trial(rec);
         self.p.iter_mut().for_each(|x| *x = 0.0);
+        self.e.iter_mut().for_each(|x| *x = 0.0);
         self.scratch_r_at = None;
     }
 
@@ -181,7 +209,13 @@ impl Agent for RateAgent {
     fn act(&mut self, a_x: f64, _rec: &mut dyn Recorder) {
         self.q_taken = self.ring.interpolate(&self.q, a_x);
         self.ring.profile_into(a_x, &mut self.profile);
-        update_trace(&mut self.p, self.alpha, &self.profile, &self.r);
+        match self.rise {
+            None => update_trace(&mut self.p, self.alpha, &self.profile, &self.r),
+            Some((alpha_rise, coupling)) => {
+                let a = (self.alpha, alpha_rise, coupling);
+                update_trace_rise_decay(&mut self.p, &mut self.e, a, &self.profile, &self.r)
+            }
+        }
     }
 
     fn learn(&mut self, outcome: &Outcome, _rec: &mut dyn Recorder) -> f64 {
@@ -196,16 +230,16 @@ impl Agent for RateAgent {
             Some(greedy_value(&self.ring, &self.scratch_q))
         };
         let delta = td_error(outcome.reward, self.gamma, q_next, self.q_taken);
-        // `w ← w + η δ p`, then p cleared after a direct reward: now (D = 0) or D later.
+        // `w ← w + η δ p`, then p (and e) cleared after a direct reward: now (D = 0) or D later.
         self.delayed.push(self.step, delta, outcome.direct_reward);
-        self.delayed.deliver_due(self.step, &mut self.w, &mut self.p, self.eta);
+        self.delayed.deliver_due(self.step, &mut self.w, &mut self.p, &mut self.e, self.eta);
         self.step += 1;
         delta
     }
 
     fn end_trial(&mut self, _rec: &mut dyn Recorder) {
         if !self.delayed.is_empty() {
-            self.delayed.rest(self.step - 1, &mut self.w, &mut self.p, self.eta);
+            self.delayed.rest(self.step - 1, &mut self.w, &mut self.p, &mut self.e, self.eta);
         }
     }
 
@@ -285,5 +319,52 @@ mod tests {
         let step = Outcome { position: [55.0, 60.0], reward: 0.0, terminal: false, direct_reward: false };
         let delta = agent.learn(&step, &mut rec);
         assert!((delta - (0.9 * q_next - q_taken)).abs() < 1e-12 && delta > 0.0);
+    }
+
+    /// The rise–decay trace: one unit of input gives p_n = k (α^n − α_rise^n), the spiking
+    /// kernel sampled once per cycle (SPEC §8).
+    #[test]
+    fn rise_decay_trace_samples_the_kernel() {
+        let (tc, tr, cycle) = (1000.0f64, 300.0f64, 100.0f64);
+        let (alpha, alpha_r) = ((-cycle / tc).exp(), (-cycle / tr).exp());
+        let k = tc / (tc - tr);
+        let coupling = k * (alpha - alpha_r);
+        let (mut p, mut e) = (vec![0.0], vec![0.0]);
+        update_trace_rise_decay(&mut p, &mut e, (alpha, alpha_r, coupling), &[1.0], &[1.0]);
+        assert_eq!(p[0], 0.0);
+        for n in 1..40 {
+            update_trace_rise_decay(&mut p, &mut e, (alpha, alpha_r, coupling), &[0.0], &[0.0]);
+            let want = k * (alpha.powi(n) - alpha_r.powi(n));
+            assert!((p[0] - want).abs() < 1e-12, "n = {n}: {} vs {want}", p[0]);
+        }
+    }
+
+    /// A spiking model with the rise–decay kernel gives its rate twin (shadow mode) the
+    /// second-order trace: after one step the input sits in the precursor, p is still 0, and
+    /// one step later p = k (α − α_rise) ²r r.
+    #[test]
+    fn shadow_rate_model_follows_the_spiking_kernel() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/models/spiking.toml");
+        let set = ["spiking.tag_kernel=rise_decay".to_string()];
+        let cfg = ModelConfig::load(std::path::Path::new(path), &set).unwrap();
+        let mut agent = RateAgent::new(&cfg, RunId::new(1, 0));
+        let mut rec = crate::record::NullRecorder;
+        agent.begin_trial(1, false, &mut rec);
+        agent.evaluate([40.0, 40.0], &mut rec);
+        agent.act(0.0, &mut rec);
+        assert!(agent.trace().iter().all(|&p| p == 0.0), "rise_decay: the input is in e, not yet in p");
+        let step = Outcome { position: [45.0, 40.0], reward: 0.0, terminal: false, direct_reward: false };
+        agent.learn(&step, &mut rec);
+        let first: Vec<f64> = agent.e.clone();
+        agent.evaluate([45.0, 40.0], &mut rec);
+        agent.act(0.0, &mut rec);
+        let (alpha_rise, coupling) =
+            cfg.spiking.as_ref().unwrap().rise_decay_trace(cfg.learning.tau_c_ms, 100.0).unwrap();
+        assert!(alpha_rise > 0.0 && coupling > 0.0);
+        let n = agent.trace().iter().filter(|&&p| p > 0.0).count();
+        assert!(n > 0);
+        for (p, e) in agent.trace().iter().zip(&first) {
+            assert!((p - coupling * e).abs() <= 1e-15, "{p} vs {}", coupling * e);
+        }
     }
 }

@@ -5,13 +5,14 @@
 //! | module | what lives there |
 //! |---|---|
 //! | [`lif`] | LIF action cells: exact integration, f–I curve and its inverse |
-//! | [`poisson`] | place-cell Poisson trains, drawn exactly |
-//! | [`ring`] | lateral ring weights and the cue drive of the generalisation bump |
+//! | [`poisson`] | place-cell Poisson trains, drawn exactly; the action cells' background input |
+//! | [`ring`] | lateral ring (Mexican hat) and the drive of the generalisation phase: the cue that selects where the ring's bump forms, or the imposed profile |
 //! | [`plasticity`] | PC→AC weights, STDP tags (the trace), dopamine (δ̂), κ |
 //! | [`dopamine_delay`] | dopamine scheduled D after δ̂ (reward delay, SPEC §9) |
 //! | [`readout`] | Q̂ from evaluation-phase counts |
 //! | [`network`] | one phase of the theta cycle, step by step |
 //! | [`agent`] | [`SpikingAgent`]: the theta cycle as an [`crate::agent::Agent`] |
+//! | [`monitor`] | synapse monitors: tag and weight of chosen synapses at phase boundaries |
 
 //!
 //! SPEC §4's list of what a spiking implementation needs, and where each lives (all options of
@@ -26,6 +27,10 @@
 //!   `pc_current_in_generalisation`; tags grow only in that phase ([`network::Phase`]);
 //! - η_s = η/κ with κ analytic ([`plasticity::StdpParams::expected_tag_per_unit`]), checked
 //!   against simulated tags in `tests/spiking_kappa.rs`: `eta_from_kappa`;
+//! - the bump made by the ring (an attractor; weak broad cue, theta reset): `generalisation`,
+//!   `ring_*`, `cue_*`; the imposed profile as `generalisation = "imposed"` ([`ring`]);
+//! - background input so counts are noisy rate estimates, not a quantiser: `background_*`
+//!   ([`poisson::Background`]); the analytic read-out control `readout = "analytic"`;
 //! - signed weights in rate-model units (mapping in [`agent`]); dopamine pulse or decaying
 //!   (`dopamine`, `tau_d_ms`); τ_c = 0 gives tags that hold only the current cycle.
 
@@ -85,6 +90,7 @@ pub fn avx2_enabled() -> bool {
 pub mod agent;
 pub mod dopamine_delay;
 pub mod lif;
+pub mod monitor;
 pub mod network;
 pub mod plasticity;
 pub mod poisson;

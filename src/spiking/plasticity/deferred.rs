@@ -61,8 +61,17 @@ pub(super) struct Matrices<'a> {
 /// `s · xb` to its segment, and a pulse adds `k · ĉ^{(m)}` to the block's weights (when `w` is
 /// given). The operations of the eager update, per synapse in the same order.
 #[inline(always)]
-pub(super) fn replay_block(codes: &[u32], vals: &[f64], m: &mut Matrices, j0: usize, j1: usize, xb: &mut [f64]) {
+/// Returns the (tag, weight) element updates it made, for [`super::SynapseOps`].
+pub(super) fn replay_block(
+    codes: &[u32],
+    vals: &[f64],
+    m: &mut Matrices,
+    j0: usize,
+    j1: usize,
+    xb: &mut [f64],
+) -> (u64, u64) {
     let (ld, n_post) = (m.ld, m.n_post);
+    let (mut tags, mut weights) = (0u64, 0u64);
     for (&code, &v) in codes.iter().zip(vals) {
         if code & PRE != 0 {
             let j = (code & !PRE) as usize;
@@ -73,12 +82,15 @@ pub(super) fn replay_block(codes: &[u32], vals: &[f64], m: &mut Matrices, j0: us
             if let Some(w) = m.w.as_deref_mut() {
                 let c0 = (pulse_code(0) - code) as usize * n_post * ld;
                 axpy_transposed(v, &m.tag[c0..c0 + n_post * ld], w, n_post, ld, j0, j1);
+                weights += (n_post * (j1 - j0)) as u64;
             }
         } else {
             let r = code as usize;
             axpy_impl(v, xb, &mut m.tag[r * ld + j0..r * ld + j1]);
+            tags += (j1 - j0) as u64;
         }
     }
+    (tags, weights)
 }
 
 /// The log and, per block of place cells, how far it has been applied.
@@ -168,17 +180,20 @@ impl Deferred {
 
     /// Bring block b up to date with the log (`pre_now`: the current scaled pre traces, which
     /// the replay must reproduce).
+    /// Returns the (tag, weight) element updates the replay made.
     #[inline(always)]
-    pub fn sync_block(&mut self, b: usize, m: &mut Matrices, pre_now: &[f64]) {
+    pub fn sync_block(&mut self, b: usize, m: &mut Matrices, pre_now: &[f64]) -> (u64, u64) {
         let from = self.done[b] as usize;
         let to = self.codes.len();
         if from < to {
             let (j0, j1) = self.range(b);
             let xb = &mut self.xc[j0..j1];
-            replay_block(&self.codes[from..to], &self.vals[from..to], m, j0, j1, xb);
+            let done = replay_block(&self.codes[from..to], &self.vals[from..to], m, j0, j1, xb);
             debug_assert_eq!(xb, &pre_now[j0..j1]);
             self.done[b] = to as u32;
+            return done;
         }
+        (0, 0)
     }
 
     /// Forget the (fully applied) log.
@@ -196,7 +211,8 @@ impl Deferred {
             let (j0, j1) = self.range(b);
             let from = self.done[b] as usize;
             let mut xb = self.xc[j0..j1].to_vec();
-            replay_block(&self.codes[from..], &self.vals[from..], m, j0, j1, &mut xb);
+            // A view on copies: not counted as work on the synapses.
+            let _ = replay_block(&self.codes[from..], &self.vals[from..], m, j0, j1, &mut xb);
         }
     }
 
@@ -222,6 +238,8 @@ mod tests {
             kernel: TagKernel::Exponential,
             dopamine,
             tau_d_ms: 200.0,
+            dopamine_baseline: 0.0,
+            weight_bounds: None,
         }
     }
 

@@ -29,4 +29,4 @@ pub mod synapses;
 pub use crate::config::spiking::DopamineMode;
 pub use rule::{Component, Components, Dopamine, ExpTrace, StdpParams, TagKernel, REBASE_EXPONENT};
 pub use simd::axpy;
-pub use synapses::PlasticSynapses;
+pub use synapses::{PlasticSynapses, SynapseOps};
