@@ -9,10 +9,10 @@ use std::path::PathBuf;
 #[derive(Args, Debug)]
 pub struct BenchArgs {
     /// Simulated seconds.
-    #[arg(long, default_value_t = BenchConfig::default().seconds)]
+    #[arg(long, default_value_t = BenchConfig::default().seconds, allow_negative_numbers = true, value_parser = super::args::positive)]
     pub seconds: f64,
     /// Multiply N_PC and N_AC by K.
-    #[arg(long, default_value_t = 1.0, value_name = "K")]
+    #[arg(long, default_value_t = 1.0, value_name = "K", allow_negative_numbers = true, value_parser = super::args::positive)]
     pub scale: f64,
     /// Print one JSON object instead of text.
     #[arg(long)]
@@ -21,12 +21,12 @@ pub struct BenchArgs {
     /// copy of models/spiking.toml).
     #[arg(long)]
     pub model: Option<PathBuf>,
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = super::args::index)]
     pub seed: u64,
     /// Run the workload this many times (the same work each time) and report the run with the
     /// median wall time: a 20 s workload takes only ~20 ms, so one run is at the mercy of the
     /// machine's other load.
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 5, allow_negative_numbers = true, value_parser = super::args::count)]
     pub repeat: usize,
 }
 
@@ -36,6 +36,16 @@ pub fn run(a: BenchArgs) -> Result<()> {
         None => ModelConfig::from_toml_str(bench::DEFAULT_MODEL, &[])?,
     };
     let cfg = BenchConfig { seconds: a.seconds, scale: a.scale, seed: a.seed, ..BenchConfig::default() };
+    // The sizes bench::run derives from --scale, checked before it allocates them.
+    let side = ((cfg.n_pc_per_side as f64) * cfg.scale.sqrt()).round().max(1.0);
+    let n_ac = ((cfg.n_ac as f64) * cfg.scale).round().max(3.0);
+    let dt_ms = model.spiking.as_ref().map_or(0.1, |s| s.dt_ms);
+    crate::config::budget::check_network(
+        side * side,
+        n_ac,
+        cfg.seconds * 1000.0 / dt_ms,
+        &format!("--scale {} and --seconds {}", a.scale, a.seconds),
+    )?;
     anyhow::ensure!(a.repeat >= 1, "--repeat {} is out of range: allowed ≥ 1", a.repeat);
     let mut reports = (0..a.repeat).map(|_| bench::run(&cfg, &model)).collect::<Result<Vec<_>>>()?;
     reports.sort_by(|x, y| x.wall_s.total_cmp(&y.wall_s));

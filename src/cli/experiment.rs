@@ -3,7 +3,8 @@
 
 use crate::experiment::config::CliOverrides;
 use crate::experiment::merge::merge;
-use crate::experiment::{run_plan, Experiment, Plan, RunOptions, Shard};
+use crate::experiment::runner::check_budget;
+use crate::experiment::{run_plan_locked, DirLock, Experiment, Plan, RunOptions, Shard};
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
@@ -19,7 +20,7 @@ pub struct ExperimentArgs {
     #[arg(long)]
     pub out: PathBuf,
     /// Runs in parallel (default: $SLURM_CPUS_PER_TASK, else the number of CPUs).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = super::args::count)]
     pub jobs: Option<usize>,
     /// Run only slice I of N (0-based, round robin over the plan). Default: from
     /// SLURM_ARRAY_TASK_ID / SLURM_ARRAY_TASK_COUNT when set (submit with --array=0-(N-1)).
@@ -29,10 +30,10 @@ pub struct ExperimentArgs {
     #[arg(long)]
     pub resume: bool,
     /// Override the experiment's number of seeds (replicates).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = super::args::count)]
     pub seeds: Option<usize>,
     /// Override the experiment's number of trials per run.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = super::args::count)]
     pub trials: Option<usize>,
     /// Run only this model of the experiment (by name, e.g. `rate`; repeatable).
     #[arg(long = "model", value_name = "NAME")]
@@ -57,7 +58,12 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
     let jobs = a.jobs.unwrap_or_else(default_jobs);
     anyhow::ensure!(jobs >= 1, "--jobs {jobs} is out of range: allowed ≥ 1");
     let opts = RunOptions { dir: a.out.clone(), jobs, shard, resume: a.resume, progress: true };
-    let report = run_plan(&plan, &opts)?;
+    // Refuse an over-large run before the output folder is created; then lock the folder for
+    // the runs and the summary.
+    let slice: Vec<_> = plan.shard(shard).collect();
+    check_budget(&plan, &slice, jobs.min(slice.len().max(1)))?;
+    let lock = DirLock::acquire(&opts.dir, shard)?;
+    let report = run_plan_locked(&plan, &opts, &lock)?;
     println!(
         "{}: shard {}/{}: {} runs in the slice, {} already finished, {} run in {:.1} s with {} jobs",
         plan.experiment.file.name,

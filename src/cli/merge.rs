@@ -21,6 +21,7 @@ pub struct CompareArgs {
 
 pub fn run(a: MergeArgs) -> Result<()> {
     let plan = load_plan(&a.dir)?;
+    let _lock = crate::experiment::DirLock::acquire(&a.dir, crate::experiment::Shard::ALL)?;
     let summary = merge(&plan, &a.dir)?;
     print!("{}", summary.table());
     println!("wrote {}", a.dir.join(crate::experiment::summary::SUMMARY_FILE).display());

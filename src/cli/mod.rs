@@ -1,5 +1,6 @@
 //! The command line: one subcommand per file.
 
+pub mod args;
 pub mod bench;
 pub mod experiment;
 pub mod merge;

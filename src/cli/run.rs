@@ -17,13 +17,13 @@ pub struct RunArgs {
     /// Model file (models/*.toml).
     pub model: PathBuf,
     /// Seed of the run's random streams.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = super::args::index)]
     pub seed: u64,
     /// Replicate index: with the seed it names the run's streams (an experiment's run index).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = super::args::index)]
     pub run_index: u64,
     /// Number of trials.
-    #[arg(long, default_value_t = 50)]
+    #[arg(long, default_value_t = 50, allow_negative_numbers = true, value_parser = super::args::count)]
     pub trials: usize,
     /// Run file to write.
     #[arg(long, default_value = "results/run.h5")]
@@ -63,6 +63,13 @@ pub fn run(a: RunArgs) -> Result<()> {
         apply_record_spikes(&mut cfg, spec)?;
     }
     anyhow::ensure!(a.trials >= 1, "--trials {} is out of range: allowed ≥ 1", a.trials);
+    anyhow::ensure!(
+        !(a.shadow && cfg.model.kind != ModelKind::Spiking),
+        "--shadow runs the rate model alongside a spiking model; {} is a {} model",
+        a.model.display(),
+        cfg.kind_name()
+    );
+    crate::config::budget::check(&cfg, a.trials, a.shadow, 1).map_err(|e| e.in_file(&a.model))?;
     let mut file = RunFile::create(&a.out, &cfg, a.seed, a.run_index)?;
     let bar = ProgressBar::new(a.trials as u64);
     bar.set_style(
@@ -72,18 +79,23 @@ pub fn run(a: RunArgs) -> Result<()> {
     let run_id = RunId::new(a.seed, a.run_index);
     let progress = |k: usize| bar.set_position(k as u64);
     let summary = if a.shadow {
-        anyhow::ensure!(
-            cfg.model.kind == ModelKind::Spiking,
-            "--shadow runs the rate model alongside a spiking model; {} is a {} model",
-            a.model.display(),
-            cfg.kind_name()
-        );
         let mut agent = ShadowAgent::new(&cfg, run_id);
-        run_trials(&cfg, run_id, a.trials, &mut agent, &mut file, progress)
+        run_trials(&cfg, run_id, a.trials, &mut agent, &mut file, progress).into_result()
     } else {
-        run_model(&cfg, run_id, a.trials, &mut file, progress)?
+        run_model(&cfg, run_id, a.trials, &mut file, progress)
     };
     bar.finish_and_clear();
+    let summary = match summary {
+        Ok(s) => s,
+        Err(e) => {
+            let tmp = file.abandon();
+            return Err(e.context(format!(
+                "{}: no run file written; what was recorded is in {}",
+                a.out.display(),
+                tmp.display()
+            )));
+        }
+    };
     let wall = t0.elapsed().as_secs_f64();
     let path = file.finish()?;
     println!("{} model, seed {}, {} trials in {:.2} s", cfg.kind_name(), a.seed, a.trials, wall);

@@ -33,6 +33,9 @@ pub fn run(a: ValidateArgs) -> Result<bool> {
         a.model.display()
     );
     let plan = if a.quick { ValidationPlan::quick() } else { ValidationPlan::full() };
+    let trials = plan.v1_trials.max(plan.v2_training_trials).max(plan.v4_trials);
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    crate::config::budget::check(&cfg, trials, true, threads).map_err(|e| e.in_file(&a.model))?;
     let t0 = Instant::now();
     let (report, series) = validate(&cfg, &plan, |stage| eprintln!("[{:6.1} s] {stage}", t0.elapsed().as_secs_f64()));
     println!(

@@ -5,11 +5,12 @@
 //! Every parameter of the model lives here with its unit in its name; no equation elsewhere in
 //! the crate hides a number of its own.
 
+pub mod budget;
 mod error;
 mod overrides;
 pub mod spiking;
 
-pub use error::{check, ConfigError};
+pub use error::{check, check_allowing_inf, fmt_num, reject_non_finite, ConfigError, INFINITE_ALLOWED};
 pub use overrides::apply_override;
 pub use spiking::SpikingConfig;
 
@@ -182,6 +183,7 @@ impl ModelConfig {
         for o in overrides {
             apply_override(&mut value, o)?;
         }
+        reject_non_finite(&value)?;
         let cfg: ModelConfig = value.try_into().map_err(|e: toml::de::Error| ConfigError::Parse(e.to_string()))?;
         cfg.validate()?;
         Ok(cfg)

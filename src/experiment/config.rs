@@ -57,6 +57,13 @@ pub const DEFAULT_CRITERION_WINDOW: usize = 5;
 /// windowed mean optimal latency.
 pub const DEFAULT_CRITERION_FACTOR: f64 = 2.0;
 
+/// Most values one axis may have (a range's `steps`): every value is checked against every
+/// model before a run starts, and a plan is held in memory.
+pub const MAX_AXIS_VALUES: usize = 10_000;
+/// Most runs one experiment may plan (models × points × seeds): split a larger sweep into
+/// several experiments.
+pub const MAX_RUNS: usize = 1_000_000;
+
 /// An experiment file as written by hand.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -173,6 +180,12 @@ impl Axis {
                 if v.is_empty() {
                     return Err(ConfigError::out_of_range(&format!("{field}.values"), "[]", "a non-empty list"));
                 }
+                check(
+                    &format!("{field}.values"),
+                    v.len() as f64,
+                    v.len() <= MAX_AXIS_VALUES,
+                    &format!("at most {MAX_AXIS_VALUES} values"),
+                )?;
                 for x in v {
                     if x.is_table() || x.is_array() {
                         return Err(ConfigError::out_of_range(
@@ -186,6 +199,12 @@ impl Axis {
             }
             (None, (Some(from), Some(to), Some(steps))) => {
                 check(&format!("{field}.steps"), steps as f64, steps >= 2, "≥ 2")?;
+                check(
+                    &format!("{field}.steps"),
+                    steps as f64,
+                    steps <= MAX_AXIS_VALUES,
+                    &format!("≤ {MAX_AXIS_VALUES} (values per axis)"),
+                )?;
                 let scale = self.scale.unwrap_or(Scale::Linear);
                 if scale == Scale::Log {
                     check(
@@ -284,8 +303,7 @@ impl Experiment {
     /// `only` keeps just the named models (all when empty), before their files are read.
     pub fn load(path: &Path, cli: &CliOverrides) -> Result<Self, ConfigError> {
         let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Io(format!("{}: {e}", path.display())))?;
-        let mut file: ExperimentFile =
-            toml::from_str(&text).map_err(|e| ConfigError::Parse(e.to_string()).in_file(path))?;
+        let mut file = parse_experiment(&text).map_err(|e| e.in_file(path))?;
         if file.name.is_empty() {
             file.name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
         }
@@ -310,8 +328,7 @@ impl Experiment {
 
     /// Parse a resolved experiment (the `experiment.toml` of an output folder).
     pub fn from_resolved_str(text: &str) -> Result<Self, ConfigError> {
-        let file: ExperimentFile = toml::from_str(text).map_err(|e| ConfigError::Parse(e.to_string()))?;
-        Self::resolve(file, Path::new("."))
+        Self::resolve(parse_experiment(text)?, Path::new("."))
     }
 
     /// Resolve model entries (reading model files relative to `root`) and validate.
@@ -393,12 +410,22 @@ impl Experiment {
                 ));
             }
         }
+        let mut runs = (f.models.len() as f64) * f.seeds as f64;
         for (i, a) in f.axis.iter().enumerate() {
             if f.axis[..i].iter().any(|b| b.key == a.key) {
                 return Err(ConfigError::out_of_range("axis.key", &a.key, "each key on one axis only"));
             }
-            a.points()?;
+            runs *= a.points()?.len() as f64;
         }
+        check(
+            "seeds",
+            f.seeds as f64,
+            runs <= MAX_RUNS as f64,
+            &format!(
+                "at most {MAX_RUNS} runs per experiment (models × axis points × seeds = {}); split the sweep",
+                crate::config::fmt_num(runs)
+            ),
+        )?;
         // Every model must accept every fixed override and every axis value: a typo in a key
         // is an error here, before any run starts.
         for m in &self.models {
@@ -447,6 +474,16 @@ impl Experiment {
     pub fn to_toml_string(&self) -> String {
         toml::to_string(&self.file).expect("a resolved experiment serialises")
     }
+}
+
+/// Parse experiment text: TOML syntax, then the refusal of NaN/±inf anywhere in it (the same
+/// deserialisation-level rule as model files), then the structs.
+fn parse_experiment(text: &str) -> Result<ExperimentFile, ConfigError> {
+    let doc: toml::Table = toml::from_str(text).map_err(|e| ConfigError::Parse(e.to_string()))?;
+    let doc = toml::Value::Table(doc);
+    crate::config::reject_non_finite(&doc)?;
+    // Re-read from the text (not `doc.try_into()`), so that type errors keep their line and key.
+    toml::from_str(text).map_err(|e| ConfigError::Parse(e.to_string()))
 }
 
 /// The repository root for an experiment file: the parent of the folder that holds it.

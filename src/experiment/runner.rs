@@ -15,13 +15,23 @@
 //! of its own runs is there yet. With `--resume`, a run whose final file exists and reads back
 //! with the planned model, seed, run index and trial count is skipped; every other run of the
 //! slice is (re)done.
+//!
+//! Two commands into one folder: a command that covers the whole plan (`experiment` without
+//! `--shard`, `merge`) holds an exclusive lock on `DIR/.spikenav.lock`; a shard holds it shared
+//! and, exclusively, `DIR/.spikenav.shard-I-of-N.lock`. A second command that would collide
+//! (the same sweep started twice, `--resume` while it runs, the same shard twice, `merge` while
+//! a shard runs) refuses at once with a message; distinct shards of one array run side by side.
+//! The locks are `flock`s, released by the kernel when a process ends however it ends, so a
+//! killed sweep leaves no stale lock. Shards of *different* layouts (`--shard 0/2` beside
+//! `--shard 0/3`) are not kept apart; if they meet on a run, HDF5's own file lock makes the
+//! second writer fail rather than corrupt the file.
 
 use super::config::Experiment;
 use super::plan::{Plan, PlannedRun, Shard, RUNS_DIR};
 use super::summary::read_run;
 use crate::record::RunFile;
 use crate::simulation::run_model;
-use anyhow::{bail, Context, Result};
+use anyhow::{anyhow, bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use std::io::IsTerminal;
@@ -65,8 +75,81 @@ pub fn stored_experiment(dir: &Path) -> Result<Option<Experiment>> {
     Ok(Some(Experiment::from_resolved_str(&text).map_err(|e| e.in_file(&path))?))
 }
 
+/// Prefix of the lock files in `DIR` (see the module docs); they do not count as contents.
+pub const LOCK_PREFIX: &str = ".spikenav.";
+
 fn is_non_empty_dir(dir: &Path) -> Result<bool> {
-    Ok(dir.exists() && std::fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))?.next().is_some())
+    if !dir.exists() {
+        return Ok(false);
+    }
+    for entry in std::fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))? {
+        let name = entry?.file_name();
+        let name = name.to_string_lossy();
+        if !(name.starts_with(LOCK_PREFIX) && name.ends_with(".lock")) {
+            return Ok(true);
+        }
+    }
+    Ok(false)
+}
+
+/// The locks a command holds on its output folder while it works in it (module docs).
+#[derive(Debug)]
+pub struct DirLock {
+    _files: Vec<std::fs::File>,
+}
+
+impl DirLock {
+    /// Lock `dir` (created if missing) for a command on `shard`: exclusive for the whole plan,
+    /// shared plus the shard's own exclusive lock for a shard. Never waits: an error naming the
+    /// folder when another command holds it.
+    pub fn acquire(dir: &Path, shard: Shard) -> Result<Self> {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        let open = |name: &str| {
+            let path = dir.join(name);
+            std::fs::OpenOptions::new()
+                .create(true)
+                .truncate(false)
+                .write(true)
+                .open(&path)
+                .with_context(|| format!("creating the lock file {}", path.display()))
+        };
+        let busy = |what: &str| {
+            anyhow!(
+                "{} is in use: {what} is running into it (lock {}). Two sweeps into one folder would write \
+                 the same run files; wait for it to finish (then --resume), or use another --out",
+                dir.display(),
+                dir.join(format!("{LOCK_PREFIX}lock")).display()
+            )
+        };
+        let folder = open(&format!("{LOCK_PREFIX}lock"))?;
+        if shard.is_whole_plan() {
+            folder.try_lock().map_err(|_| busy("another spikenav command (an experiment, a shard or a merge)"))?;
+            return Ok(Self { _files: vec![folder] });
+        }
+        folder
+            .try_lock_shared()
+            .map_err(|_| busy("a spikenav command on the whole plan (an experiment or a merge)"))?;
+        let own = open(&format!("{LOCK_PREFIX}shard-{}-of-{}.lock", shard.index, shard.count))?;
+        own.try_lock().map_err(|_| busy(&format!("shard {}/{} (started twice?)", shard.index, shard.count)))?;
+        Ok(Self { _files: vec![folder, own] })
+    }
+}
+
+/// Refuse the slice before anything is written when one of its runs would not fit in memory
+/// (`concurrent` runs at once) or would exceed a work ceiling ([`crate::config::budget`]).
+pub fn check_budget(plan: &Plan, slice: &[&PlannedRun], concurrent: usize) -> Result<()> {
+    let mut seen = Vec::new();
+    for r in slice {
+        if seen.contains(&(r.model, r.point)) {
+            continue;
+        }
+        seen.push((r.model, r.point));
+        let cfg = plan.config(r)?;
+        crate::config::budget::check(&cfg, plan.experiment.file.trials, false, concurrent).map_err(|e| {
+            anyhow!("model `{}` at {}: {e}", plan.experiment.models[r.model].name, plan.point_label(r.point))
+        })?;
+    }
+    Ok(())
 }
 
 /// Check `DIR` against the plan (see the module docs) and store the experiment in it.
@@ -137,17 +220,29 @@ fn run_one(plan: &Plan, run: &PlannedRun, dir: &Path, bar: &ProgressBar) -> Resu
     let cfg = plan.config(run)?;
     let path = run.path(dir);
     let mut file = RunFile::create(&path, &cfg, run.run_id.seed, run.run_id.run_index)?;
-    run_model(&cfg, run.run_id, plan.experiment.file.trials, &mut file, |_| bar.inc(1))
-        .with_context(|| format!("run {}", run.name))?;
+    if let Err(e) = run_model(&cfg, run.run_id, plan.experiment.file.trials, &mut file, |_| bar.inc(1)) {
+        let tmp = file.abandon();
+        return Err(e.context(format!("run {} ({} left unfinished)", run.name, tmp.display())));
+    }
     file.finish()?;
     Ok(())
 }
 
-/// Run the slice `opts.shard` of the plan into `opts.dir` (after [`prepare_dir`]).
+/// Run the slice `opts.shard` of the plan into `opts.dir` (after [`prepare_dir`]), holding the
+/// folder's locks meanwhile.
 pub fn run_plan(plan: &Plan, opts: &RunOptions) -> Result<RunReport> {
+    let slice: Vec<&PlannedRun> = plan.shard(opts.shard).collect();
+    check_budget(plan, &slice, opts.jobs.max(1).min(slice.len().max(1)))?;
+    let lock = DirLock::acquire(&opts.dir, opts.shard)?;
+    run_plan_locked(plan, opts, &lock)
+}
+
+/// [`run_plan`] for a caller that already holds the folder's locks (e.g. to merge afterwards
+/// without letting another command in between) and has called [`check_budget`].
+pub fn run_plan_locked(plan: &Plan, opts: &RunOptions, _lock: &DirLock) -> Result<RunReport> {
+    let slice: Vec<&PlannedRun> = plan.shard(opts.shard).collect();
     prepare_dir(plan, opts)?;
     let t0 = Instant::now();
-    let slice: Vec<&PlannedRun> = plan.shard(opts.shard).collect();
     let todo: Vec<&PlannedRun> =
         slice.iter().copied().filter(|r| !(opts.resume && is_finished(plan, r, &opts.dir))).collect();
     let trials = plan.experiment.file.trials as u64;

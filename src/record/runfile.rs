@@ -158,12 +158,25 @@ impl RunFile {
         if let Some(e) = self.error.take() {
             return Err(e.context(format!("writing {}", self.tmp.display())));
         }
-        self.write_tables()?;
-        self.file.flush()?;
+        let tmp = self.tmp.clone();
+        let writing = || format!("writing {} (the file keeps its temporary name)", tmp.display());
+        self.write_tables().with_context(writing)?;
+        self.file.flush().with_context(writing)?;
         let RunFile { file, tmp, path, .. } = self;
-        file.close()?;
+        file.close().with_context(|| format!("closing {} (the file keeps its temporary name)", tmp.display()))?;
         std::fs::rename(&tmp, &path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
         Ok(path)
+    }
+
+    /// Give up on a run that failed (diverged, or its simulation returned an error): write what
+    /// was recorded so far into the temporary file for inspection, close it and leave it under
+    /// its temporary name, which `--resume` and `merge` never take for a finished run. Returns
+    /// the temporary path.
+    pub fn abandon(mut self) -> PathBuf {
+        let _ = self.write_tables().and_then(|()| Ok(self.file.flush()?));
+        let RunFile { file, tmp, .. } = self;
+        let _ = file.close();
+        tmp
     }
 
     fn write_tables(&mut self) -> Result<()> {

@@ -1,11 +1,18 @@
 //! The trial loop (SPEC §1): random start outside the goal, ε-greedy steps until the goal or
 //! the step limit, the ε cycle and the agent's trace restarted with each trial. It drives any
 //! [`Agent`] and reports to any [`Recorder`].
+//!
+//! Divergence: a learning rate or trace too large for the rewards makes weights, tags, Q and δ
+//! grow without bound until they are inf or NaN, and from then on the run is noise that looks
+//! like data. The loop checks δ and the greedy direction (which Q̂ enters) at every step — two
+//! comparisons — and the weights (which tags enter through every dopamine pulse) once per
+//! trial, and stops at the first non-finite value with [`Divergence`]; nothing after it is
+//! simulated, the final map and weights are not recorded, so a run file cannot be finished.
 
 use super::{Arena, NavigationMap};
 use crate::agent::{Agent, Outcome};
 use crate::cells::EpsilonSchedule;
-use crate::config::ModelConfig;
+use crate::config::{fmt_num as n, ModelConfig};
 use crate::record::{Recorder, StepRecord, TrialRecord};
 use crate::rng::{Purpose, RunId};
 use rand::Rng;
@@ -19,6 +26,64 @@ pub struct TrialSummary {
     pub final_map_error_deg: f64,
     /// (trial, map error in deg) for the maps recorded after the trials of `recording.map_trials`.
     pub map_errors_deg: Vec<(usize, f64)>,
+    /// Set when the run stopped early because a learned quantity became non-finite.
+    pub diverged: Option<Divergence>,
+}
+
+impl TrialSummary {
+    /// The summary, or the divergence as an error.
+    pub fn into_result(self) -> anyhow::Result<Self> {
+        match self.diverged {
+            Some(d) => Err(anyhow::anyhow!("{d}")),
+            None => Ok(self),
+        }
+    }
+}
+
+/// Where a run diverged and the parameters that usually cause it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Divergence {
+    /// Trial (1-based) and step within it (1-based) where the non-finite value was seen.
+    pub trial: usize,
+    pub step: usize,
+    /// Which quantity, e.g. `δ = NaN`.
+    pub what: String,
+    /// `key = value` of the parameters that usually make a run diverge.
+    pub suspects: String,
+}
+
+impl std::fmt::Display for Divergence {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "the run diverged: {} at step {} of trial {} (weights, tags, Q or δ became non-finite; the run was \
+             stopped there and its file left unfinished). This usually means a learning rate, trace or gain too \
+             large for the rewards: {}",
+            self.what, self.step, self.trial, self.suspects
+        )
+    }
+}
+
+/// The parameters that usually drive a divergence (η, τ_c, the rewards, the spiking gains).
+fn suspects(cfg: &ModelConfig) -> String {
+    let (l, t) = (&cfg.learning, &cfg.task);
+    let mut s = format!(
+        "learning.eta = {}, learning.tau_c_ms = {}, learning.gamma = {}, task.reward_goal = {}, task.reward_wall = {}",
+        n(l.eta),
+        n(l.tau_c_ms),
+        n(l.gamma),
+        n(t.reward_goal),
+        n(t.reward_wall)
+    );
+    if let Some(sp) = &cfg.spiking {
+        s.push_str(&format!(
+            ", spiking.gain_hz_per_q = {}, spiking.a_plus = {}, spiking.tau_m_ms = {}",
+            n(sp.gain_hz_per_q),
+            n(sp.a_plus),
+            n(sp.tau_m_ms)
+        ));
+    }
+    s
 }
 
 /// Run `n_trials` trials of `agent` on the task of `cfg`, with the random streams of `run`.
@@ -38,8 +103,9 @@ pub fn run_trials(
     let max_steps = cfg.task.max_steps;
     let mut trials = Vec::with_capacity(n_trials);
     let mut map_errors = Vec::new();
+    let mut diverged = None;
 
-    for trial in 1..=n_trials {
+    'trials: for trial in 1..=n_trials {
         let start = arena.random_start(&mut starts);
         agent.begin_trial(trial, cfg.recording.records_spikes(trial), rec);
         schedule.reset();
@@ -60,6 +126,17 @@ pub fn run_trials(
                 direct_reward: mv.reached_goal || mv.hit_wall,
             };
             let delta = agent.learn(&outcome, rec);
+            let bad = if !delta.is_finite() {
+                Some(format!("δ = {delta}"))
+            } else if greedy.is_some_and(|g| !g.is_finite()) {
+                Some("the greedy direction a^o (from Q̂) = NaN".to_string())
+            } else {
+                None
+            };
+            if let Some(what) = bad {
+                diverged = Some(Divergence { trial, step: steps, what, suspects: suspects(cfg) });
+                break 'trials;
+            }
             rec.step(&StepRecord {
                 trial: trial as u32,
                 position_cm: pos,
@@ -86,6 +163,11 @@ pub fn run_trials(
         };
         rec.trial(&record);
         trials.push(record);
+        if let Some(x) = agent.weights().data.iter().find(|w| !w.is_finite()) {
+            let what = format!("a weight w_ij = {x} (checked at the end of each trial)");
+            diverged = Some(Divergence { trial, step: steps, what, suspects: suspects(cfg) });
+            break;
+        }
         if cfg.recording.map_trials.contains(&trial) {
             let map = NavigationMap::compute(&arena, cfg.navigation_map.n_per_side, |p| agent.greedy_direction(p));
             map_errors.push((trial, map.error_deg(&arena)));
@@ -93,10 +175,13 @@ pub fn run_trials(
         }
         progress(trial);
     }
+    if diverged.is_some() {
+        return TrialSummary { trials, final_map_error_deg: f64::NAN, map_errors_deg: map_errors, diverged };
+    }
     agent.finish(rec);
     let map = NavigationMap::compute(&arena, cfg.navigation_map.n_per_side, |p| agent.greedy_direction(p));
     rec.navigation_map("", None, &map);
     let w = agent.weights();
     rec.matrix("weights/final", w.n_ac, w.n_pc, &w.data);
-    TrialSummary { trials, final_map_error_deg: map.error_deg(&arena), map_errors_deg: map_errors }
+    TrialSummary { trials, final_map_error_deg: map.error_deg(&arena), map_errors_deg: map_errors, diverged: None }
 }
