@@ -130,7 +130,13 @@ impl SpikingConfig {
             self.a_minus * self.tau_minus_ms < self.a_plus * self.tau_plus_ms,
             "< a_plus·tau_plus_ms/tau_minus_ms (the mean tag must grow: κ > 0)",
         )?;
-        check("spiking.readout_floor_spikes", self.readout_floor_spikes, self.readout_floor_spikes > 0.0, "> 0")?;
+        let ceiling = th.evaluation_ms / (self.t_ref_ms + self.dt_ms);
+        check(
+            "spiking.readout_floor_spikes",
+            self.readout_floor_spikes,
+            self.readout_floor_spikes > 0.0 && self.readout_floor_spikes < ceiling,
+            &format!("in (0, theta.evaluation_ms/(t_ref_ms + dt_ms) = {ceiling}), the read-out's count ceiling"),
+        )?;
         check("spiking.bump_min_rate_hz", self.bump_min_rate_hz, self.bump_min_rate_hz >= 0.0, "≥ 0")?;
         check("spiking.ring_width_deg", self.ring_width_deg, self.ring_width_deg > 0.0, "> 0")?;
         check("spiking.ring_excitation_mv", self.ring_excitation_mv, self.ring_excitation_mv >= 0.0, "≥ 0")?;

@@ -415,7 +415,7 @@ impl Experiment {
             if f.axis[..i].iter().any(|b| b.key == a.key) {
                 return Err(ConfigError::out_of_range("axis.key", &a.key, "each key on one axis only"));
             }
-            runs *= a.points()?.len() as f64;
+            runs *= a.points().map_err(|e| ConfigError::Parse(format!("axis[{i}]: {e}")))?.len() as f64;
         }
         check(
             "seeds",
@@ -429,10 +429,15 @@ impl Experiment {
         // Every model must accept every fixed override and every axis value: a typo in a key
         // is an error here, before any run starts.
         for m in &self.models {
-            for a in &f.axis {
-                for v in a.points()? {
-                    self.model_config(m, &[(a.key.clone(), v)])
-                        .map_err(|e| ConfigError::Parse(format!("axis `{}` on model `{}`: {e}", a.key, m.name)))?;
+            for (i, a) in f.axis.iter().enumerate() {
+                let form = if a.values.is_some() { "values" } else { "point" };
+                for (j, v) in a.points()?.into_iter().enumerate() {
+                    self.model_config(m, &[(a.key.clone(), v.clone())]).map_err(|e| {
+                        ConfigError::Parse(format!(
+                            "axis[{i}].{form}[{j}] (key = {:?}, value {v}) on model `{}`: {e}",
+                            a.key, m.name
+                        ))
+                    })?;
                 }
             }
             self.model_config(m, &[]).map_err(|e| ConfigError::Parse(format!("model `{}`: {e}", m.name)))?;
@@ -482,8 +487,9 @@ fn parse_experiment(text: &str) -> Result<ExperimentFile, ConfigError> {
     let doc: toml::Table = toml::from_str(text).map_err(|e| ConfigError::Parse(e.to_string()))?;
     let doc = toml::Value::Table(doc);
     crate::config::reject_non_finite(&doc)?;
-    // Re-read from the text (not `doc.try_into()`), so that type errors keep their line and key.
-    toml::from_str(text).map_err(|e| ConfigError::Parse(e.to_string()))
+    // From the document, not the text: serde's errors then end "in `report.blocks`", naming
+    // the key (the text parser's errors point at a line and column instead).
+    doc.try_into().map_err(|e: toml::de::Error| ConfigError::Parse(e.to_string()))
 }
 
 /// The repository root for an experiment file: the parent of the folder that holds it.
