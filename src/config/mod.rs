@@ -271,9 +271,10 @@ impl ModelConfig {
         check("learning.tau_c_ms", l.tau_c_ms, l.tau_c_ms >= 0.0 && l.tau_c_ms.is_finite(), "≥ 0 (0 = no trace)")?;
         let m = &self.navigation_map;
         check("navigation_map.n_per_side", m.n_per_side as f64, m.n_per_side >= 1, "≥ 1")?;
-        for (field, list) in
-            [("recording.map_trials", &self.recording.map_trials), ("recording.spike_trials", &self.recording.spike_trials)]
-        {
+        for (field, list) in [
+            ("recording.map_trials", &self.recording.map_trials),
+            ("recording.spike_trials", &self.recording.spike_trials),
+        ] {
             for &k in list {
                 check(field, k as f64, k >= 1, "trial numbers ≥ 1 (trials count from 1)")?;
             }

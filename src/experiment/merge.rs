@@ -46,7 +46,9 @@ pub fn collect(plan: &Plan, dir: &Path) -> (Vec<Option<RunResult>>, Vec<MissingR
     (results, missing)
 }
 
-/// Write `dir/summary.h5` from all run files; an error listing the missing runs if any is.
+/// Write `dir/summary.h5` from all run files; an error listing the missing runs if any is
+/// (a missing, truncated or corrupted file, each named with what is wrong with it), and then
+/// no summary is left in `dir`.
 pub fn merge<'a>(plan: &'a Plan, dir: &Path) -> Result<Summary<'a>> {
     let (results, missing) = collect(plan, dir);
     if !missing.is_empty() {
@@ -60,6 +62,12 @@ pub fn merge<'a>(plan: &'a Plan, dir: &Path) -> Result<Summary<'a>> {
             msg.push_str(&format!("  … and {} more\n", missing.len() - LISTED));
         }
         msg.push_str("run the missing shards again (with --resume) before merging");
+        // A summary left from an earlier merge no longer describes these run files: remove
+        // it rather than leave a summary that looks current.
+        let stale = dir.join(super::summary::SUMMARY_FILE);
+        if stale.exists() && std::fs::remove_file(&stale).is_ok() {
+            msg.push_str(&format!("\n(removed the stale {})", stale.display()));
+        }
         return Err(anyhow!(msg));
     }
     let summary = Summary::new(plan, results.into_iter().map(|r| r.expect("no run missing")).collect());

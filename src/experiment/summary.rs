@@ -265,6 +265,7 @@ impl<'a> Summary<'a> {
             f.flush()?;
             f.close()?;
         }
+        crate::record::runfile::verify_readable(&tmp)?;
         std::fs::rename(&tmp, &path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
         Ok(())
     }

@@ -32,6 +32,25 @@ pub fn temp_path(path: &Path) -> PathBuf {
     PathBuf::from(s)
 }
 
+/// Reopen a file just written and read its trial table: HDF5 refuses a file shorter than its
+/// superblock says (a write lost to a full disk or a file-size limit), so a file that passes is
+/// whole. Called before a run file is given its final name.
+pub fn verify_readable(path: &Path) -> Result<()> {
+    let check = || -> hdf5::Result<()> {
+        let f = File::open(path)?;
+        if f.link_exists("trials") {
+            f.dataset("trials/latency")?.read_raw::<u32>()?;
+        }
+        Ok(())
+    };
+    check().with_context(|| {
+        format!(
+            "{} does not read back after writing (disk full or a file-size limit?); it keeps its temporary name",
+            path.display()
+        )
+    })
+}
+
 /// Write a string attribute.
 pub fn write_str_attr(loc: &Location, name: &str, value: &str) -> Result<()> {
     let v: VarLenUnicode = value.parse().map_err(|e| anyhow!("attribute {name}: {e:?}"))?;
@@ -162,8 +181,13 @@ impl RunFile {
         let writing = || format!("writing {} (the file keeps its temporary name)", tmp.display());
         self.write_tables().with_context(writing)?;
         self.file.flush().with_context(writing)?;
-        let RunFile { file, tmp, path, .. } = self;
+        // The spike datasets' handles go first: HDF5 closes a file only when its last object
+        // is closed, so with them open `close` would return before the last chunks are written
+        // and their write errors (a full disk) would surface after the rename, or never.
+        let RunFile { file, tmp, path, spikes, .. } = self;
+        drop(spikes);
         file.close().with_context(|| format!("closing {} (the file keeps its temporary name)", tmp.display()))?;
+        verify_readable(&tmp)?;
         std::fs::rename(&tmp, &path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
         Ok(path)
     }
