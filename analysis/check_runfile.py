@@ -36,7 +36,7 @@ import h5py
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from spikenav_io import attr_str  # noqa: E402
+from spikenav_io import LayoutError, attr_str, open_h5  # noqa: E402
 
 SONATA_SORTING = {"none": 0, "by_id": 1, "by_time": 2}
 TRIAL_NAMES = ["trial", "latency", "censored", "start_cm", "optimal_latency", "wall_hits"]
@@ -301,7 +301,7 @@ def describe_kind(kind: str) -> str:
 
 
 def check(path: Path) -> tuple[list[str], str]:
-    with h5py.File(path, "r") as f:
+    with open_h5(path) as f:
         c = Checker(f)
         cfg = c.root()
         n, latency, trial_no = c.trials()
@@ -324,8 +324,8 @@ def main(argv=None) -> int:
     for p in a.files:
         try:
             errors, summary = check(p)
-        except OSError as e:
-            print(f"{p}: cannot read: {e}", file=sys.stderr)
+        except (OSError, LayoutError) as e:
+            print(f"cannot read: {e}", file=sys.stderr)
             status = max(status, 2)
             continue
         if errors:

@@ -60,7 +60,7 @@ DEFAULT_TASK = dict(arena_cm=80.0, goal_x_cm=60.0, goal_y_cm=60.0, goal_radius_c
 
 
 def load(path: Path) -> dict:
-    with h5py.File(path, "r") as f:
+    with sio.open_h5(path) as f:
         missing = []
         if "validation" not in f:
             raise sio.LayoutError(f"{path}: no /validation group (see analysis/VALIDATION_LAYOUT.md)")

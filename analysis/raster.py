@@ -80,9 +80,9 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
 
     try:
-        f = h5py.File(a.run, "r")
-    except OSError as e:
-        sio.die(f"{a.run}: {e}")
+        f = sio.open_h5(a.run)
+    except sio.LayoutError as e:
+        sio.die(str(e))
     with f:
         try:
             cfg = sio.model_config(a.run)

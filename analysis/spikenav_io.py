@@ -33,6 +33,15 @@ class LayoutError(Exception):
     """A file does not have a name or shape the scripts rely on."""
 
 
+def open_h5(path) -> h5py.File:
+    """`h5py.File(path, "r")`, or a LayoutError that names the file when it is missing, truncated,
+    corrupted or not HDF5 at all (h5py's own OSError does not say which file)."""
+    try:
+        return h5py.File(path, "r")
+    except OSError as e:
+        raise LayoutError(f"{path}: not a readable HDF5 file (missing, truncated or corrupted?): {e}") from None
+
+
 def die(msg: str, code: int = 2) -> None:
     print(f"error: {msg}", file=sys.stderr)
     raise SystemExit(code)
@@ -87,7 +96,7 @@ def find_run_files(args) -> list[Path]:
 
 
 def model_text(path) -> str:
-    with h5py.File(path, "r") as f:
+    with open_h5(path) as f:
         return attr_str(require_attr(f, "model"))
 
 
@@ -133,7 +142,7 @@ def load_run(path, spikes: bool = False, steps: bool = True) -> dict:
     {timestamps, node_ids, sorting}}) when `spikes=True`. `steps=False` skips `/steps`.
     """
     path = Path(path)
-    with h5py.File(path, "r") as f:
+    with open_h5(path) as f:
         text = attr_str(require_attr(f, "model"))
         cfg = tomllib.loads(text)
         run = {

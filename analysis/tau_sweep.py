@@ -44,7 +44,7 @@ REQUIRED = ["model_kind", "seed", "run_index", "latency", "optimal_latency", "tr
 
 
 def load(path: Path, key: str) -> dict:
-    with h5py.File(path, "r") as f:
+    with sio.open_h5(path) as f:
         if "runs" not in f:
             raise sio.LayoutError(f"{path}: no /runs group (expected an experiment summary.h5)")
         r = f["runs"]

@@ -288,3 +288,40 @@ fn a_full_disk_gives_a_clear_error_and_no_finished_file() {
     assert!(!left.contains("summary.h5") && !left.contains("UNREADABLE"), "{how}: {left}");
     assert!(left.contains(".h5.tmp"), "{how}: the run that hit the full disk keeps its temporary name: {left}");
 }
+
+/// The analysis venv's python (`scripts/ensure-venv.sh` creates it on first use).
+fn venv_python() -> PathBuf {
+    let out = std::process::Command::new("bash")
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/ensure-venv.sh"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "ensure-venv.sh: {}", stderr(&out));
+    PathBuf::from(stdout(&out).trim())
+}
+
+#[test]
+fn analysis_scripts_name_a_damaged_file_without_a_traceback() {
+    let dir = scratch("analysis_damaged");
+    let exp = rate_experiment(&dir, 1, 2, "");
+    let out = dir.join("out");
+    run_ok(&["experiment", s(&exp), "--out", s(&out), "--jobs", "1"]);
+    let run = out.join("runs/rate_p000_s000.h5");
+    let len = std::fs::metadata(&run).unwrap().len();
+    std::fs::OpenOptions::new().write(true).open(&run).unwrap().set_len(len / 2).unwrap();
+    std::fs::write(out.join("summary.h5"), b"not hdf5").unwrap();
+    let png = s(&dir.join("x.png")).to_string();
+    let py = venv_python();
+    let a = |f: &str| format!("{}/analysis/{f}", env!("CARGO_MANIFEST_DIR"));
+    for (args, file) in [
+        (vec![a("fig2.py"), s(&run).into(), "-o".into(), png.clone()], s(&run)),
+        (vec![a("raster.py"), s(&run).into(), "--trial".into(), "1".into(), "-o".into(), png.clone()], s(&run)),
+        (vec![a("check_runfile.py"), s(&run).into()], s(&run)),
+        (vec![a("tau_sweep.py"), s(&out).into(), "-o".into(), png.clone()], "summary.h5"),
+        (vec![a("compare.py"), s(&out.join("summary.h5")).into(), "-o".into(), png.clone()], "summary.h5"),
+    ] {
+        let o = std::process::Command::new(&py).args(&args).output().unwrap();
+        let e = stderr(&o);
+        assert!(!o.status.success(), "{args:?} accepted a damaged file");
+        assert!(e.contains(file) && !e.contains("Traceback"), "{args:?}: {e}");
+    }
+}
