@@ -71,7 +71,7 @@ fn a_diverging_run_stops_naming_step_trial_and_suspects_and_leaves_only_a_tmp() 
 #[test]
 fn damaged_run_files_are_named_by_merge_and_redone_by_resume() {
     let dir = scratch("damaged");
-    let exp = rate_experiment(&dir, 4, 3, "");
+    let exp = rate_experiment(&dir, 6, 3, "");
     let (out, reference) = (dir.join("out"), dir.join("reference"));
     run_ok(&["experiment", s(&exp), "--out", s(&reference), "--jobs", "1"]);
     run_ok(&["experiment", s(&exp), "--out", s(&out), "--jobs", "1"]);
@@ -84,20 +84,34 @@ fn damaged_run_files_are_named_by_merge_and_redone_by_resume() {
     let mut bytes = std::fs::read(run(3)).unwrap();
     bytes[0] ^= 0xff;
     std::fs::write(run(3), bytes).unwrap();
+    // Damage inside the data, which HDF5 does not notice: one latency and one start position.
+    {
+        let f = hdf5::File::open_rw(run(4)).unwrap();
+        let d = f.dataset("trials/latency").unwrap();
+        let mut lat: Vec<u32> = d.read_raw().unwrap();
+        lat[1] = lat[1].wrapping_add(1 << 20);
+        d.write_raw(&lat).unwrap();
+        let f = hdf5::File::open_rw(run(5)).unwrap();
+        let d = f.dataset("trials/start_cm").unwrap();
+        let mut st: Vec<f64> = d.read_raw().unwrap();
+        st[0] = 79.5 - st[0];
+        d.write_raw(&st).unwrap();
+    }
 
     let o = spikenav().args(["merge", s(&out)]).output().unwrap();
     let e = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{e}");
     assert!(!e.contains("panicked"), "{e}");
-    assert!(e.contains("4 of 4 runs are missing or unreadable"), "{e}");
-    for k in 0..4 {
+    assert!(e.contains("6 of 6 runs are missing or unreadable"), "{e}");
+    assert!(e.contains("the file is damaged"), "{e}");
+    for k in 0..6 {
         assert!(e.contains(s(&run(k))), "merge names {}: {e}", run(k).display());
     }
     assert!(!out.join("summary.h5").exists(), "the stale summary must not survive a failed merge");
 
     // --resume redoes exactly the damaged runs, and the summary is the uninterrupted one.
     let o = run_ok(&["experiment", s(&exp), "--out", s(&out), "--jobs", "1", "--resume"]);
-    assert!(stdout(&o).contains("0 already finished, 4 run"), "{}", stdout(&o));
+    assert!(stdout(&o).contains("0 already finished, 6 run"), "{}", stdout(&o));
     assert_same_summary(&out.join("summary.h5"), &reference.join("summary.h5"));
 
     // A damaged experiment.toml, a summary or a run file given where a folder is expected,

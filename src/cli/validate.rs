@@ -24,6 +24,27 @@ pub struct ValidateArgs {
     pub set: Vec<String>,
 }
 
+/// Trials of the pre-flight runs of [`preflight`].
+const PREFLIGHT_TRIALS: usize = 5;
+
+/// One short run of each model (replicate 0) before the plan: a parameter set that makes the
+/// models diverge usually does so within a few trials, and then gets the divergence error
+/// (step, trial, the usual parameters) instead of figures computed from stopped runs.
+fn preflight(cfg: &ModelConfig, trials: usize) -> Result<()> {
+    let mut rate = cfg.clone();
+    rate.model.kind = ModelKind::Rate;
+    for c in [cfg, &rate] {
+        crate::simulation::run_model(
+            c,
+            crate::rng::RunId::new(2003, 0),
+            trials,
+            &mut crate::record::NullRecorder,
+            |_| {},
+        )?;
+    }
+    Ok(())
+}
+
 /// Returns whether every figure passed.
 pub fn run(a: ValidateArgs) -> Result<bool> {
     let cfg = ModelConfig::load(&a.model, &a.set)?;
@@ -36,6 +57,7 @@ pub fn run(a: ValidateArgs) -> Result<bool> {
     let trials = plan.v1_trials.max(plan.v2_training_trials).max(plan.v4_trials);
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     crate::config::budget::check(&cfg, trials, true, threads).map_err(|e| e.in_file(&a.model))?;
+    preflight(&cfg, trials.min(PREFLIGHT_TRIALS)).map_err(|e| e.context(a.model.display().to_string()))?;
     let t0 = Instant::now();
     let (report, series) = validate(&cfg, &plan, |stage| eprintln!("[{:6.1} s] {stage}", t0.elapsed().as_secs_f64()));
     println!(

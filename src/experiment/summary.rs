@@ -85,12 +85,53 @@ pub fn read_run(path: &Path, cfg: &ModelConfig, run: &PlannedRun, trials: usize)
         latency.len()
     );
     let arena = Arena::new(&cfg.task);
+    check_trials(path, cfg, &arena, &f, &latency, &censored, &optimal_latency)?;
     let mut map_errors_deg = Vec::new();
     for &k in cfg.recording.map_trials.iter().filter(|&&k| k <= trials) {
         map_errors_deg.push((k, read_map(&f, &format!("navigation_map/trial_{k}"))?.error_deg(&arena)));
     }
     let final_map_error_deg = read_map(&f, "navigation_map")?.error_deg(&arena);
     Ok(RunResult { latency, censored, optimal_latency, map_errors_deg, final_map_error_deg })
+}
+
+/// Consistency of the trial table with the model: HDF5 keeps no checksum of contiguous data,
+/// so a run file damaged inside a dataset still opens; these checks make such damage an error
+/// naming the file instead of a wrong summary. Every latency is in 1..=max_steps, a censored
+/// trial took exactly max_steps, and each optimal latency is the one of its start position.
+fn check_trials(
+    path: &Path,
+    cfg: &ModelConfig,
+    arena: &Arena,
+    f: &File,
+    latency: &[u32],
+    censored: &[bool],
+    optimal: &[u32],
+) -> Result<()> {
+    let max = cfg.task.max_steps;
+    let starts: Vec<f64> = f.dataset("trials/start_cm")?.read_raw()?;
+    ensure!(
+        starts.len() == 2 * latency.len(),
+        "{}: trials/start_cm has {} values for {} trials",
+        path.display(),
+        starts.len(),
+        latency.len()
+    );
+    for (i, ((&l, &c), &o)) in latency.iter().zip(censored).zip(optimal).enumerate() {
+        let k = i + 1;
+        ensure!(
+            (1..=max).contains(&(l as usize)) && (!c || l as usize == max),
+            "{}: trial {k} has latency {l} (censored: {c}) with task.max_steps = {max}: the file is damaged",
+            path.display()
+        );
+        // The same cast as the writer's (`TrialRecord::optimal_latency` is a u32).
+        let expected = arena.optimal_latency([starts[2 * i], starts[2 * i + 1]]) as u32;
+        ensure!(
+            o == expected,
+            "{}: trial {k} has optimal latency {o}, its start position gives {expected}: the file is damaged",
+            path.display()
+        );
+    }
+    Ok(())
 }
 
 /// Trial blocks of the report that fit `trials`: clipped to the last trial, duplicates and

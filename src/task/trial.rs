@@ -6,8 +6,10 @@
 //! grow without bound until they are inf or NaN, and from then on the run is noise that looks
 //! like data. The loop checks δ and the greedy direction (which Q̂ enters) at every step — two
 //! comparisons — and the weights (which tags enter through every dopamine pulse) once per
-//! trial, and stops at the first non-finite value with [`Divergence`]; nothing after it is
-//! simulated, the final map and weights are not recorded, so a run file cannot be finished.
+//! trial, and stops at the first non-finite value with [`Divergence`]; no further step is
+//! simulated. The final map and weights are still reported (what callers expect of a run;
+//! the run file keeps them in its `.tmp` for inspection), and [`TrialSummary::into_result`]
+//! turns the divergence into the error that keeps a run file from being finished.
 
 use super::{Arena, NavigationMap};
 use crate::agent::{Agent, Outcome};
@@ -175,13 +177,10 @@ pub fn run_trials(
         }
         progress(trial);
     }
-    if diverged.is_some() {
-        return TrialSummary { trials, final_map_error_deg: f64::NAN, map_errors_deg: map_errors, diverged };
-    }
     agent.finish(rec);
     let map = NavigationMap::compute(&arena, cfg.navigation_map.n_per_side, |p| agent.greedy_direction(p));
     rec.navigation_map("", None, &map);
     let w = agent.weights();
     rec.matrix("weights/final", w.n_ac, w.n_pc, &w.data);
-    TrialSummary { trials, final_map_error_deg: map.error_deg(&arena), map_errors_deg: map_errors, diverged: None }
+    TrialSummary { trials, final_map_error_deg: map.error_deg(&arena), map_errors_deg: map_errors, diverged }
 }
