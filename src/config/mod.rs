@@ -9,10 +9,12 @@ pub mod budget;
 mod error;
 mod overrides;
 pub mod spiking;
+pub mod synapses;
 
 pub use error::{check, check_allowing_inf, fmt_num, reject_non_finite, ConfigError, INFINITE_ALLOWED};
 pub use overrides::apply_override;
 pub use spiking::SpikingConfig;
+pub use synapses::SynapseMonitorConfig;
 
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -167,6 +169,9 @@ pub struct RecordingConfig {
     /// Record spikes of every trial (overrides `spike_trials`).
     #[serde(default)]
     pub spike_all_trials: bool,
+    /// Synapse monitors (spiking model only): `[recording.synapses]`, `--record-synapses`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub synapses: Option<SynapseMonitorConfig>,
 }
 
 impl RecordingConfig {
@@ -278,6 +283,16 @@ impl ModelConfig {
             for &k in list {
                 check(field, k as f64, k >= 1, "trial numbers ≥ 1 (trials count from 1)")?;
             }
+        }
+        if let Some(m) = &self.recording.synapses {
+            if self.model.kind != ModelKind::Spiking {
+                return Err(ConfigError::out_of_range(
+                    "recording.synapses",
+                    "a table",
+                    "only in spiking models (the rate model has no synapse objects)",
+                ));
+            }
+            m.validate(self.action_cells.n_ac, self.place_cells.n_per_side * self.place_cells.n_per_side)?;
         }
         match (self.model.kind, &self.spiking) {
             (ModelKind::Spiking, None) => {
