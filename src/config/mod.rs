@@ -7,7 +7,7 @@
 
 pub mod budget;
 mod error;
-mod overrides;
+pub(crate) mod overrides;
 pub mod spiking;
 pub mod synapses;
 

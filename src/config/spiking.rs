@@ -15,6 +15,47 @@ pub enum DopamineMode {
     Decaying,
 }
 
+/// How an STDP event reaches the tag (SPEC §8).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum TagKernelKind {
+    /// The event adds to c; `dc/dt = −c/τ_c` (SPEC §4).
+    #[default]
+    Exponential,
+    /// The event adds to a precursor e; `de/dt = −e/τ_rise`, `dc/dt = e/τ_rise − c/τ_c`.
+    RiseDecay,
+}
+
+fn default_tau_rise_ms() -> f64 {
+    300.0
+}
+
+/// What shapes the generalisation-phase activity bump (SPEC §4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Generalisation {
+    /// The lateral ring makes the bump: a uniform subthreshold bias, a weak broad cue at a^x
+    /// that selects where the bump forms, and the ring's Mexican-hat connectivity that makes
+    /// its shape and keeps it (an attractor). The default.
+    Ring,
+    /// An *imposed* bump: each cell gets the constant drive that gives it its target rate
+    /// `bump_rate_hz · ²r_i` (inverse f–I curve) minus the ring's mean input; the ring does
+    /// no work. Kept as a reference.
+    Imposed,
+}
+
+/// Where Q̂ comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ReadoutMode {
+    /// From the evaluation-phase spike counts (the model).
+    Counts,
+    /// A control, not a model: Q̂ = Σ_j w_ij r_j computed from the weights (smoothed as the
+    /// counts would be), the spikes of the evaluation phase ignored. Isolates what the
+    /// read-out's count noise does to learning (README, V4).
+    Analytic,
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SpikingConfig {
@@ -42,6 +83,8 @@ pub struct SpikingConfig {
     pub readout_floor_spikes: f64,
     /// Smooth Q̂ over neighbouring action cells with the σ_AC kernel.
     pub smooth_q: bool,
+    /// Q̂ from spike counts, or the analytic control.
+    pub readout: ReadoutMode,
     /// Zero synaptic currents and redraw membrane phases at the start of each evaluation phase.
     pub reset_at_evaluation: bool,
     /// Zero synaptic currents and redraw each membrane at a random phase of its own bump-rate
@@ -49,7 +92,24 @@ pub struct SpikingConfig {
     pub reset_at_generalisation: bool,
     /// Whether PC→AC current flows during the generalisation phase (pre traces always run).
     pub pc_current_in_generalisation: bool,
-    /// Peak rate of the generalisation bump (Hz).
+    /// What makes the generalisation bump: the ring (attractor) or an imposed profile.
+    pub generalisation: Generalisation,
+    /// Ring mode: uniform drive of every action cell in the bump phase (mV), below rheobase so
+    /// that the ring rests without a cue.
+    pub ring_bias_mv: f64,
+    /// Ring mode: peak of the cue drive at a^x (mV), Gaussian over the preferred directions.
+    pub cue_mv: f64,
+    /// Ring mode: width of the cue (degrees).
+    pub cue_width_deg: f64,
+    /// Ring mode: how long the cue is on from the start of the bump phase (ms).
+    pub cue_ms: f64,
+    /// Background input of the action cells: rate of each of its excitatory and inhibitory
+    /// Poisson trains (Hz); 0 = none.
+    pub background_rate_hz: f64,
+    /// Background input: current jump per event (mV), + for excitatory, − for inhibitory.
+    pub background_jump_mv: f64,
+    /// Peak rate of the generalisation bump (Hz): the target of the imposed bump; in ring mode
+    /// the measured peak of the ring's bump, which κ uses.
     pub bump_rate_hz: f64,
     /// Bump cells with a target rate below this (Hz) get no compensation of the ring's mean
     /// drive (see `spiking::ring`).
@@ -65,16 +125,44 @@ pub struct SpikingConfig {
     pub tau_minus_ms: f64,
     /// Tag increment per post spike, times the pre trace.
     pub a_plus: f64,
-    /// Tag decrement per pre spike, times the post trace (0 = LTP-only tags, as the paper).
+    /// Tag decrement per pre spike, times the post trace (0 = LTP-only tags, as the paper;
+    /// negative = potentiation for post-before-pre pairs, an anti-causal control).
     pub a_minus: f64,
     /// η_s = η/κ with κ the analytic expected tag per unit of ²r_i·r_j (true), or η_s = η.
     pub eta_from_kappa: bool,
     pub dopamine: DopamineMode,
     /// Dopamine decay τ_d for `dopamine = "decaying"` (ms).
     pub tau_d_ms: f64,
+    /// Tag kernel: `exponential` (default) or `rise_decay` (SPEC §8).
+    #[serde(default)]
+    pub tag_kernel: TagKernelKind,
+    /// τ_rise of the `rise_decay` kernel's precursor (ms); unused by `exponential`.
+    #[serde(default = "default_tau_rise_ms")]
+    pub tau_rise_ms: f64,
+    /// Dopamine baseline b of the decaying mode: `dw/dt = η_s (D − b) c` (NEST's
+    /// `stdp_dopamine_synapse`); 0 for the pulse mode.
+    #[serde(default)]
+    pub dopamine_baseline: f64,
+    /// Weight bounds `[w_min, w_max]` (rate-model units), or `[]` for none.
+    #[serde(default)]
+    pub weight_bounds: Vec<f64>,
 }
 
 impl SpikingConfig {
+    /// The rate model's second-order trace for `tag_kernel = "rise_decay"` (SPEC §8), mapped as
+    /// α is: `Some((α_rise, k (α − α_rise)))` with `α_rise = e^{−T_cycle/τ_rise}`,
+    /// `α = e^{−T_cycle/τ_c}`, `k = τ_c/(τ_c − τ_rise)`, so that one unit of input gives the
+    /// spiking kernel sampled once per cycle, `p_n = k (α^n − α_rise^n)`. `None` for `exponential`.
+    pub fn rise_decay_trace(&self, tau_c_ms: f64, cycle_ms: f64) -> Option<(f64, f64)> {
+        match self.tag_kernel {
+            TagKernelKind::Exponential => None,
+            TagKernelKind::RiseDecay => {
+                let (alpha, alpha_rise) = ((-cycle_ms / tau_c_ms).exp(), (-cycle_ms / self.tau_rise_ms).exp());
+                Some((alpha_rise, tau_c_ms / (tau_c_ms - self.tau_rise_ms) * (alpha - alpha_rise)))
+            }
+        }
+    }
+
     pub fn validate(&self, model: &ModelConfig) -> Result<(), ConfigError> {
         let tau_m = self.tau_m_ms;
         check("spiking.tau_m_ms", tau_m, tau_m > 0.0, "> 0")?;
@@ -119,11 +207,38 @@ impl SpikingConfig {
             self.bump_rate_hz > 0.0 && self.bump_rate_hz < max_rate,
             &format!("in (0, 1000/t_ref_ms = {max_rate})"),
         )?;
+        check("spiking.cue_width_deg", self.cue_width_deg, self.cue_width_deg > 0.0, "> 0")?;
+        check("spiking.cue_mv", self.cue_mv, self.cue_mv >= 0.0, "≥ 0")?;
+        check(
+            "spiking.cue_ms",
+            self.cue_ms,
+            self.cue_ms > 0.0 && self.cue_ms <= th.generalisation_ms,
+            &format!("in (0, theta.generalisation_ms = {}]", th.generalisation_ms),
+        )?;
+        let rheo = self.v_threshold_mv - self.v_rest_mv;
+        check(
+            "spiking.ring_bias_mv",
+            self.ring_bias_mv,
+            self.ring_bias_mv >= 0.0 && self.ring_bias_mv < rheo,
+            &format!("in [0, rheobase v_threshold_mv − v_rest_mv = {rheo}) (the ring must rest without a cue)"),
+        )?;
+        check("spiking.background_rate_hz", self.background_rate_hz, self.background_rate_hz >= 0.0, "≥ 0")?;
+        check("spiking.background_jump_mv", self.background_jump_mv, self.background_jump_mv >= 0.0, "≥ 0")?;
         check("spiking.tau_plus_ms", self.tau_plus_ms, self.tau_plus_ms > 0.0, "> 0")?;
         check("spiking.tau_minus_ms", self.tau_minus_ms, self.tau_minus_ms > 0.0, "> 0")?;
-        check("spiking.a_plus", self.a_plus, self.a_plus > 0.0, "> 0")?;
-        check("spiking.a_minus", self.a_minus, self.a_minus >= 0.0, "≥ 0")?;
-        check("spiking.tau_d_ms", self.tau_d_ms, self.tau_d_ms > 0.0, "> 0")?;
+        check("spiking.a_plus", self.a_plus, self.a_plus >= 0.0, "≥ 0")?;
+        check("spiking.a_minus", self.a_minus, self.a_minus.is_finite(), "finite (< 0: anti-causal potentiation)")?;
+        if !matches!(self.weight_bounds.len(), 0 | 2) {
+            return Err(ConfigError::out_of_range(
+                "spiking.weight_bounds",
+                &format!("{:?}", self.weight_bounds),
+                "[] (no bounds) or [w_min, w_max]",
+            ));
+        }
+        crate::spiking::plasticity::StdpParams::from_config(model).validate(&|k| match k {
+            "tau_c_ms" => "learning.tau_c_ms".to_string(),
+            k => format!("spiking.{k}"),
+        })?;
         check(
             "spiking.a_minus",
             self.a_minus,
@@ -141,8 +256,11 @@ impl SpikingConfig {
         check("spiking.ring_width_deg", self.ring_width_deg, self.ring_width_deg > 0.0, "> 0")?;
         check("spiking.ring_excitation_mv", self.ring_excitation_mv, self.ring_excitation_mv >= 0.0, "≥ 0")?;
         check("spiking.ring_inhibition_mv", self.ring_inhibition_mv, self.ring_inhibition_mv >= 0.0, "≥ 0")?;
-        for (field, v) in [("theta.evaluation_ms", th.evaluation_ms), ("theta.generalisation_ms", th.generalisation_ms)]
-        {
+        for (field, v) in [
+            ("theta.evaluation_ms", th.evaluation_ms),
+            ("theta.generalisation_ms", th.generalisation_ms),
+            ("spiking.cue_ms", self.cue_ms),
+        ] {
             let steps = v / self.dt_ms;
             check(
                 field,

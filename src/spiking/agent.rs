@@ -21,11 +21,12 @@ use super::lif::{LifParams, LifPopulation};
 use super::monitor::SynapseMonitor;
 use super::network::{frozen_evaluation, Network, Phase};
 use super::plasticity::{PlasticSynapses, StdpParams};
-use super::poisson::PoissonPopulation;
+use super::poisson::{Background, PoissonPopulation};
 use super::readout::Readout;
 use super::ring::Ring;
 use crate::agent::{Agent, Outcome, WeightsView};
 use crate::cells::{ActionRing, PlaceCells};
+use crate::config::spiking::{Generalisation, ReadoutMode};
 use crate::config::{ModelConfig, SpikingConfig};
 use crate::rate;
 use crate::record::{Boundary, Population, Recorder};
@@ -38,6 +39,7 @@ struct CachedEvaluation {
     position: [f64; 2],
     a_o: Option<f64>,
     start_ms: f64,
+    flatness: (f64, f64),
 }
 
 #[derive(Debug, Clone)]
@@ -46,16 +48,26 @@ pub struct SpikingAgent {
     geometry: ActionRing,
     net: Network,
     readout: Readout,
+    readout_mode: ReadoutMode,
     rng: SimRng,
     /// Navigation-map evaluations: own cells and stream, so maps leave the trajectory alone.
     map_lif: LifPopulation,
     map_pcs: PoissonPopulation,
+    map_bg: Background,
     map_rng: SimRng,
     map_counts: Vec<u32>,
     map_q: Vec<f64>,
     rho_max_hz: f64,
     bump_rate_hz: f64,
     bump_min_rate_hz: f64,
+    generalisation: Generalisation,
+    ring_bias_mv: f64,
+    cue_mv: f64,
+    cue_width_deg: f64,
+    /// Ring mode: the bump phase split into the cue part and the rest (0 steps when the cue
+    /// lasts the whole phase).
+    cue_phase: Phase,
+    rest_phase: Phase,
     t_gen_ms: f64,
     gamma: f64,
     eta: f64,
@@ -68,6 +80,8 @@ pub struct SpikingAgent {
     gen_phase: Phase,
     q_hat: Vec<f64>,
     q_taken: f64,
+    /// (at baseline, at floor or ceiling) fractions of the last evaluation's counts (V6).
+    flatness: (f64, f64),
     cached: Option<CachedEvaluation>,
     gen_end_ms: f64,
     recording: bool,
@@ -118,7 +132,8 @@ impl SpikingAgent {
         let psp = readout.mv_per_q() / (cfg.place_cells.rho_max_hz / 1000.0 * s.tau_syn_ms);
         let ring = Ring::new(&geometry, s.ring_excitation_mv, s.ring_inhibition_mv, s.ring_width_deg);
         let syn = PlasticSynapses::new(stdp_params(cfg), n_ac, n_pc);
-        let net = Network::new(LifPopulation::new(lif.clone(), n_ac), PoissonPopulation::new(n_pc), syn, ring, psp);
+        let mut net = Network::new(LifPopulation::new(lif.clone(), n_ac), PoissonPopulation::new(n_pc), syn, ring, psp);
+        net.bg = Background::new(n_ac, s.background_rate_hz, s.background_jump_mv);
         let eval_phase =
             Phase { steps: steps(cfg.theta.evaluation_ms, s.dt_ms), pc_current: true, ring: false, plastic: false };
         let gen_phase = Phase {
@@ -127,16 +142,27 @@ impl SpikingAgent {
             ring: true,
             plastic: true,
         };
+        let cue_steps = steps(s.cue_ms, s.dt_ms).min(gen_phase.steps);
+        let cue_phase = Phase { steps: cue_steps, ..gen_phase };
+        let rest_phase = Phase { steps: gen_phase.steps - cue_steps, ..gen_phase };
         Self {
             map_lif: LifPopulation::new(lif, n_ac),
             map_pcs: PoissonPopulation::new(n_pc),
+            map_bg: Background::new(n_ac, s.background_rate_hz, s.background_jump_mv),
             map_rng: run.stream(Purpose::Map),
             map_counts: Vec::new(),
             map_q: Vec::new(),
             rng: run.stream(Purpose::Spikes),
+            readout_mode: s.readout,
             rho_max_hz: cfg.place_cells.rho_max_hz,
             bump_rate_hz: s.bump_rate_hz,
             bump_min_rate_hz: s.bump_min_rate_hz,
+            generalisation: s.generalisation,
+            ring_bias_mv: s.ring_bias_mv,
+            cue_mv: s.cue_mv,
+            cue_width_deg: s.cue_width_deg,
+            cue_phase,
+            rest_phase,
             t_gen_ms: cfg.theta.generalisation_ms,
             gamma: cfg.learning.gamma,
             eta: cfg.learning.eta,
@@ -148,6 +174,7 @@ impl SpikingAgent {
             gen_phase,
             q_hat: vec![0.0; n_ac],
             q_taken: 0.0,
+            flatness: (0.0, 0.0),
             cached: None,
             gen_end_ms: 0.0,
             recording: false,
@@ -250,7 +277,11 @@ impl SpikingAgent {
         self.net.run_phase(&self.eval_phase, &mut self.rng);
         self.emit_spikes(rec);
         self.net.syn.flush(self.net.now_ms);
-        self.readout.q_hat(&self.net.counts, &mut self.q_hat);
+        match self.readout_mode {
+            ReadoutMode::Counts => self.readout.q_hat(&self.net.counts, &mut self.q_hat),
+            ReadoutMode::Analytic => self.readout.q_analytic(&self.net.syn.weights(), &self.r, &mut self.q_hat),
+        }
+        self.flatness = self.readout.flatness(&self.net.counts);
         self.geometry.population_vector(&self.q_hat)
     }
 
@@ -289,14 +320,16 @@ impl Agent for SpikingAgent {
     }
 
     fn evaluate(&mut self, position: [f64; 2], rec: &mut dyn Recorder) -> Option<f64> {
-        let (a_o, start) = match self.cached.take() {
-            Some(c) if c.position == position => (c.a_o, c.start_ms),
+        let (a_o, start, flat) = match self.cached.take() {
+            Some(c) if c.position == position => (c.a_o, c.start_ms, c.flatness),
             _ => {
                 let start = self.net.now_ms;
-                (self.evaluation(position, rec), start)
+                (self.evaluation(position, rec), start, self.flatness)
             }
         };
         rec.step_value("steps/eval_start_ms", start);
+        rec.step_value("steps/readout_at_baseline", flat.0);
+        rec.step_value("steps/readout_at_floor_or_ceiling", flat.1);
         a_o
     }
 
@@ -310,23 +343,48 @@ impl Agent for SpikingAgent {
         }
         self.net.syn.restart_post_trace(t);
         self.monitor(Boundary::GeneralisationStart);
-        self.net.ring.bump_drive(
-            &self.geometry,
-            &self.net.lif.params,
-            a_x,
-            self.bump_rate_hz,
-            self.bump_min_rate_hz,
-            self.gen_phase.ring,
-            &mut self.target_hz,
-            &mut self.scratch,
-            &mut self.drive_mv,
-        );
-        if self.reset_at_generalisation {
-            self.net.lif.reset_phases_each(&self.drive_mv, &mut self.rng);
-        }
-        self.net.lif.set_drive(&self.drive_mv);
         self.net.log_spikes = self.recording;
-        self.net.run_phase(&self.gen_phase, &mut self.rng);
+        match self.generalisation {
+            Generalisation::Ring => {
+                // The theta reset: every cell at the resting state of the bias, so the cue
+                // (not the last evaluation or a random start) decides where the bump forms.
+                if self.reset_at_generalisation {
+                    self.net.lif.reset_to_rest(self.ring_bias_mv);
+                }
+                self.net.ring.cue_drive(
+                    &self.geometry,
+                    a_x,
+                    self.ring_bias_mv,
+                    self.cue_mv,
+                    self.cue_width_deg,
+                    &mut self.drive_mv,
+                );
+                self.net.lif.set_drive(&self.drive_mv);
+                self.net.run_phase(&self.cue_phase, &mut self.rng);
+                if self.rest_phase.steps > 0 {
+                    self.net.lif.set_uniform_drive(self.ring_bias_mv);
+                    self.net.continue_phase(&self.rest_phase, &mut self.rng);
+                }
+            }
+            Generalisation::Imposed => {
+                self.net.ring.bump_drive(
+                    &self.geometry,
+                    &self.net.lif.params,
+                    a_x,
+                    self.bump_rate_hz,
+                    self.bump_min_rate_hz,
+                    self.gen_phase.ring,
+                    &mut self.target_hz,
+                    &mut self.scratch,
+                    &mut self.drive_mv,
+                );
+                if self.reset_at_generalisation {
+                    self.net.lif.reset_phases_each(&self.drive_mv, &mut self.rng);
+                }
+                self.net.lif.set_drive(&self.drive_mv);
+                self.net.run_phase(&self.gen_phase, &mut self.rng);
+            }
+        }
         self.emit_spikes(rec);
         self.net.syn.flush(self.net.now_ms);
         let per_s = 1000.0 / self.t_gen_ms;
@@ -343,7 +401,8 @@ impl Agent for SpikingAgent {
         } else {
             let start = self.net.now_ms;
             let a_o = self.evaluation(outcome.position, rec);
-            self.cached = Some(CachedEvaluation { position: outcome.position, a_o, start_ms: start });
+            self.cached =
+                Some(CachedEvaluation { position: outcome.position, a_o, start_ms: start, flatness: self.flatness });
             Some(rate::greedy_value(&self.geometry, &self.q_hat))
         };
         let delta = rate::td_error(outcome.reward, self.gamma, q_next, self.q_taken);
@@ -374,13 +433,17 @@ impl Agent for SpikingAgent {
         frozen_evaluation(
             &mut self.map_lif,
             &mut self.map_pcs,
+            &mut self.map_bg,
             &self.net.syn,
             self.net.psp_mv_per_weight,
             self.eval_phase.steps,
             &mut self.map_rng,
             &mut self.map_counts,
         );
-        self.readout.q_hat(&self.map_counts, &mut self.map_q);
+        match self.readout_mode {
+            ReadoutMode::Counts => self.readout.q_hat(&self.map_counts, &mut self.map_q),
+            ReadoutMode::Analytic => self.readout.q_analytic(&self.net.syn.weights(), &self.r, &mut self.map_q),
+        }
         self.geometry.population_vector(&self.map_q)
     }
 
