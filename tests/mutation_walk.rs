@@ -206,9 +206,17 @@ fn cases() -> Vec<Case> {
                         Seg::Key(k) => Some(k.clone()),
                         Seg::Index(_) => None,
                     });
+                    // A quoted dotted key (`set = { "learning.tau_c_ms" = … }`) is also named by its
+                    // last part, and an array element of tables by the element (`models[0]`).
+                    let tail = last.as_ref().and_then(|l| l.rsplit('.').next().map(str::to_string));
+                    let element = path
+                        .iter()
+                        .rposition(|s| matches!(s, Seg::Index(_)))
+                        .filter(|&i| i + 1 < path.len())
+                        .map(|i| path_string(&path[..=i]));
                     let names = match m {
                         Mutation::UnknownKey => vec![name],
-                        _ => [Some(name), Some(key_string(&path)), last].into_iter().flatten().collect(),
+                        _ => [Some(name), Some(key_string(&path)), last, tail, element].into_iter().flatten().collect(),
                     };
                     out.push(Case {
                         kind,
@@ -332,7 +340,7 @@ fn run_case(case: &Case, n: usize, root: &Path) -> Result<Class, String> {
             (input, out, args)
         }
         Kind::Protocol => {
-            std::fs::create_dir_all(&dir).unwrap();
+            std::fs::create_dir_all(dir.join("out")).unwrap();
             let input = dir.join("protocol.toml");
             let out = dir.join("out/protocol.h5");
             (input.clone(), out.clone(), vec!["protocol".into(), s(&input).into(), "--out".into(), s(&out).into()])

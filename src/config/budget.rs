@@ -182,19 +182,23 @@ pub fn check_against(
         ));
     }
     if let Some(s) = &cfg.spiking {
-        let cell_updates = e.dt_steps * e.n_ac;
+        // Integration steps of every cell, plus the events of the background Poisson trains
+        // (an excitatory and an inhibitory one per cell) over the simulated time.
+        let sim_s = e.dt_steps * s.dt_ms / 1000.0;
+        let cell_updates = e.dt_steps * e.n_ac + 2.0 * e.n_ac * s.background_rate_hz * sim_s;
         if cell_updates > MAX_CELL_UPDATES {
             return Err(ConfigError::out_of_range(
                 "estimated LIF cell updates",
                 &format!("{cell_updates:.3e} ({:.3e} integration steps)", e.dt_steps),
                 &format!(
                     "≤ {MAX_CELL_UPDATES:.0e} per run (about three hours of one core); driven by theta.evaluation_ms = \
-                     {} + theta.generalisation_ms = {} per action step at spiking.dt_ms = {}, action_cells.n_ac = {}; \
-                     {steps}",
+                     {} + theta.generalisation_ms = {} per action step at spiking.dt_ms = {}, action_cells.n_ac = {}, \
+                     spiking.background_rate_hz = {}; {steps}",
                     n(cfg.theta.evaluation_ms),
                     n(cfg.theta.generalisation_ms),
                     n(s.dt_ms),
-                    cfg.action_cells.n_ac
+                    cfg.action_cells.n_ac,
+                    n(s.background_rate_hz)
                 ),
             ));
         }

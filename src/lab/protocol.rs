@@ -185,6 +185,8 @@ impl Protocol {
         for o in overrides {
             apply_override(&mut doc, o)?;
         }
+        // NaN/±inf refused anywhere in the file, as in model and experiment files.
+        crate::config::reject_non_finite(&doc)?;
         let p = Self::from_value(doc.clone())?;
         // Every variant × sweep value must be a valid protocol too.
         let values: Vec<Option<f64>> = match &p.sweep {
@@ -192,8 +194,11 @@ impl Protocol {
             None => vec![None],
         };
         for v in &p.variant_list() {
-            for &x in &values {
-                p.resolve(v, x)?;
+            for (j, &x) in values.iter().enumerate() {
+                p.resolve(v, x).map_err(|e| match x {
+                    Some(x) => ConfigError::Parse(format!("sweep.values[{j}] = {}: {e}", crate::config::fmt_num(x))),
+                    None => e,
+                })?;
             }
         }
         Ok((p, doc))
@@ -283,7 +288,7 @@ impl Protocol {
             return Err(ConfigError::out_of_range(
                 "events.dopamine_amounts",
                 &format!("{} amounts", e.dopamine_amounts.len()),
-                &format!("one per dopamine time ({})", e.dopamine_ms.len()),
+                &format!("one per dopamine time in events.dopamine_ms ({})", e.dopamine_ms.len()),
             ));
         }
         for &a in &e.dopamine_amounts {
@@ -301,7 +306,7 @@ impl Protocol {
                     "pairing.start_ms",
                     p.start_ms,
                     first >= 0.0 && last <= d,
-                    &format!("every pairing spike {in_run}"),
+                    &format!("every pairing spike (pairing.start_ms + pairing.delta_t_ms, pairing.n at pairing.rate_hz) {in_run}"),
                 )?;
             }
         }
@@ -321,7 +326,11 @@ impl Protocol {
                 "dopamine_burst.delay_ms",
                 b.delay_ms,
                 start >= 0.0 && end <= d,
-                &format!("every burst event {in_run} (pairing ends at {} ms)", p.end_ms()),
+                &format!(
+                    "every burst event {in_run} (pairing ends at {} ms, pairing.start_ms = {})",
+                    p.end_ms(),
+                    p.start_ms
+                ),
             )?;
         }
         if let Some(s) = &self.sweep {
