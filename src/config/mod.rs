@@ -5,12 +5,13 @@
 //! Every parameter of the model lives here with its unit in its name; no equation elsewhere in
 //! the crate hides a number of its own.
 
+pub mod budget;
 mod error;
 pub(crate) mod overrides;
 pub mod spiking;
 pub mod synapses;
 
-pub use error::{check, ConfigError};
+pub use error::{check, check_allowing_inf, fmt_num, reject_non_finite, ConfigError, INFINITE_ALLOWED};
 pub use overrides::apply_override;
 pub use spiking::SpikingConfig;
 pub use synapses::SynapseMonitorConfig;
@@ -196,6 +197,7 @@ impl ModelConfig {
         for o in overrides {
             apply_override(&mut value, o)?;
         }
+        reject_non_finite(&value)?;
         let cfg: ModelConfig = value.try_into().map_err(|e: toml::de::Error| ConfigError::Parse(e.to_string()))?;
         cfg.validate()?;
         Ok(cfg)
@@ -285,8 +287,13 @@ impl ModelConfig {
         check("learning.dopamine_delay_ms", d, d >= 0.0 && d.is_finite(), "finite and ≥ 0 (0 = at once)")?;
         let m = &self.navigation_map;
         check("navigation_map.n_per_side", m.n_per_side as f64, m.n_per_side >= 1, "≥ 1")?;
-        for &k in self.recording.map_trials.iter().chain(&self.recording.spike_trials) {
-            check("recording trial numbers", k as f64, k >= 1, "≥ 1 (trials count from 1)")?;
+        for (field, list) in [
+            ("recording.map_trials", &self.recording.map_trials),
+            ("recording.spike_trials", &self.recording.spike_trials),
+        ] {
+            for &k in list {
+                check(field, k as f64, k >= 1, "trial numbers ≥ 1 (trials count from 1)")?;
+            }
         }
         if let Some(m) = &self.recording.synapses {
             if self.model.kind != ModelKind::Spiking {

@@ -33,6 +33,25 @@ pub fn temp_path(path: &Path) -> PathBuf {
     PathBuf::from(s)
 }
 
+/// Reopen a file just written and read its trial table: HDF5 refuses a file shorter than its
+/// superblock says (a write lost to a full disk or a file-size limit), so a file that passes is
+/// whole. Called before a run file is given its final name.
+pub fn verify_readable(path: &Path) -> Result<()> {
+    let check = || -> hdf5::Result<()> {
+        let f = File::open(path)?;
+        if f.link_exists("trials") {
+            f.dataset("trials/latency")?.read_raw::<u32>()?;
+        }
+        Ok(())
+    };
+    check().with_context(|| {
+        format!(
+            "{} does not read back after writing (disk full or a file-size limit?); it keeps its temporary name",
+            path.display()
+        )
+    })
+}
+
 /// Write a string attribute.
 pub fn write_str_attr(loc: &Location, name: &str, value: &str) -> Result<()> {
     let v: VarLenUnicode = value.parse().map_err(|e| anyhow!("attribute {name}: {e:?}"))?;
@@ -161,12 +180,30 @@ impl RunFile {
         if let Some(e) = self.error.take() {
             return Err(e.context(format!("writing {}", self.tmp.display())));
         }
-        self.write_tables()?;
-        self.file.flush()?;
-        let RunFile { file, tmp, path, .. } = self;
-        file.close()?;
+        let tmp = self.tmp.clone();
+        let writing = || format!("writing {} (the file keeps its temporary name)", tmp.display());
+        self.write_tables().with_context(writing)?;
+        self.file.flush().with_context(writing)?;
+        // The spike datasets' handles go first: HDF5 closes a file only when its last object
+        // is closed, so with them open `close` would return before the last chunks are written
+        // and their write errors (a full disk) would surface after the rename, or never.
+        let RunFile { file, tmp, path, spikes, .. } = self;
+        drop(spikes);
+        file.close().with_context(|| format!("closing {} (the file keeps its temporary name)", tmp.display()))?;
+        verify_readable(&tmp)?;
         std::fs::rename(&tmp, &path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
         Ok(path)
+    }
+
+    /// Give up on a run that failed (diverged, or its simulation returned an error): write what
+    /// was recorded so far into the temporary file for inspection, close it and leave it under
+    /// its temporary name, which `--resume` and `merge` never take for a finished run. Returns
+    /// the temporary path.
+    pub fn abandon(mut self) -> PathBuf {
+        let _ = self.write_tables().and_then(|()| Ok(self.file.flush()?));
+        let RunFile { file, tmp, .. } = self;
+        let _ = file.close();
+        tmp
     }
 
     fn write_tables(&mut self) -> Result<()> {
