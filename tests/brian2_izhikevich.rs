@@ -19,10 +19,7 @@ fn izhikevich2007_agrees_with_brian2() {
     let proto = repo.join("protocols/izhikevich2007.toml");
     let out = dir.join("izh.h5");
     run_ok(&["protocol", s(&proto), "--out", s(&out)]);
-    let setup = Command::new("bash").arg(repo.join("scripts/ensure-venv.sh")).output().unwrap();
-    assert!(setup.status.success(), "{}", stderr(&setup));
-    let py = stdout(&setup).trim().to_string();
-    let o = Command::new(py)
+    let o = Command::new(venv_python())
         .arg(repo.join("analysis/brian2_izhikevich.py"))
         .args([s(&proto), s(&out), "--tolerance", "1e-3"])
         .output()

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{run_ok, s, scratch};
+use common::{run_ok, s, scratch, venv_python};
 use spikenav::experiment::config::CliOverrides;
 use spikenav::experiment::{Experiment, Plan};
 use std::path::Path;
@@ -67,11 +67,9 @@ values = [200.0, 948.0]
     .unwrap();
     let out = dir.join("out");
     run_ok(&["experiment", s(&exp), "--out", s(&out), "--jobs", "2"]);
-    let py = Command::new("bash").arg(repo().join("scripts/ensure-venv.sh")).output().unwrap();
-    assert!(py.status.success());
-    let py = String::from_utf8_lossy(&py.stdout).trim().to_string();
+    let py = venv_python();
     let png = dir.join("delay_tau.png");
-    let o = Command::new(&py)
+    let o = Command::new(py)
         .arg(repo().join("analysis/delay_tau.py"))
         .arg(out.join("summary.h5"))
         .args(["-o", s(&png), "--table", "--boot", "200"])
@@ -86,7 +84,7 @@ values = [200.0, 948.0]
         assert!(text.contains(want), "no {want:?} in\n{text}");
     }
     // A summary without the D axis is refused with the missing name.
-    let bad = Command::new(&py)
+    let bad = Command::new(py)
         .arg(repo().join("analysis/delay_tau.py"))
         .arg(out.join("runs/rate_p000_s000.h5"))
         .args(["-o", s(&dir.join("x.png"))])

@@ -303,16 +303,6 @@ fn a_full_disk_gives_a_clear_error_and_no_finished_file() {
     assert!(left.contains(".h5.tmp"), "{how}: the run that hit the full disk keeps its temporary name: {left}");
 }
 
-/// The analysis venv's python (`scripts/ensure-venv.sh` creates it on first use).
-fn venv_python() -> PathBuf {
-    let out = std::process::Command::new("bash")
-        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/ensure-venv.sh"))
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "ensure-venv.sh: {}", stderr(&out));
-    PathBuf::from(stdout(&out).trim())
-}
-
 #[test]
 fn analysis_scripts_name_a_damaged_file_without_a_traceback() {
     let dir = scratch("analysis_damaged");
@@ -333,7 +323,7 @@ fn analysis_scripts_name_a_damaged_file_without_a_traceback() {
         (vec![a("tau_sweep.py"), s(&out).into(), "-o".into(), png.clone()], "summary.h5"),
         (vec![a("compare.py"), s(&out.join("summary.h5")).into(), "-o".into(), png.clone()], "summary.h5"),
     ] {
-        let o = std::process::Command::new(&py).args(&args).output().unwrap();
+        let o = std::process::Command::new(py).args(&args).output().unwrap();
         let e = stderr(&o);
         assert!(!o.status.success(), "{args:?} accepted a damaged file");
         assert!(e.contains(file) && !e.contains("Traceback"), "{args:?}: {e}");

@@ -3,30 +3,14 @@
 //! Elephant example, and the trial replay (GIF frame count, a PNG frame, MP4 when ffmpeg is
 //! there). One short run with spikes and synapse monitors is shared by the tests.
 
+mod common;
+use common::{describe, venv_python};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 use std::sync::OnceLock;
 
 fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn describe(what: &str, out: &Output) -> String {
-    format!(
-        "{what}: {}\n--- stdout\n{}\n--- stderr\n{}",
-        out.status,
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    )
-}
-
-fn venv_python() -> &'static Path {
-    static PY: OnceLock<PathBuf> = OnceLock::new();
-    PY.get_or_init(|| {
-        let out = Command::new("bash").arg(repo().join("scripts/ensure-venv.sh")).output().unwrap();
-        assert!(out.status.success(), "{}", describe("scripts/ensure-venv.sh", &out));
-        PathBuf::from(String::from_utf8_lossy(&out.stdout).trim())
-    })
 }
 
 fn dir() -> PathBuf {

@@ -7,36 +7,13 @@
 //! `scripts/ensure-venv.sh` installs into `.venv` on first use (once; later runs reuse it).
 //! Add a model by calling [`check_with_h5py`] on its run file.
 
+mod common;
+use common::{describe, venv_python};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-use std::sync::OnceLock;
+use std::process::Command;
 
 fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn describe(what: &str, out: &Output) -> String {
-    format!(
-        "{what}: {}\n--- stdout\n{}\n--- stderr\n{}",
-        out.status,
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    )
-}
-
-/// The analysis venv's python (created by `scripts/ensure-venv.sh` on first use).
-pub fn venv_python() -> &'static Path {
-    static PY: OnceLock<PathBuf> = OnceLock::new();
-    PY.get_or_init(|| {
-        let out = Command::new("bash")
-            .arg(repo().join("scripts/ensure-venv.sh"))
-            .output()
-            .expect("running scripts/ensure-venv.sh");
-        assert!(out.status.success(), "{}", describe("scripts/ensure-venv.sh", &out));
-        let py = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
-        assert!(py.exists(), "ensure-venv.sh printed {}, which does not exist", py.display());
-        py
-    })
 }
 
 /// A fresh scratch folder for one test, removed by [`Scratch`]'s drop.

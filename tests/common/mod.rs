@@ -92,3 +92,29 @@ pub fn rate_model_config(overrides: &[&str]) -> spikenav::config::ModelConfig {
     let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     spikenav::config::ModelConfig::load(std::path::Path::new(path), &o).expect("models/rate.toml loads")
 }
+
+/// What a finished command printed, for an assertion message.
+pub fn describe(what: &str, out: &Output) -> String {
+    format!(
+        "{what}: {}\n--- stdout\n{}\n--- stderr\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
+}
+
+/// The analysis venv's python: `scripts/ensure-venv.sh` creates it on first use (and
+/// reinstalls when `analysis/requirements.txt` changed); asked once per test binary.
+pub fn venv_python() -> &'static Path {
+    static PY: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    PY.get_or_init(|| {
+        let out = Command::new("bash")
+            .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/ensure-venv.sh"))
+            .output()
+            .expect("running scripts/ensure-venv.sh");
+        assert!(out.status.success(), "{}", describe("scripts/ensure-venv.sh", &out));
+        let py = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
+        assert!(py.exists(), "ensure-venv.sh printed {}, which does not exist", py.display());
+        py
+    })
+}
