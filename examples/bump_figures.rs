@@ -6,13 +6,13 @@
 //! `... -- 200 theta.generalisation_ms=300 spiking.cue_ms=10` (persistence after a brief cue).
 
 use spikenav::agent::Agent;
-use spikenav::cells::action::{angle_diff, circular_distance};
+use spikenav::cells::action::angle_diff;
 use spikenav::config::ModelConfig;
 use spikenav::record::NullRecorder;
 use spikenav::rng::RunId;
 use spikenav::spiking::SpikingAgent;
-use spikenav::validate::fit_gaussian;
-use std::f64::consts::{PI, TAU};
+use spikenav::validate::{fit_gaussian, BumpProfile};
+use std::f64::consts::TAU;
 
 fn main() -> anyhow::Result<()> {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
@@ -30,30 +30,19 @@ fn main() -> anyhow::Result<()> {
     let mut rec = NullRecorder;
     agent.begin_trial(1, false, &mut rec);
     let n = agent.ring().len();
-    let bin = TAU / n as f64;
-    let (mut sum, mut cnt) = (vec![0.0; n], vec![0usize; n]);
-    let mut errs = Vec::new();
+    let mut bump = BumpProfile::new(n);
     let mut signed = 0.0;
     for k in 0..cycles {
         let a_x = (k as f64 * 0.37).rem_euclid(TAU);
         agent.evaluate([40.0, 40.0], &mut rec);
         agent.act(a_x, &mut rec);
-        let rates = agent.last_bump_rates().to_vec();
-        if let Some(c) = agent.ring().population_vector(&rates) {
-            errs.push(circular_distance(c, a_x).to_degrees());
+        if let Some(c) = bump.add(agent.ring(), agent.last_bump_rates(), a_x) {
             signed += angle_diff(c, a_x).to_degrees();
-        } else {
-            errs.push(180.0);
-        }
-        for (i, &r) in rates.iter().enumerate() {
-            let b = (((angle_diff(agent.ring().preferred(i), a_x) + PI) / bin).round() as usize) % n;
-            sum[b] += r;
-            cnt[b] += 1;
         }
     }
+    let mut errs = bump.centre_err_deg.clone();
     errs.sort_by(f64::total_cmp);
-    let offsets: Vec<f64> = (0..n).map(|b| (b as f64 * bin - PI).to_degrees()).collect();
-    let profile: Vec<f64> = sum.iter().zip(&cnt).map(|(s, &c)| s / c.max(1) as f64).collect();
+    let (offsets, profile) = (bump.offsets_deg(), bump.profile());
     let (sigma, base, amp) = fit_gaussian(&offsets, &profile);
     let peak = profile.iter().cloned().fold(0.0, f64::max);
     let mean_rate = profile.iter().sum::<f64>() / n as f64;

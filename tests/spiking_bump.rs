@@ -5,12 +5,11 @@
 mod common;
 
 use spikenav::agent::Agent;
-use spikenav::cells::action::{angle_diff, circular_distance};
 use spikenav::record::NullRecorder;
 use spikenav::rng::RunId;
 use spikenav::spiking::SpikingAgent;
-use spikenav::validate::fit_gaussian;
-use std::f64::consts::{PI, TAU};
+use spikenav::validate::{fit_gaussian, BumpProfile};
+use std::f64::consts::TAU;
 
 /// What `cycles` generalisation phases at random a^x give: the mean profile aligned on a^x
 /// (fitted: width σ deg, baseline, amplitude) and the per-cycle centre errors (deg, sorted).
@@ -37,30 +36,17 @@ fn measure(set: &[&str], cycles: usize) -> Bump {
     agent.set_learning_frozen(true);
     let mut rec = NullRecorder;
     agent.begin_trial(1, false, &mut rec);
-    let n = agent.ring().len();
-    let bin = TAU / n as f64;
-    let (mut sum, mut cnt) = (vec![0.0; n], vec![0usize; n]);
-    let mut errs = Vec::new();
+    let mut bump = BumpProfile::new(agent.ring().len());
     for k in 0..cycles {
         // Directions between the cells' preferred ones too.
         let a_x = (k as f64 * 0.37).rem_euclid(TAU);
         agent.evaluate([40.0, 40.0], &mut rec);
         agent.act(a_x, &mut rec);
-        let rates = agent.last_bump_rates().to_vec();
-        match agent.ring().population_vector(&rates) {
-            Some(c) => errs.push(circular_distance(c, a_x).to_degrees()),
-            None => errs.push(180.0),
-        }
-        for (i, &r) in rates.iter().enumerate() {
-            let d = angle_diff(agent.ring().preferred(i), a_x);
-            let b = (((d + PI) / bin).round() as usize) % n;
-            sum[b] += r;
-            cnt[b] += 1;
-        }
+        bump.add(agent.ring(), agent.last_bump_rates(), a_x);
     }
+    let mut errs = bump.centre_err_deg.clone();
     errs.sort_by(f64::total_cmp);
-    let offsets: Vec<f64> = (0..n).map(|b| (b as f64 * bin - PI).to_degrees()).collect();
-    let profile: Vec<f64> = sum.iter().zip(&cnt).map(|(s, &c)| s / c.max(1) as f64).collect();
+    let (offsets, profile) = (bump.offsets_deg(), bump.profile());
     let (sigma_deg, base_hz, amp_hz) = fit_gaussian(&offsets, &profile);
     let peak_hz = profile.iter().cloned().fold(0.0, f64::max);
     let b = Bump { sigma_deg, base_hz, amp_hz, peak_hz, centre_err_deg: errs };

@@ -163,12 +163,8 @@ pub fn v3_bump(cfg: &ModelConfig, plan: &ValidationPlan) -> (Vec<f64>, Vec<f64>,
     agent.set_learning_frozen(true);
     let mut rng = run.stream(Purpose::Aux);
     let arena = Arena::new(&cfg.task);
-    let n = cfg.action_cells.n_ac;
-    let bin = TAU / n as f64;
-    let mut sum = vec![0.0; n];
-    let mut count = vec![0usize; n];
-    let mut centre_err = Vec::with_capacity(plan.v3_samples);
-    let ring = crate::cells::ActionRing::new(n, cfg.action_cells.sigma_ac_deg);
+    let ring = crate::cells::ActionRing::new(cfg.action_cells.n_ac, cfg.action_cells.sigma_ac_deg);
+    let mut bump = BumpProfile::new(ring.len());
     let mut rec = NullRecorder;
     for k in 0..plan.v3_samples {
         agent.begin_trial(k + 1, false, &mut rec);
@@ -176,22 +172,56 @@ pub fn v3_bump(cfg: &ModelConfig, plan: &ValidationPlan) -> (Vec<f64>, Vec<f64>,
         agent.evaluate(pos, &mut rec);
         let a_x = rng.gen::<f64>() * TAU;
         agent.act(a_x, &mut rec);
-        let rates = agent.last_bump_rates();
-        if let Some(c) = ring.population_vector(rates) {
-            centre_err.push(circular_distance(c, a_x).to_degrees());
-        } else {
-            centre_err.push(180.0);
-        }
-        for (i, &r) in rates.iter().enumerate() {
+        bump.add(&ring, agent.last_bump_rates(), a_x);
+    }
+    (bump.offsets_deg(), bump.profile(), bump.centre_err_deg)
+}
+
+/// The generalisation bump aligned on a^x, accumulated over phases: rates binned by each cell's
+/// offset from a^x (one bin per cell spacing), and the centre error of each phase's population
+/// vector (180° where it is undefined). V3, `tests/spiking_bump.rs` and `examples/bump_figures`
+/// all measure the bump with it.
+#[derive(Debug, Clone)]
+pub struct BumpProfile {
+    sum: Vec<f64>,
+    count: Vec<usize>,
+    /// Per phase: |centre − a^x| (deg).
+    pub centre_err_deg: Vec<f64>,
+}
+
+impl BumpProfile {
+    pub fn new(n_ac: usize) -> Self {
+        Self { sum: vec![0.0; n_ac], count: vec![0; n_ac], centre_err_deg: Vec::new() }
+    }
+
+    fn bin_rad(&self) -> f64 {
+        TAU / self.sum.len() as f64
+    }
+
+    /// Add one phase's rates (Hz per action cell) around `a_x`; returns the bump's centre.
+    pub fn add(&mut self, ring: &crate::cells::ActionRing, rates_hz: &[f64], a_x: f64) -> Option<f64> {
+        let centre = ring.population_vector(rates_hz);
+        self.centre_err_deg.push(centre.map_or(180.0, |c| circular_distance(c, a_x).to_degrees()));
+        let (n, bin) = (self.sum.len(), self.bin_rad());
+        for (i, &r) in rates_hz.iter().enumerate() {
             let d = angle_diff(ring.preferred(i), a_x);
             let b = (((d + std::f64::consts::PI) / bin).round() as usize) % n;
-            sum[b] += r;
-            count[b] += 1;
+            self.sum[b] += r;
+            self.count[b] += 1;
         }
+        centre
     }
-    let offsets: Vec<f64> = (0..n).map(|b| (b as f64 * bin - std::f64::consts::PI).to_degrees()).collect();
-    let profile: Vec<f64> = sum.iter().zip(&count).map(|(s, &c)| if c > 0 { s / c as f64 } else { 0.0 }).collect();
-    (offsets, profile, centre_err)
+
+    /// The offset (deg) of each bin from a^x.
+    pub fn offsets_deg(&self) -> Vec<f64> {
+        let bin = self.bin_rad();
+        (0..self.sum.len()).map(|b| (b as f64 * bin - std::f64::consts::PI).to_degrees()).collect()
+    }
+
+    /// Mean rate (Hz) per bin.
+    pub fn profile(&self) -> Vec<f64> {
+        self.sum.iter().zip(&self.count).map(|(s, &c)| if c > 0 { s / c as f64 } else { 0.0 }).collect()
+    }
 }
 
 /// Fit `b + A·exp(−Δ²/2σ²)` to a profile: grid search over σ (0.1° steps), (b, A) by linear
