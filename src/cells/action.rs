@@ -94,14 +94,17 @@ impl ActionRing {
         (1.0 - frac) * values[i] + frac * values[j]
     }
 
+    /// The generalisation profile at circular distance `d` (rad): exp(−d² / 2σ_AC²). The one
+    /// home of the σ_AC Gaussian; the profile ²r and the read-out's smoothing kernel use it.
+    pub fn profile_at(&self, d: f64) -> f64 {
+        let inv = 1.0 / (2.0 * self.sigma_rad * self.sigma_rad);
+        (-d * d * inv).exp()
+    }
+
     /// Generalisation profile ²r_i = exp(-Δφ_i² / 2σ_AC²) around `phi_x`, into `out`.
     pub fn profile_into(&self, phi_x: f64, out: &mut Vec<f64>) {
-        let inv = 1.0 / (2.0 * self.sigma_rad * self.sigma_rad);
         out.clear();
-        out.extend((0..self.n).map(|i| {
-            let d = circular_distance(self.preferred(i), phi_x);
-            (-d * d * inv).exp()
-        }));
+        out.extend((0..self.n).map(|i| self.profile_at(circular_distance(self.preferred(i), phi_x))));
     }
 
     pub fn profile(&self, phi_x: f64) -> Vec<f64> {

@@ -148,6 +148,17 @@ pub struct SpikingConfig {
     pub weight_bounds: Vec<f64>,
 }
 
+/// The highest rate a LIF cell reaches, 1/t_ref (Hz; infinite without refractoriness): the
+/// limit of the f–I curve, which the configured rates must stay below. The one home of this
+/// formula ([`crate::spiking::lif::LifParams::max_rate_hz`] is it for a population).
+pub fn max_rate_hz(t_ref_ms: f64) -> f64 {
+    if t_ref_ms > 0.0 {
+        1000.0 / t_ref_ms
+    } else {
+        f64::INFINITY
+    }
+}
+
 impl SpikingConfig {
     /// The rate model's second-order trace for `tag_kernel = "rise_decay"` (SPEC §8), mapped as
     /// α is: `Some((α_rise, k (α − α_rise)))` with `α_rise = e^{−T_cycle/τ_rise}`,
@@ -193,7 +204,7 @@ impl SpikingConfig {
         )?;
         check("spiking.t_ref_ms", self.t_ref_ms, self.t_ref_ms >= 0.0, "≥ 0")?;
         check("spiking.tau_syn_ms", self.tau_syn_ms, self.tau_syn_ms > 0.0, "> 0")?;
-        let max_rate = if self.t_ref_ms > 0.0 { 1000.0 / self.t_ref_ms } else { f64::INFINITY };
+        let max_rate = max_rate_hz(self.t_ref_ms);
         check(
             "spiking.baseline_rate_hz",
             self.baseline_rate_hz,

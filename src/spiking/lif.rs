@@ -88,11 +88,7 @@ impl LifParams {
 
     /// The highest rate the f–I curve reaches, 1/t_ref (Hz; infinite without refractoriness).
     pub fn max_rate_hz(&self) -> f64 {
-        if self.t_ref_ms > 0.0 {
-            1000.0 / self.t_ref_ms
-        } else {
-            f64::INFINITY
-        }
+        crate::config::spiking::max_rate_hz(self.t_ref_ms)
     }
 
     /// Inverse f–I curve in closed form: the constant drive (mV) that gives rate `f` (Hz).

@@ -47,12 +47,10 @@ impl Readout {
         let mv_per_q = gain_hz_per_q / lif.rate_slope_hz_per_mv(baseline_drive_mv);
         let kernel = smooth.then(|| {
             let n = ring.len();
-            let inv = 1.0 / (2.0 * ring.sigma_rad().powi(2));
             let mut k = vec![0.0; n * n];
             for i in 0..n {
                 for j in 0..n {
-                    let d = circular_distance(ring.preferred(i), ring.preferred(j));
-                    k[i * n + j] = (-d * d * inv).exp();
+                    k[i * n + j] = ring.profile_at(circular_distance(ring.preferred(i), ring.preferred(j)));
                 }
                 let s: f64 = k[i * n..(i + 1) * n].iter().sum();
                 k[i * n..(i + 1) * n].iter_mut().for_each(|x| *x /= s);
