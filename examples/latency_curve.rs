@@ -7,7 +7,7 @@ use rayon::prelude::*;
 use spikenav::config::ModelConfig;
 use spikenav::record::MemoryRecorder;
 use spikenav::rng::RunId;
-use spikenav::simulation::run_model;
+use spikenav::simulation::{run_model, Shadow};
 use std::time::Instant;
 
 fn main() -> anyhow::Result<()> {
@@ -32,7 +32,7 @@ fn main() -> anyhow::Result<()> {
             .into_par_iter()
             .map(|s| {
                 let mut rec = MemoryRecorder::new();
-                let sum = run_model(&cfg, RunId::new(s, 0), trials, &mut rec, |_| {}).expect("run");
+                let sum = run_model(&cfg, RunId::new(s, 0), trials, Shadow::Off, &mut rec, |_| {}).expect("run");
                 (sum, rec.steps.len())
             })
             .collect();

@@ -17,7 +17,7 @@ fn main() -> anyhow::Result<()> {
     let cfg = ModelConfig::load(std::path::Path::new(path), sets)?;
     let plan =
         ValidationPlan { v4_seeds: seeds, v4_trials: trials, v5_trials: [trials, trials], ..ValidationPlan::full() };
-    let (rate, spiking) = v4_learning(&cfg, &plan);
+    let (rate, spiking) = v4_learning(&cfg, &plan)?;
     let r = trials_to_criterion_per_run(&rate.iter().map(|x| x.0.clone()).collect::<Vec<_>>());
     let s = trials_to_criterion_per_run(&spiking.iter().map(|x| x.0.clone()).collect::<Vec<_>>());
     let d: Vec<f64> = s.iter().zip(&r).map(|(a, b)| a - b).collect();

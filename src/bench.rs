@@ -1,22 +1,20 @@
 //! The reference performance workload (SPEC §7), open loop so that any simulator can run it:
 //! N_PC Poisson place cells on a grid along a circular path, N_AC LIF action cells with the
 //! lateral ring always on, all-to-all plastic PC→AC synapses with STDP tags, and a dopamine
-//! pulse of random sign every segment. Built from the same modules as the spiking agent.
+//! pulse of random sign every segment.
 //!
 //! Every number of the workload is a field of [`BenchConfig`] (its `Default` is SPEC §7); the
-//! neurons, synapses, ring and STDP come from a spiking model file (`models/spiking.toml` by
-//! default), with τ_c replaced by the workload's.
+//! neurons, synapses, STDP and read-out come from a spiking model file (`models/spiking.toml` by
+//! default). [`BenchConfig::model`] turns the two into one spiking model (the workload's place
+//! cells, action cells, τ_c and its own fixed lateral ring, no background input), and the
+//! network is built from it by [`crate::simulation::spiking_network`], the builder of every
+//! spiking agent; κ is the rule's own formula ([`crate::spiking::plasticity::StdpParams`]).
 
-use crate::cells::{ActionRing, PlaceCells};
-use crate::config::ModelConfig;
-use crate::rng::{stream, Purpose};
-use crate::spiking::agent::{lif_params, stdp_params};
-use crate::spiking::lif::LifPopulation;
-use crate::spiking::network::{Network, Phase};
-use crate::spiking::plasticity::PlasticSynapses;
-use crate::spiking::poisson::PoissonPopulation;
-use crate::spiking::readout::Readout;
-use crate::spiking::ring::Ring;
+use crate::config::{ModelConfig, PlaceCellConfig, PlaceCellLayout};
+use crate::rng::{stream, Purpose, RunId};
+use crate::simulation;
+use crate::spiking::build::SpikingParts;
+use crate::spiking::network::Phase;
 use rand::Rng;
 use serde::Serialize;
 use std::time::Instant;
@@ -137,39 +135,58 @@ pub struct BenchOps {
     pub dopamine_weight_updates: u64,
 }
 
-/// Run the workload with the neurons of `model` (a spiking model).
+impl BenchConfig {
+    /// Place cells per side at this scale: round(√K · `n_pc_per_side`).
+    pub fn pc_per_side(&self) -> usize {
+        ((self.n_pc_per_side as f64) * self.scale.sqrt()).round().max(1.0) as usize
+    }
+
+    /// Action cells at this scale.
+    pub fn n_ac_scaled(&self) -> usize {
+        ((self.n_ac as f64) * self.scale).round().max(3.0) as usize
+    }
+
+    /// The workload as a spiking model: the neurons, synapses, STDP and read-out of `model`,
+    /// with the workload's own place cells (a grid over the square), action cells, τ_c and
+    /// lateral ring, no background input and no Q̂ smoothing (the bench reads no Q̂).
+    pub fn model(&self, model: &ModelConfig) -> anyhow::Result<ModelConfig> {
+        anyhow::ensure!(self.scale > 0.0, "--scale {} is out of range: allowed > 0", self.scale);
+        anyhow::ensure!(self.seconds > 0.0, "--seconds {} is out of range: allowed > 0", self.seconds);
+        let mut m = model.clone();
+        let side = self.pc_per_side();
+        m.task.arena_cm = self.arena_cm;
+        m.place_cells = PlaceCellConfig {
+            layout: PlaceCellLayout::Grid,
+            n_per_side: side,
+            spacing_cm: self.arena_cm / side as f64,
+            sigma_pc_cm: self.sigma_pc_cm,
+            rho_max_hz: self.rho_max_hz,
+        };
+        m.action_cells.n_ac = self.n_ac_scaled();
+        m.learning.tau_c_ms = self.tau_c_ms;
+        m.recording.synapses = None;
+        let s = m.spiking.as_mut().ok_or_else(|| anyhow::anyhow!("the bench needs a spiking model"))?;
+        s.ring_excitation_mv = self.ring_excitation_mv;
+        s.ring_inhibition_mv = self.ring_inhibition_mv;
+        s.ring_width_deg = self.ring_width_deg;
+        s.background_rate_hz = 0.0;
+        s.background_jump_mv = 0.0;
+        s.smooth_q = false;
+        m.validate()?;
+        Ok(m)
+    }
+}
+
+/// Run the workload with the neurons of `model` (a spiking model), its network built from
+/// [`BenchConfig::model`] by the builder every spiking agent is built by.
 pub fn run(cfg: &BenchConfig, model: &ModelConfig) -> anyhow::Result<BenchReport> {
-    let s = model.spiking.as_ref().ok_or_else(|| anyhow::anyhow!("the bench needs a spiking model"))?;
-    anyhow::ensure!(cfg.scale > 0.0, "--scale {} is out of range: allowed > 0", cfg.scale);
-    anyhow::ensure!(cfg.seconds > 0.0, "--seconds {} is out of range: allowed > 0", cfg.seconds);
-    let side = ((cfg.n_pc_per_side as f64) * cfg.scale.sqrt()).round().max(1.0) as usize;
-    let spacing = cfg.arena_cm / side as f64;
-    let centres =
-        (0..side * side).map(|k| [((k % side) as f64 + 0.5) * spacing, ((k / side) as f64 + 0.5) * spacing]).collect();
-    let place = PlaceCells::from_centres(centres, cfg.sigma_pc_cm);
-    let n_ac = ((cfg.n_ac as f64) * cfg.scale).round().max(3.0) as usize;
-    let geometry = ActionRing::new(n_ac, model.action_cells.sigma_ac_deg);
-    let lif = lif_params(s);
-    let mut stdp = stdp_params(model);
-    stdp.tau_c_ms = cfg.tau_c_ms;
-    let readout = Readout::new(
-        &lif,
-        &geometry,
-        model.theta.evaluation_ms,
-        s.baseline_rate_hz,
-        s.gain_hz_per_q,
-        s.readout_floor_spikes,
-        false,
-    );
-    let psp = readout.mv_per_q() / (cfg.rho_max_hz / 1000.0 * s.tau_syn_ms);
-    let ring = Ring::new(&geometry, cfg.ring_excitation_mv, cfg.ring_inhibition_mv, cfg.ring_width_deg);
-    let mut syn = PlasticSynapses::new(stdp.clone(), n_ac, place.len());
-    // κ at the workload's rates: a pulse moves a pair by about η δ ²r r, as in the agent.
-    let pair = stdp.a_plus * stdp.tau_plus_ms - stdp.a_minus * stdp.tau_minus_ms;
-    let kappa = pair * cfg.rho_max_hz / 1000.0 * cfg.ac_rate_hz / 1000.0 * cfg.tau_c_ms;
-    syn.eta_s = cfg.eta / (kappa * cfg.scale);
-    let mut net =
-        Network::new(LifPopulation::new(lif.clone(), n_ac), PoissonPopulation::new(place.len()), syn, ring, psp);
+    let workload = cfg.model(model)?;
+    let SpikingParts { place, lif, mut net, .. } = simulation::spiking_network(&workload, RunId::new(cfg.seed, 0))?;
+    let n_ac = net.lif.len();
+    // κ at the workload's rates, SPEC's formula with tags that are never cleared (an unbounded
+    // accumulation window, no delay): a pulse moves a pair by about η δ ²r r, as in the agent.
+    let kappa = net.syn.params().expected_tag_per_unit(cfg.rho_max_hz, cfg.ac_rate_hz, f64::INFINITY, 0.0);
+    net.syn.eta_s = cfg.eta / (kappa * cfg.scale);
 
     let mut ring_mean = Vec::new();
     net.ring.mean_drive_mv(&vec![cfg.ac_rate_hz; n_ac], lif.tau_syn_ms, &mut ring_mean);

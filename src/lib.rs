@@ -16,6 +16,7 @@ pub mod lab;
 pub mod rate;
 pub mod record;
 pub mod rng;
+pub mod shadow;
 pub mod simulation;
 pub mod spiking;
 pub mod stats;

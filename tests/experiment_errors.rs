@@ -39,6 +39,10 @@ fn invalid_experiments_name_the_field() {
         (base.replace(&format!("[\"{m}\"]"), &format!("[\"{m}\", \"{m}\"]")), &["models[1].name", "rate"]),
         (base.replace(&format!("[\"{m}\"]"), &format!("[{{ path = \"{m}\", sett = {{}} }}]")), &["models[0]", "sett"]),
         (base.replace(&format!("[\"{m}\"]"), "[]"), &["models"]),
+        (
+            base.replace(&format!("[\"{m}\"]"), &format!("[{{ path = \"{m}\", shadow = true }}]")),
+            &["models[0].shadow", "spiking models", "rate model"],
+        ),
     ];
     for (text, needles) in &cases {
         let e = load_err(&dir, text);

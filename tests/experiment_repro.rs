@@ -3,6 +3,7 @@
 
 mod common;
 use common::*;
+use std::path::Path;
 
 #[test]
 fn jobs_and_shards_give_identical_summaries() {
@@ -74,4 +75,43 @@ fn replicates_are_paired_across_models_and_points() {
     assert_eq!(cfg.task.max_steps, 500);
     assert_eq!(cfg.recording.map_trials, vec![2]);
     assert_eq!(cfg.recording.spike_trials, vec![1]);
+}
+
+/// An experiment's model entry with `shadow = true` builds the same shadow pair as
+/// `spikenav run --shadow` (one builder, `simulation::build_agent`): the run files are identical
+/// dataset by dataset, `/shadow/*` included. Without the flag the experiment's file has no
+/// `/shadow` group, so the comparison is not vacuous.
+#[test]
+fn experiment_shadow_runs_equal_run_shadow() {
+    let dir = scratch("shadow_exp");
+    let m = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/spiking.toml").display().to_string();
+    let exp = dir.join("shadow.toml");
+    let text = format!(
+        "models = [{{ name = \"sp\", path = \"{m}\", shadow = true }}, {{ name = \"plain\", path = \"{m}\" }}]\n\
+         seed = 11\nseeds = 1\ntrials = 2\n[set]\ntask.max_steps = 60\n"
+    );
+    std::fs::write(&exp, text).unwrap();
+    let out = dir.join("out");
+    run_ok(&["experiment", s(&exp), "--out", s(&out), "--jobs", "1"]);
+    let single = dir.join("single.h5");
+    run_ok(&[
+        "run",
+        &m,
+        "--seed",
+        "11",
+        "--run-index",
+        "0",
+        "--trials",
+        "2",
+        "--shadow",
+        "--set",
+        "task.max_steps=60",
+        "--out",
+        s(&single),
+    ]);
+    let shadow_run = out.join("runs/sp_p000_s000.h5");
+    let diffs = spikenav::experiment::compare::compare_files(&single, &shadow_run).unwrap();
+    assert!(diffs.is_empty(), "experiment shadow run differs from `run --shadow`: {diffs:?}");
+    let plain = spikenav::experiment::compare::compare_files(&single, &out.join("runs/plain_p000_s000.h5")).unwrap();
+    assert!(plain.iter().any(|d| d.contains("shadow")), "the plain run must lack /shadow: {plain:?}");
 }

@@ -5,7 +5,7 @@ use rayon::prelude::*;
 use spikenav::config::ModelConfig;
 use spikenav::record::NullRecorder;
 use spikenav::rng::RunId;
-use spikenav::simulation::run_model;
+use spikenav::simulation::{run_model, Shadow};
 use spikenav::task::TrialSummary;
 
 const SEEDS: u64 = 50;
@@ -18,7 +18,7 @@ fn run_seeds(overrides: &[&str], trials: usize) -> Vec<TrialSummary> {
     cfg.recording.map_trials = vec![10, 30];
     (0..SEEDS)
         .into_par_iter()
-        .map(|r| run_model(&cfg, RunId::new(2003, r), trials, &mut NullRecorder, |_| {}).unwrap())
+        .map(|r| run_model(&cfg, RunId::new(2003, r), trials, Shadow::Off, &mut NullRecorder, |_| {}).unwrap())
         .collect()
 }
 

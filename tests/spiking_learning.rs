@@ -6,7 +6,7 @@ mod common;
 use rayon::prelude::*;
 use spikenav::record::MemoryRecorder;
 use spikenav::rng::RunId;
-use spikenav::simulation::run_model;
+use spikenav::simulation::{run_model, Shadow};
 
 #[test]
 fn spiking_agent_learns_the_task_over_twenty_seeds() {
@@ -16,7 +16,7 @@ fn spiking_agent_learns_the_task_over_twenty_seeds() {
         .into_par_iter()
         .map(|seed| {
             let mut rec = MemoryRecorder::new();
-            run_model(&cfg, RunId::new(seed, 0), trials, &mut rec, |_| {}).expect("run").trials
+            run_model(&cfg, RunId::new(seed, 0), trials, Shadow::Off, &mut rec, |_| {}).expect("run").trials
         })
         .collect();
     let mean = |lo: usize, hi: usize, f: &dyn Fn(&spikenav::record::TrialRecord) -> f64| {
@@ -38,7 +38,7 @@ fn same_seed_gives_bit_identical_runs_and_maps_do_not_change_the_trajectory() {
     let run = |map_trials: &str| {
         let cfg = common::spiking_model(&[map_trials]);
         let mut rec = MemoryRecorder::new();
-        let s = run_model(&cfg, RunId::new(7, 3), 3, &mut rec, |_| {}).expect("run");
+        let s = run_model(&cfg, RunId::new(7, 3), 3, Shadow::Off, &mut rec, |_| {}).expect("run");
         (rec, s)
     };
     let (a, sa) = run("recording.map_trials=[1, 2]");
@@ -95,7 +95,7 @@ fn looking_at_the_tags_every_step_changes_nothing() {
 fn phase_boundaries_are_recorded_once_per_step_in_order() {
     let cfg = common::spiking_model(&["recording.map_trials=[]"]);
     let mut rec = MemoryRecorder::new();
-    run_model(&cfg, RunId::new(2, 0), 3, &mut rec, |_| {}).expect("run");
+    run_model(&cfg, RunId::new(2, 0), 3, Shadow::Off, &mut rec, |_| {}).expect("run");
     let n = rec.steps.len();
     let e = &rec.step_values["steps/eval_start_ms"];
     let g = &rec.step_values["steps/generalisation_start_ms"];

@@ -102,3 +102,35 @@ fn bench_workload_runs_at_its_operating_point() {
     assert_eq!(o.pc_spikes as f64, r.pc_spikes_per_sim_s * r.sim_s);
     assert_eq!(o.ac_spikes as f64, r.ac_spikes_per_sim_s * r.sim_s);
 }
+
+/// The bench workload is SPEC §7's whatever the model file's own network: its place cells,
+/// action cells, τ_c, lateral ring (30/15/20, the workload's own) and the absence of background
+/// input come from `BenchConfig`, and the builder (`simulation::spiking_network`) builds it
+/// from that description. A model with another ring, background, place cells and action cells
+/// gives the same operations, spike for spike; a bench that took the ring from the model file
+/// would not.
+#[test]
+fn bench_workload_does_not_follow_the_model_files_network() {
+    let text = spikenav::bench::DEFAULT_MODEL;
+    let model = spikenav::config::ModelConfig::from_toml_str(text, &[]).unwrap();
+    let other = [
+        "spiking.ring_excitation_mv=300",
+        "spiking.ring_inhibition_mv=60",
+        "spiking.ring_width_deg=40",
+        "spiking.background_jump_mv=5",
+        "place_cells.n_per_side=7",
+        "place_cells.sigma_pc_cm=9",
+        "action_cells.n_ac=36",
+        "learning.tau_c_ms=100",
+    ]
+    .map(String::from);
+    let changed = spikenav::config::ModelConfig::from_toml_str(text, &other).unwrap();
+    let cfg = spikenav::bench::BenchConfig { seconds: 2.0, ..Default::default() };
+    let a = spikenav::bench::run(&cfg, &model).unwrap();
+    let b = spikenav::bench::run(&cfg, &changed).unwrap();
+    assert_eq!((b.n_pc, b.n_ac), (400, 72));
+    assert_eq!(a.ops, b.ops, "the workload must not take its network from the model file");
+    // The same check is not vacuous: the neurons do come from the model file.
+    let slower = spikenav::config::ModelConfig::from_toml_str(text, &["spiking.tau_m_ms=30".into()]).unwrap();
+    assert_ne!(a.ops, spikenav::bench::run(&cfg, &slower).unwrap().ops);
+}

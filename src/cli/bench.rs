@@ -37,8 +37,8 @@ pub fn run(a: BenchArgs) -> Result<()> {
     };
     let cfg = BenchConfig { seconds: a.seconds, scale: a.scale, seed: a.seed, ..BenchConfig::default() };
     // The sizes bench::run derives from --scale, checked before it allocates them.
-    let side = ((cfg.n_pc_per_side as f64) * cfg.scale.sqrt()).round().max(1.0);
-    let n_ac = ((cfg.n_ac as f64) * cfg.scale).round().max(3.0);
+    let side = cfg.pc_per_side() as f64;
+    let n_ac = cfg.n_ac_scaled() as f64;
     let dt_ms = model.spiking.as_ref().map_or(0.1, |s| s.dt_ms);
     crate::config::budget::check_network(
         side * side,

@@ -3,9 +3,7 @@
 use crate::config::{ModelConfig, ModelKind};
 use crate::record::RunFile;
 use crate::rng::RunId;
-use crate::simulation::run_model;
-use crate::task::run_trials;
-use crate::validate::ShadowAgent;
+use crate::simulation::{run_model, Shadow};
 use anyhow::Result;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -122,12 +120,7 @@ pub fn run(a: RunArgs) -> Result<()> {
     let t0 = Instant::now();
     let run_id = RunId::new(a.seed, a.run_index);
     let progress = |k: usize| bar.set_position(k as u64);
-    let summary = if a.shadow {
-        let mut agent = ShadowAgent::new(&cfg, run_id);
-        run_trials(&cfg, run_id, a.trials, &mut agent, &mut file, progress).into_result()
-    } else {
-        run_model(&cfg, run_id, a.trials, &mut file, progress)
-    };
+    let summary = run_model(&cfg, run_id, a.trials, Shadow::from_flag(a.shadow), &mut file, progress);
     bar.finish_and_clear();
     let summary = match summary {
         Ok(s) => s,

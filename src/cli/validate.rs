@@ -38,6 +38,7 @@ fn preflight(cfg: &ModelConfig, trials: usize) -> Result<()> {
             c,
             crate::rng::RunId::new(2003, 0),
             trials,
+            crate::simulation::Shadow::Off,
             &mut crate::record::NullRecorder,
             |_| {},
         )?;
@@ -59,7 +60,7 @@ pub fn run(a: ValidateArgs) -> Result<bool> {
     crate::config::budget::check(&cfg, trials, true, threads).map_err(|e| e.in_file(&a.model))?;
     preflight(&cfg, trials.min(PREFLIGHT_TRIALS)).map_err(|e| e.context(a.model.display().to_string()))?;
     let t0 = Instant::now();
-    let (report, series) = validate(&cfg, &plan, |stage| eprintln!("[{:6.1} s] {stage}", t0.elapsed().as_secs_f64()));
+    let (report, series) = validate(&cfg, &plan, |stage| eprintln!("[{:6.1} s] {stage}", t0.elapsed().as_secs_f64()))?;
     println!(
         "validation ({}) of {} in {:.1} s",
         if a.quick { "quick" } else { "full" },

@@ -12,7 +12,8 @@
 //! description = "..."
 //! models = ["models/rate.toml",            # a path, or a table:
 //!           { name = "spiking_100hz", path = "models/spiking.toml",
-//!             set = { "spiking.baseline_rate_hz" = 100.0 } }]
+//!             set = { "spiking.baseline_rate_hz" = 100.0 } },
+//!           { name = "shadow", path = "models/spiking.toml", shadow = true }]
 //! seed = 2003                              # replicate r runs with RunId(seed, r)
 //! seeds = 20                               # replicates per model and point (--seeds)
 //! trials = 30                              # trials per run (--trials)
@@ -249,6 +250,10 @@ pub struct ModelEntry {
     /// Overrides for this model only (after the experiment's `set`).
     #[serde(default)]
     pub set: toml::Table,
+    /// Run the rate model alongside (shadow mode, spiking models only; `/shadow/*` in each run
+    /// file, as `spikenav run --shadow`). Left out of the resolved text when false.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub shadow: bool,
 }
 
 /// Command-line changes to an experiment file: `--seeds`, `--trials`, `--model`.
@@ -337,9 +342,13 @@ impl Experiment {
         for (i, v) in file.models.iter().enumerate() {
             let field = format!("models[{i}]");
             let mut entry = match v {
-                toml::Value::String(p) => {
-                    ModelEntry { name: String::new(), path: Some(p.clone()), text: None, set: toml::Table::new() }
-                }
+                toml::Value::String(p) => ModelEntry {
+                    name: String::new(),
+                    path: Some(p.clone()),
+                    text: None,
+                    set: toml::Table::new(),
+                    shadow: false,
+                },
                 toml::Value::Table(_) => {
                     v.clone().try_into().map_err(|e: toml::de::Error| ConfigError::Parse(format!("{field}: {e}")))?
                 }
@@ -428,7 +437,7 @@ impl Experiment {
         )?;
         // Every model must accept every fixed override and every axis value: a typo in a key
         // is an error here, before any run starts.
-        for m in &self.models {
+        for (k, m) in self.models.iter().enumerate() {
             for (i, a) in f.axis.iter().enumerate() {
                 let form = if a.values.is_some() { "values" } else { "point" };
                 for (j, v) in a.points()?.into_iter().enumerate() {
@@ -440,7 +449,17 @@ impl Experiment {
                     })?;
                 }
             }
-            self.model_config(m, &[]).map_err(|e| ConfigError::Parse(format!("model `{}`: {e}", m.name)))?;
+            let cfg = self.model_config(m, &[]).map_err(|e| ConfigError::Parse(format!("model `{}`: {e}", m.name)))?;
+            if m.shadow && cfg.model.kind != crate::config::ModelKind::Spiking {
+                return Err(ConfigError::out_of_range(
+                    &format!("models[{k}].shadow (model `{}`)", m.name),
+                    "true",
+                    &format!(
+                        "only on spiking models (shadow mode runs the rate model alongside); this is a {} model",
+                        cfg.kind_name()
+                    ),
+                ));
+            }
         }
         Ok(())
     }

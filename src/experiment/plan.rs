@@ -12,6 +12,7 @@
 use super::config::Experiment;
 use crate::config::{ConfigError, ModelConfig};
 use crate::rng::RunId;
+use crate::simulation::Shadow;
 use std::path::{Path, PathBuf};
 
 /// One parameter point: (key, value) per axis, in axis order.
@@ -93,6 +94,21 @@ impl Plan {
     /// The model configuration of a run.
     pub fn config(&self, run: &PlannedRun) -> Result<ModelConfig, ConfigError> {
         self.experiment.model_config(&self.experiment.models[run.model], &self.points[run.point])
+    }
+
+    /// Whether a run's model runs with the rate model in shadow.
+    pub fn shadow(&self, run: &PlannedRun) -> Shadow {
+        Shadow::from_flag(self.experiment.models[run.model].shadow)
+    }
+
+    /// The same plan with replicate r running as `RunId::new(seed, first + r)`, for plans run
+    /// in memory ([`super::runner::run_in_memory`]) that must not share streams with another
+    /// plan of the same seed (validation's stages); file names still count replicates from 0.
+    pub fn with_first_run_index(mut self, first: u64) -> Self {
+        for r in &mut self.runs {
+            r.run_id = RunId::new(self.experiment.file.seed, first + r.replicate as u64);
+        }
+        self
     }
 
     /// The runs of one shard, in plan order.

@@ -29,8 +29,10 @@
 use super::config::Experiment;
 use super::plan::{Plan, PlannedRun, Shard, RUNS_DIR};
 use super::summary::read_run;
-use crate::record::RunFile;
-use crate::simulation::run_model;
+use crate::agent::Agent;
+use crate::record::{MemoryRecorder, Recorder, RunFile};
+use crate::simulation::{build_agent, run_agent};
+use crate::task::TrialSummary;
 use anyhow::{anyhow, bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
@@ -145,7 +147,8 @@ pub fn check_budget(plan: &Plan, slice: &[&PlannedRun], concurrent: usize) -> Re
         }
         seen.push((r.model, r.point));
         let cfg = plan.config(r)?;
-        crate::config::budget::check(&cfg, plan.experiment.file.trials, false, concurrent).map_err(|e| {
+        let shadow = plan.shadow(r).is_on();
+        crate::config::budget::check(&cfg, plan.experiment.file.trials, shadow, concurrent).map_err(|e| {
             anyhow!("model `{}` at {}: {e}", plan.experiment.models[r.model].name, plan.point_label(r.point))
         })?;
     }
@@ -215,12 +218,59 @@ fn progress_bar(total: u64, show: bool) -> ProgressBar {
     bar
 }
 
+/// Simulate one run of the plan into `rec`: its model at its point, built by
+/// [`crate::simulation::build_agent`] (with the shadow if the model entry asks), for the plan's
+/// trials. Returns the summary and the agent as the last trial left it; an error if the run
+/// diverged.
+pub fn simulate(
+    plan: &Plan,
+    run: &PlannedRun,
+    rec: &mut dyn Recorder,
+    progress: impl FnMut(usize),
+) -> Result<(TrialSummary, Box<dyn Agent>)> {
+    let cfg = plan.config(run)?;
+    let mut agent = build_agent(&cfg, run.run_id, plan.shadow(run))?;
+    let summary = run_agent(agent.as_mut(), &cfg, run.run_id, plan.experiment.file.trials, rec, progress)?;
+    Ok((summary, agent))
+}
+
+/// One run simulated in memory: what [`run_in_memory`] hands to its reduction.
+pub struct MemoryRun {
+    pub summary: TrialSummary,
+    pub recorder: MemoryRecorder,
+    /// The agent after the last trial (for read-outs such as its weights or greedy directions).
+    pub agent: Box<dyn Agent>,
+}
+
+/// Every run of the plan on a pool of `jobs` threads, each recorded in memory (no files) and
+/// reduced by `reduce` on the thread that ran it; the results in plan order. Validation runs
+/// its sweeps so.
+pub fn run_in_memory<T: Send>(
+    plan: &Plan,
+    jobs: usize,
+    reduce: impl Fn(&PlannedRun, MemoryRun) -> Result<T> + Sync,
+) -> Result<Vec<T>> {
+    let runs: Vec<&PlannedRun> = plan.runs.iter().collect();
+    check_budget(plan, &runs, jobs.max(1).min(runs.len().max(1)))?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs.max(1)).build()?;
+    pool.install(|| {
+        runs.par_iter()
+            .map(|r| {
+                let mut recorder = MemoryRecorder::new();
+                let (summary, agent) =
+                    simulate(plan, r, &mut recorder, |_| {}).map_err(|e| e.context(format!("run {}", r.name)))?;
+                reduce(r, MemoryRun { summary, recorder, agent })
+            })
+            .collect()
+    })
+}
+
 /// Simulate one run and write its file (temporary name, renamed when complete).
 fn run_one(plan: &Plan, run: &PlannedRun, dir: &Path, bar: &ProgressBar) -> Result<()> {
     let cfg = plan.config(run)?;
     let path = run.path(dir);
     let mut file = RunFile::create(&path, &cfg, run.run_id.seed, run.run_id.run_index)?;
-    if let Err(e) = run_model(&cfg, run.run_id, plan.experiment.file.trials, &mut file, |_| bar.inc(1)) {
+    if let Err(e) = simulate(plan, run, &mut file, |_| bar.inc(1)) {
         let tmp = file.abandon();
         return Err(e.context(format!("run {} ({} left unfinished)", run.name, tmp.display())));
     }

@@ -22,14 +22,14 @@
 //! phases that follow deliver it at that time; [`Agent::end_trial`] rests until all of it has
 //! arrived. D = 0 delivers it at once, as before.
 
+use super::build::SpikingParts;
 use super::dopamine_delay::PendingDopamine;
 use super::lif::{LifParams, LifPopulation};
 use super::monitor::SynapseMonitor;
 use super::network::{frozen_evaluation, Network, Phase};
-use super::plasticity::{PlasticSynapses, StdpParams};
+use super::plasticity::StdpParams;
 use super::poisson::{Background, PoissonPopulation};
 use super::readout::Readout;
-use super::ring::Ring;
 use crate::agent::{Agent, Outcome, WeightsView};
 use crate::cells::{ActionRing, PlaceCells};
 use crate::config::spiking::{Generalisation, ReadoutMode};
@@ -123,25 +123,8 @@ impl SpikingAgent {
     /// Build the agent of a validated spiking model. Panics without a `[spiking]` section.
     pub fn new(cfg: &ModelConfig, run: RunId) -> Self {
         let s = cfg.spiking.as_ref().expect("a spiking model has a [spiking] section");
-        let mut layout = run.stream(Purpose::Layout);
-        let place = PlaceCells::new(&cfg.place_cells, cfg.task.arena_cm, &mut layout);
-        let geometry = ActionRing::new(cfg.action_cells.n_ac, cfg.action_cells.sigma_ac_deg);
+        let SpikingParts { place, geometry, lif, readout, net } = SpikingParts::new(cfg, run);
         let (n_ac, n_pc) = (geometry.len(), place.len());
-        let lif = lif_params(s);
-        let readout = Readout::new(
-            &lif,
-            &geometry,
-            cfg.theta.evaluation_ms,
-            s.baseline_rate_hz,
-            s.gain_hz_per_q,
-            s.readout_floor_spikes,
-            s.smooth_q,
-        );
-        let psp = readout.mv_per_q() / (cfg.place_cells.rho_max_hz / 1000.0 * s.tau_syn_ms);
-        let ring = Ring::new(&geometry, s.ring_excitation_mv, s.ring_inhibition_mv, s.ring_width_deg);
-        let syn = PlasticSynapses::new(stdp_params(cfg), n_ac, n_pc);
-        let mut net = Network::new(LifPopulation::new(lif.clone(), n_ac), PoissonPopulation::new(n_pc), syn, ring, psp);
-        net.bg = Background::new(n_ac, s.background_rate_hz, s.background_jump_mv);
         let eval_phase =
             Phase { steps: steps(cfg.theta.evaluation_ms, s.dt_ms), pc_current: true, ring: false, plastic: false };
         let gen_phase = Phase {

@@ -11,6 +11,7 @@
 //! | [`dopamine_delay`] | dopamine scheduled D after δ̂ (reward delay, SPEC §9) |
 //! | [`readout`] | Q̂ from evaluation-phase counts |
 //! | [`network`] | one phase of the theta cycle, step by step |
+//! | [`build`] | the network a model describes, for the agent and the bench |
 //! | [`agent`] | [`SpikingAgent`]: the theta cycle as an [`crate::agent::Agent`] |
 //! | [`monitor`] | synapse monitors: tag and weight of chosen synapses at phase boundaries |
 
@@ -88,6 +89,7 @@ pub fn avx2_enabled() -> bool {
 }
 
 pub mod agent;
+pub mod build;
 pub mod dopamine_delay;
 pub mod lif;
 pub mod monitor;

@@ -4,27 +4,30 @@
 //! `analysis/VALIDATION_LAYOUT.md`).
 //!
 //! It reaches the models through their public interface only: the [`Agent`] trait, the
-//! shadow pair and the spiking agent's read-outs (tags, bump rates, frozen weights).
+//! shadow pair and the spiking agent's read-outs (tags, bump rates, frozen weights). Its
+//! sweeps (V1's shadow runs, V2's training runs, V4/V5's learning runs) are experiment plans
+//! run in memory by the experiment engine ([`crate::experiment::run_in_memory`]); agents
+//! outside a sweep (V2's frozen spiking agents, V3's) come from the same builder
+//! ([`crate::simulation`]).
 
 pub mod figures;
 pub mod output;
-pub mod shadow;
 
 pub use figures::{Figure, ValidationReport};
-pub use shadow::ShadowAgent;
 
 use crate::agent::Agent;
 use crate::cells::action::{angle_diff, circular_distance};
-use crate::config::ModelConfig;
-use crate::rate::RateAgent;
+use crate::config::{ModelConfig, ModelKind};
+use crate::experiment::config::{ExperimentFile, ModelEntry, RecordingOptions, ReportOptions};
+use crate::experiment::{run_in_memory, Experiment, Plan};
 use crate::record::{MemoryRecorder, NullRecorder};
 use crate::rng::{Purpose, RunId};
-use crate::spiking::SpikingAgent;
+use crate::simulation::spiking_agent;
 use crate::stats::{mean, quantile};
 use crate::task::map::sample_points;
-use crate::task::{run_trials, Arena, NavigationMap, TrialSummary};
+use crate::task::{Arena, NavigationMap, TrialSummary};
+use anyhow::Result;
 use rand::Rng;
-use rayon::prelude::*;
 use std::f64::consts::TAU;
 
 /// How much work each figure gets.
@@ -112,54 +115,99 @@ pub struct ValidationSeries {
     pub v5_map_spiking: Option<NavigationMap>,
 }
 
+/// One validation stage as an experiment plan: `models` (name, the kind `cfg` is run as, shadow)
+/// of `cfg`, replicates r = 0..`seeds` with the streams of (`plan.seed`, `first_run_index` + r),
+/// `trials` each, `recording` applied as an experiment's `[recording]`.
+fn stage_plan(
+    cfg: &ModelConfig,
+    plan: &ValidationPlan,
+    models: &[(&str, ModelKind, bool)],
+    (seeds, trials, first_run_index): (u64, usize, u64),
+    recording: RecordingOptions,
+) -> Result<Plan> {
+    let entries = models.iter().map(|&(name, kind, shadow)| {
+        let mut m = cfg.clone();
+        m.model.kind = kind;
+        let entry = ModelEntry {
+            name: name.into(),
+            path: None,
+            text: Some(m.to_toml_string()),
+            set: toml::Table::new(),
+            shadow,
+        };
+        toml::Value::try_from(entry).expect("a model entry serialises")
+    });
+    let file = ExperimentFile {
+        name: "validate".into(),
+        description: String::new(),
+        seed: plan.seed,
+        seeds: seeds as usize,
+        trials,
+        set: toml::Table::new(),
+        recording,
+        report: ReportOptions::default(),
+        axis: Vec::new(),
+        models: entries.collect(),
+    };
+    Ok(Plan::new(Experiment::resolve(file, std::path::Path::new("."))?)?.with_first_run_index(first_run_index))
+}
+
+/// Runs in parallel on the global pool's threads (as many as `RAYON_NUM_THREADS` or the CPUs).
+fn jobs() -> usize {
+    rayon::current_num_threads()
+}
+
 /// V1: correlation of tags and traces along the spiking agent's own trajectories.
 /// Returns (correlation, trial) per step with a finite correlation.
-pub fn v1_tags_vs_traces(cfg: &ModelConfig, plan: &ValidationPlan) -> (Vec<f64>, Vec<f64>) {
-    let per_seed: Vec<Vec<(f64, f64)>> = (0..plan.v1_seeds)
-        .into_par_iter()
-        .map(|r| {
-            let run = RunId::new(plan.seed, r);
-            let mut agent = ShadowAgent::new(cfg, run);
-            let mut rec = MemoryRecorder::new();
-            run_trials(cfg, run, plan.v1_trials, &mut agent, &mut rec, |_| {});
-            let corr = rec.step_values.remove("shadow/corr_tag_trace").unwrap_or_default();
-            corr.into_iter().zip(rec.steps.iter().map(|s| s.trial as f64)).collect()
-        })
-        .collect();
-    per_seed.into_iter().flatten().filter(|c| c.0.is_finite()).unzip()
+pub fn v1_tags_vs_traces(cfg: &ModelConfig, plan: &ValidationPlan) -> Result<(Vec<f64>, Vec<f64>)> {
+    let stage = stage_plan(
+        cfg,
+        plan,
+        &[("spiking", ModelKind::Spiking, true)],
+        (plan.v1_seeds, plan.v1_trials, 0),
+        RecordingOptions::default(),
+    )?;
+    let per_seed = run_in_memory(&stage, jobs(), |_, mut out| {
+        let corr = out.recorder.step_values.remove("shadow/corr_tag_trace").unwrap_or_default();
+        Ok(corr.into_iter().zip(out.recorder.steps.iter().map(|s| s.trial as f64)).collect::<Vec<_>>())
+    })?;
+    Ok(per_seed.into_iter().flatten().filter(|c| c.0.is_finite()).unzip())
 }
 
 /// V2: the same rate-trained weights frozen into both models; angle between their greedy
-/// directions over the navigation-map grid.
-pub fn v2_readout(cfg: &ModelConfig, plan: &ValidationPlan) -> Vec<f64> {
+/// directions over the navigation-map grid. The training runs are replicates 1000… (streams
+/// of their own).
+pub fn v2_readout(cfg: &ModelConfig, plan: &ValidationPlan) -> Result<Vec<f64>> {
     let arena = Arena::new(&cfg.task);
     let points = sample_points(&arena, cfg.navigation_map.n_per_side);
-    let per_seed: Vec<Vec<f64>> = (0..plan.v2_seeds)
-        .into_par_iter()
-        .map(|r| {
-            let run = RunId::new(plan.seed, 1000 + r);
-            let mut rate = RateAgent::new(cfg, run);
-            run_trials(cfg, run, plan.v2_training_trials, &mut rate, &mut NullRecorder, |_| {});
-            let mut spiking = SpikingAgent::new(cfg, run);
-            spiking.set_weights(&rate.weights().data);
-            spiking.set_learning_frozen(true);
-            points
-                .iter()
-                .map(|&p| match (rate.greedy_direction(p), spiking.greedy_direction(p)) {
-                    (Some(a), Some(b)) => circular_distance(a, b).to_degrees(),
-                    _ => 90.0,
-                })
-                .collect()
-        })
-        .collect();
-    per_seed.into_iter().flatten().collect()
+    let stage = stage_plan(
+        cfg,
+        plan,
+        &[("rate", ModelKind::Rate, false)],
+        (plan.v2_seeds, plan.v2_training_trials, 1000),
+        RecordingOptions::default(),
+    )?;
+    let per_seed = run_in_memory(&stage, jobs(), |run, out| {
+        let mut rate = out.agent;
+        let mut spiking = spiking_agent(cfg, run.run_id)?;
+        spiking.set_weights(&rate.weights().data);
+        spiking.set_learning_frozen(true);
+        Ok(points
+            .iter()
+            .map(|&p| match (rate.greedy_direction(p), spiking.greedy_direction(p)) {
+                (Some(a), Some(b)) => circular_distance(a, b).to_degrees(),
+                _ => 90.0,
+            })
+            .collect::<Vec<_>>())
+    })?;
+    Ok(per_seed.into_iter().flatten().collect())
 }
 
 /// V3: the generalisation bump. Returns (offsets deg, mean rate Hz per offset bin, per-sample
 /// centre errors deg).
-pub fn v3_bump(cfg: &ModelConfig, plan: &ValidationPlan) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+pub fn v3_bump(cfg: &ModelConfig, plan: &ValidationPlan) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>)> {
     let run = RunId::new(plan.seed, 2000);
-    let mut agent = SpikingAgent::new(cfg, run);
+    let mut agent = spiking_agent(cfg, run)?;
     agent.set_learning_frozen(true);
     let mut rng = run.stream(Purpose::Aux);
     let arena = Arena::new(&cfg.task);
@@ -174,7 +222,7 @@ pub fn v3_bump(cfg: &ModelConfig, plan: &ValidationPlan) -> (Vec<f64>, Vec<f64>,
         agent.act(a_x, &mut rec);
         bump.add(&ring, agent.last_bump_rates(), a_x);
     }
-    (bump.offsets_deg(), bump.profile(), bump.centre_err_deg)
+    Ok((bump.offsets_deg(), bump.profile(), bump.centre_err_deg))
 }
 
 /// The generalisation bump aligned on a^x, accumulated over phases: rates binned by each cell's
@@ -305,35 +353,24 @@ pub fn v6_blocks(runs: &[LearningRun], trials: usize, block: usize) -> Vec<(f64,
 }
 
 /// V4/V5: both models learning over seeds, with maps after the trials of `plan.v5_trials`;
-/// each run's final navigation map comes along.
-pub fn v4_learning(cfg: &ModelConfig, plan: &ValidationPlan) -> (Vec<LearningRun>, Vec<LearningRun>) {
-    let mut cfg = cfg.clone();
-    cfg.recording.map_trials = plan.v5_trials.to_vec();
-    cfg.recording.spike_trials.clear();
-    cfg.recording.spike_all_trials = false;
-    let jobs: Vec<(bool, u64)> = (0..plan.v4_seeds).flat_map(|r| [(false, r), (true, r)]).collect();
-    let results: Vec<(bool, LearningRun)> = jobs
-        .into_par_iter()
-        .map(|(spiking, r)| {
-            let run = RunId::new(plan.seed, r);
-            let mut agent: Box<dyn Agent> =
-                if spiking { Box::new(SpikingAgent::new(&cfg, run)) } else { Box::new(RateAgent::new(&cfg, run)) };
-            let mut rec = MemoryRecorder::new();
-            let summary = run_trials(&cfg, run, plan.v4_trials, agent.as_mut(), &mut rec, |_| {});
-            let map = rec.maps.remove(&(String::new(), None)).expect("run_trials records the final map");
-            let tally = ReadoutTally::from_recorder(&rec, plan.v4_trials);
-            (spiking, (summary, map, tally))
-        })
-        .collect();
-    let (mut rate, mut spiking) = (vec![], vec![]);
-    for (s, t) in results {
-        if s {
-            spiking.push(t)
-        } else {
-            rate.push(t)
-        }
-    }
-    (rate, spiking)
+/// each run's final navigation map comes along. Replicate r of both models shares the streams
+/// of (`plan.seed`, r): paired seeds.
+pub fn v4_learning(cfg: &ModelConfig, plan: &ValidationPlan) -> Result<(Vec<LearningRun>, Vec<LearningRun>)> {
+    let recording = RecordingOptions {
+        map_trials: Some(plan.v5_trials.to_vec()),
+        spike_trials: Some(Vec::new()),
+        spike_all_trials: Some(false),
+    };
+    let models = [("rate", ModelKind::Rate, false), ("spiking", ModelKind::Spiking, false)];
+    let stage = stage_plan(cfg, plan, &models, (plan.v4_seeds, plan.v4_trials, 0), recording)?;
+    let trials = plan.v4_trials;
+    let results = run_in_memory(&stage, jobs(), |run, mut out| {
+        let map = out.recorder.maps.remove(&(String::new(), None)).expect("run_trials records the final map");
+        let tally = ReadoutTally::from_recorder(&out.recorder, trials);
+        Ok((run.model == 1, (out.summary, map, tally)))
+    })?;
+    let (spiking, rate): (Vec<_>, Vec<_>) = results.into_iter().partition(|(s, _)| *s);
+    Ok((rate.into_iter().map(|r| r.1).collect(), spiking.into_iter().map(|r| r.1).collect()))
 }
 
 /// Mean latency over runs and trials `lo..=hi` (1-based) divided by the mean optimal latency.
@@ -363,21 +400,21 @@ pub fn validate(
     cfg: &ModelConfig,
     plan: &ValidationPlan,
     mut progress: impl FnMut(&str),
-) -> (ValidationReport, ValidationSeries) {
+) -> Result<(ValidationReport, ValidationSeries)> {
     let mut s = ValidationSeries::default();
     progress("V1 tags vs traces");
-    (s.v1_corr, s.v1_trial) = v1_tags_vs_traces(cfg, plan);
+    (s.v1_corr, s.v1_trial) = v1_tags_vs_traces(cfg, plan)?;
     s.v5_after_trial = plan.v5_trials[1];
     progress("V2 read-out");
-    s.v2_angle_deg = v2_readout(cfg, plan);
+    s.v2_angle_deg = v2_readout(cfg, plan)?;
     progress("V3 bump");
-    let (off, prof, cerr) = v3_bump(cfg, plan);
+    let (off, prof, cerr) = v3_bump(cfg, plan)?;
     let (sigma, _, _) = fit_gaussian(&off, &prof);
     s.v3_offset_deg = off;
     s.v3_rate_hz = prof;
     s.v3_centre_err_deg = cerr;
     progress("V4/V5 learning");
-    let (rate, spiking) = v4_learning(cfg, plan);
+    let (rate, spiking) = v4_learning(cfg, plan)?;
     let t = plan.v4_trials;
     s.v4_shape = (rate.len(), t);
     s.v4_latency_rate = rate.iter().flat_map(|r| r.0.trials.iter().map(|x| x.latency as f64)).collect();
@@ -472,5 +509,5 @@ pub fn validate(
     ]);
     s.v5_map_rate = rate.first().map(|r| r.1.clone());
     s.v5_map_spiking = spiking.first().map(|r| r.1.clone());
-    (report, s)
+    Ok((report, s))
 }
