@@ -67,7 +67,8 @@ impl Agent for ShadowAgent {
         self.rate.act(a_x, rec);
         rec.step_value("shadow/q_rate", self.rate.q_taken());
         rec.step_value("shadow/q_spiking", self.spiking.q_taken());
-        let corr = correlation(self.spiking.tags(), self.rate.trace());
+        let trace = self.rate.trace();
+        let corr = correlation(self.spiking.tags(), &trace);
         rec.step_value("shadow/corr_tag_trace", corr);
     }
 

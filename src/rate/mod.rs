@@ -12,6 +12,17 @@
 //!
 //! With a reward delay D > 0 (SPEC §9) step 8 applies δ_t later, with the trace as it stands
 //! then: [`delay`].
+//!
+//! W and p are nalgebra matrices (N_AC × N_PC, nalgebra's column-major layout: the column of
+//! one place cell is contiguous), and the three paper equations are BLAS level-1/2 calls:
+//! `Q = W r` a gemv, `p ← α p + ²r rᵀ` a rank-1 update (ger), `w ← w + η δ p` an axpy. The
+//! layout is chosen so that the sums run in the order of the loops they replaced, and run
+//! files stay bit-identical: gemv on a column-major W accumulates `Q_i += w_ij r_j` over j in
+//! order, one column at a time, where `W.tr_mul`/`gemv_tr` on the transposed (row-major)
+//! layout would use nalgebra's `dot`, which sums in eight interleaved partial sums. ger and
+//! axpy are elementwise (no reordering). The read-outs [`RateAgent::trace`] and
+//! [`Agent::weights`] give row-major copies, the layout of the spiking model's tags and of
+//! `/weights/final`.
 
 pub mod delay;
 
@@ -22,42 +33,38 @@ use crate::cells::{ActionRing, PlaceCells};
 use crate::config::ModelConfig;
 use crate::record::Recorder;
 use crate::rng::{Purpose, RunId};
+use nalgebra::{DMatrix, DVector, DVectorView, DVectorViewMut};
 use std::borrow::Cow;
 
-/// `Q_i = Σ_j w_ij r_j` for the row-major N_AC × N_PC matrix `w`.
-pub fn action_values(w: &[f64], r: &[f64], q: &mut Vec<f64>) {
-    let n_pc = r.len();
-    q.clear();
-    q.extend(w.chunks_exact(n_pc).map(|row| row.iter().zip(r).map(|(a, b)| a * b).sum::<f64>()));
+/// `Q = W r`, `Q_i = Σ_j w_ij r_j` (a gemv; the sum over j in order, see the module docs).
+pub fn action_values(w: &DMatrix<f64>, r: &[f64], q: &mut DVector<f64>) {
+    if q.len() != w.nrows() {
+        *q = DVector::zeros(w.nrows());
+    }
+    q.gemv(1.0, w, &DVectorView::from_slice(r, r.len()), 0.0);
 }
 
-/// Eligibility trace `p_ij ← α p_ij + ²r_i r_j`, with ²r the generalisation profile.
-pub fn update_trace(p: &mut [f64], alpha: f64, profile: &[f64], r: &[f64]) {
-    let n_pc = r.len();
-    for (row, &g) in p.chunks_exact_mut(n_pc).zip(profile) {
-        for (pij, &rj) in row.iter_mut().zip(r) {
-            *pij = alpha * *pij + g * rj;
-        }
-    }
+/// Eligibility trace `p ← α p + ²r rᵀ`, `p_ij ← α p_ij + ²r_i r_j`, with ²r the
+/// generalisation profile (a rank-1 update).
+pub fn update_trace(p: &mut DMatrix<f64>, alpha: f64, profile: &[f64], r: &[f64]) {
+    p.ger(1.0, &DVectorView::from_slice(profile, profile.len()), &DVectorView::from_slice(r, r.len()), alpha);
 }
 
 /// The second-order trace of the `rise_decay` tag kernel (SPEC §8): the input enters a
-/// precursor e, which feeds p, `p_ij ← α p_ij + coupling · e_ij`, `e_ij ← α_rise e_ij + ²r_i r_j`,
-/// with `coupling = k (α − α_rise)` from [`crate::config::SpikingConfig::rise_decay_trace`].
+/// precursor e, which feeds p, `p ← α p + coupling · e`, `e ← α_rise e + ²r rᵀ`, with
+/// `coupling = k (α − α_rise)` from [`crate::config::SpikingConfig::rise_decay_trace`]
+/// (an axpy and a rank-1 update, in this order: p takes e before e takes this step's input).
 pub fn update_trace_rise_decay(
-    p: &mut [f64],
-    e: &mut [f64],
+    p: &mut DMatrix<f64>,
+    e: &mut DMatrix<f64>,
     (alpha, alpha_rise, coupling): (f64, f64, f64),
     profile: &[f64],
     r: &[f64],
 ) {
-    let n_pc = r.len();
-    for ((row_p, row_e), &g) in p.chunks_exact_mut(n_pc).zip(e.chunks_exact_mut(n_pc)).zip(profile) {
-        for ((pij, eij), &rj) in row_p.iter_mut().zip(row_e.iter_mut()).zip(r) {
-            *pij = alpha * *pij + coupling * *eij;
-            *eij = alpha_rise * *eij + g * rj;
-        }
+    for (pij, &eij) in p.iter_mut().zip(e.iter()) {
+        *pij = alpha * *pij + coupling * eij;
     }
+    update_trace(e, alpha_rise, profile, r);
 }
 
 /// TD error `δ = R + γ Q(s', a^o(s')) − Q(s, a^x)`; `q_next = None` at the goal (terminal:
@@ -66,12 +73,10 @@ pub fn td_error(reward: f64, gamma: f64, q_next: Option<f64>, q_taken: f64) -> f
     reward + gamma * q_next.unwrap_or(0.0) - q_taken
 }
 
-/// `w_ij ← w_ij + η δ p_ij`.
+/// `w ← w + η δ p` (an axpy over the matrices' storage, elementwise).
 pub fn update_weights(w: &mut [f64], eta: f64, delta: f64, p: &[f64]) {
-    let k = eta * delta;
-    for (wij, pij) in w.iter_mut().zip(p) {
-        *wij += k * pij;
-    }
+    let n = w.len();
+    DVectorViewMut::from_slice(w, n).axpy(eta * delta, &DVectorView::from_slice(p, n), 1.0);
 }
 
 /// Q at the greedy direction of `q`: the interpolated value at a^o, or, where the population
@@ -92,18 +97,18 @@ pub struct RateAgent {
     alpha: f64,
     gamma: f64,
     eta: f64,
-    /// Weights w_ij, row-major N_AC × N_PC, starting at 0.
-    w: Vec<f64>,
-    /// Eligibility trace p_ij, same layout.
-    p: Vec<f64>,
+    /// Weights W (N_AC × N_PC), starting at 0.
+    w: DMatrix<f64>,
+    /// Eligibility trace p, same shape.
+    p: DMatrix<f64>,
     /// `rise_decay` kernel (read from `[spiking]`, so shadow mode follows the spiking model):
-    /// (α_rise, coupling) and the precursor e, same layout as p.
+    /// (α_rise, coupling) and the precursor e, same shape as p (0 × 0 without the kernel).
     rise: Option<(f64, f64)>,
-    e: Vec<f64>,
+    e: DMatrix<f64>,
     /// Place-cell rates ¹r^PC at the current position.
     r: Vec<f64>,
-    /// Action values Q_i at the current position.
-    q: Vec<f64>,
+    /// Action values Q at the current position.
+    q: DVector<f64>,
     /// Q(s, a^x) of the executed action.
     q_taken: f64,
     profile: Vec<f64>,
@@ -112,7 +117,7 @@ pub struct RateAgent {
     scratch_r: Vec<f64>,
     /// The position `scratch_r` belongs to.
     scratch_r_at: Option<[f64; 2]>,
-    scratch_q: Vec<f64>,
+    scratch_q: DVector<f64>,
     /// δs on their way (reward delay D; applied at once when D = 0).
     delayed: DelayedDopamine,
     /// Steps taken since the run began.
@@ -124,26 +129,26 @@ impl RateAgent {
         let mut layout = run.stream(Purpose::Layout);
         let place = PlaceCells::new(&cfg.place_cells, cfg.task.arena_cm, &mut layout);
         let ring = ActionRing::new(cfg.action_cells.n_ac, cfg.action_cells.sigma_ac_deg);
-        let n = ring.len() * place.len();
+        let (n_ac, n_pc) = (ring.len(), place.len());
         let rise = cfg.spiking.as_ref().and_then(|s| s.rise_decay_trace(cfg.learning.tau_c_ms, cfg.theta.cycle_ms()));
         let alpha = cfg.learning.alpha(cfg.theta.cycle_ms());
         Self {
-            e: if rise.is_some() { vec![0.0; n] } else { Vec::new() },
+            e: if rise.is_some() { DMatrix::zeros(n_ac, n_pc) } else { DMatrix::zeros(0, 0) },
             rise,
             delayed: DelayedDopamine::new(cfg.learning.dopamine_delay_ms, cfg.theta.cycle_ms(), alpha),
             step: 0,
             alpha,
             gamma: cfg.learning.gamma,
             eta: cfg.learning.eta,
-            w: vec![0.0; n],
-            p: vec![0.0; n],
+            w: DMatrix::zeros(n_ac, n_pc),
+            p: DMatrix::zeros(n_ac, n_pc),
             r: Vec::new(),
-            q: Vec::new(),
+            q: DVector::zeros(n_ac),
             q_taken: 0.0,
             profile: Vec::new(),
             scratch_r: Vec::new(),
             scratch_r_at: None,
-            scratch_q: Vec::new(),
+            scratch_q: DVector::zeros(n_ac),
             place,
             ring,
         }
@@ -159,13 +164,14 @@ impl RateAgent {
     pub fn alpha(&self) -> f64 {
         self.alpha
     }
-    /// The eligibility trace p (row-major N_AC × N_PC).
-    pub fn trace(&self) -> &[f64] {
-        &self.p
+    /// The eligibility trace p as a row-major N_AC × N_PC copy (the layout of the spiking
+    /// model's tags, which shadow mode correlates it with).
+    pub fn trace(&self) -> Vec<f64> {
+        self.p.transpose().as_slice().to_vec()
     }
     /// Q at the current position.
     pub fn q(&self) -> &[f64] {
-        &self.q
+        self.q.as_slice()
     }
     /// Q(s, a^x) of the last executed action.
     pub fn q_taken(&self) -> f64 {
@@ -175,24 +181,24 @@ impl RateAgent {
     pub fn pending_dopamine(&self) -> usize {
         self.delayed.len()
     }
-    /// Replace the weights (validation: freeze a given weight matrix).
+    /// Replace the weights, given row-major N_AC × N_PC (validation: freeze a given matrix).
     pub fn set_weights(&mut self, w: &[f64]) {
-        self.w.copy_from_slice(w);
+        self.w = DMatrix::from_row_slice(self.w.nrows(), self.w.ncols(), w);
     }
     /// Q at `position` with the current weights.
     pub fn q_at(&self, position: [f64; 2]) -> Vec<f64> {
-        let (mut r, mut q) = (Vec::new(), Vec::new());
+        let (mut r, mut q) = (Vec::new(), DVector::zeros(self.w.nrows()));
         self.place.rates_into(position, &mut r);
         action_values(&self.w, &r, &mut q);
-        q
+        q.as_slice().to_vec()
     }
 }
 
 impl Agent for RateAgent {
     fn begin_trial(&mut self, _trial: usize, _record_spikes: bool, rec: &mut dyn Recorder) {
         self.end_trial(rec);
-        self.p.iter_mut().for_each(|x| *x = 0.0);
-        self.e.iter_mut().for_each(|x| *x = 0.0);
+        self.p.fill(0.0);
+        self.e.fill(0.0);
         self.scratch_r_at = None;
     }
 
@@ -203,11 +209,11 @@ impl Agent for RateAgent {
             self.place.rates_into(position, &mut self.r);
         }
         action_values(&self.w, &self.r, &mut self.q);
-        self.ring.population_vector(&self.q)
+        self.ring.population_vector(self.q.as_slice())
     }
 
     fn act(&mut self, a_x: f64, _rec: &mut dyn Recorder) {
-        self.q_taken = self.ring.interpolate(&self.q, a_x);
+        self.q_taken = self.ring.interpolate(self.q.as_slice(), a_x);
         self.ring.profile_into(a_x, &mut self.profile);
         match self.rise {
             None => update_trace(&mut self.p, self.alpha, &self.profile, &self.r),
@@ -227,19 +233,21 @@ impl Agent for RateAgent {
             self.place.rates_into(outcome.position, &mut self.scratch_r);
             self.scratch_r_at = Some(outcome.position);
             action_values(&self.w, &self.scratch_r, &mut self.scratch_q);
-            Some(greedy_value(&self.ring, &self.scratch_q))
+            Some(greedy_value(&self.ring, self.scratch_q.as_slice()))
         };
         let delta = td_error(outcome.reward, self.gamma, q_next, self.q_taken);
         // `w ← w + η δ p`, then p (and e) cleared after a direct reward: now (D = 0) or D later.
         self.delayed.push(self.step, delta, outcome.direct_reward);
-        self.delayed.deliver_due(self.step, &mut self.w, &mut self.p, &mut self.e, self.eta);
+        let (w, p, e) = (self.w.as_mut_slice(), self.p.as_mut_slice(), self.e.as_mut_slice());
+        self.delayed.deliver_due(self.step, w, p, e, self.eta);
         self.step += 1;
         delta
     }
 
     fn end_trial(&mut self, _rec: &mut dyn Recorder) {
         if !self.delayed.is_empty() {
-            self.delayed.rest(self.step - 1, &mut self.w, &mut self.p, &mut self.e, self.eta);
+            let (w, p, e) = (self.w.as_mut_slice(), self.p.as_mut_slice(), self.e.as_mut_slice());
+            self.delayed.rest(self.step - 1, w, p, e, self.eta);
         }
     }
 
@@ -249,7 +257,12 @@ impl Agent for RateAgent {
     }
 
     fn weights(&self) -> WeightsView<'_> {
-        WeightsView { n_ac: self.ring.len(), n_pc: self.place.len(), data: Cow::Borrowed(&self.w) }
+        // Row-major, as WeightsView and `/weights/final` have it.
+        WeightsView {
+            n_ac: self.ring.len(),
+            n_pc: self.place.len(),
+            data: Cow::Owned(self.w.transpose().as_slice().to_vec()),
+        }
     }
 }
 
@@ -260,11 +273,12 @@ mod tests {
     #[test]
     fn trace_recursion_matches_a_hand_computed_three_step_example() {
         // 2 action cells × 2 place cells, α = 0.5.
-        let mut p = vec![0.0; 4];
+        let mut p = DMatrix::zeros(2, 2);
         let steps = [([1.0, 0.5], [0.2, 1.0]), ([0.0, 1.0], [1.0, 0.0]), ([0.5, 0.5], [0.4, 0.6])];
         for (g, r) in steps {
             update_trace(&mut p, 0.5, &g, &r);
         }
+        let p = p.transpose().as_slice().to_vec();
         // p = 0.25·g1⊗r1 + 0.5·g2⊗r2 + g3⊗r3, by hand:
         // row 0: 0.25·1·[0.2,1] + 0.5·0·[1,0] + 0.5·[0.4,0.6] = [0.25, 0.55]
         // row 1: 0.25·0.5·[0.2,1] + 0.5·1·[1,0] + 0.5·[0.4,0.6] = [0.725, 0.425]
@@ -282,13 +296,34 @@ mod tests {
 
     #[test]
     fn action_values_and_weight_update() {
-        let w = vec![1.0, 2.0, 3.0, 4.0];
-        let mut q = vec![];
+        let w = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 3.0, 4.0]);
+        let mut q = DVector::zeros(0);
         action_values(&w, &[0.5, 1.0], &mut q);
-        assert_eq!(q, vec![2.5, 5.5]);
-        let mut w = w;
+        assert_eq!(q.as_slice(), [2.5, 5.5]);
+        let mut w = vec![1.0, 2.0, 3.0, 4.0];
         update_weights(&mut w, 0.1, -2.0, &[1.0, 0.0, 0.5, 2.0]);
         assert_eq!(w, vec![0.8, 2.0, 2.9, 3.6]);
+    }
+
+    /// `Q = W r` sums over place cells in order, bit for bit the loop it replaced (so run files
+    /// did not change); nalgebra's `dot`-based product on the transposed layout (`tr_mul`) sums
+    /// in interleaved partial sums and differs in the last bits, which is why W is column-major.
+    #[test]
+    fn action_values_sum_in_place_cell_order() {
+        use rand::Rng;
+        let mut rng = crate::rng::stream(5, 0, Purpose::Aux);
+        let (n_ac, n_pc) = (72, 400);
+        let rows: Vec<f64> = (0..n_ac * n_pc).map(|_| rng.gen::<f64>() - 0.5).collect();
+        let r: Vec<f64> = (0..n_pc).map(|_| rng.gen::<f64>()).collect();
+        let w = DMatrix::from_row_slice(n_ac, n_pc, &rows);
+        let mut q = DVector::zeros(0);
+        action_values(&w, &r, &mut q);
+        let looped: Vec<f64> =
+            rows.chunks_exact(n_pc).map(|row| row.iter().zip(&r).map(|(a, b)| a * b).sum::<f64>()).collect();
+        assert_eq!(q.as_slice(), &looped[..]);
+        let wt = DMatrix::from_column_slice(n_pc, n_ac, &rows);
+        let dotted = wt.tr_mul(&DVector::from_column_slice(&r));
+        assert_ne!(dotted.as_slice(), &looped[..], "dot sums in another order (the test would be vacuous)");
     }
 
     fn model() -> ModelConfig {
@@ -329,13 +364,13 @@ mod tests {
         let (alpha, alpha_r) = ((-cycle / tc).exp(), (-cycle / tr).exp());
         let k = tc / (tc - tr);
         let coupling = k * (alpha - alpha_r);
-        let (mut p, mut e) = (vec![0.0], vec![0.0]);
+        let (mut p, mut e) = (DMatrix::zeros(1, 1), DMatrix::zeros(1, 1));
         update_trace_rise_decay(&mut p, &mut e, (alpha, alpha_r, coupling), &[1.0], &[1.0]);
-        assert_eq!(p[0], 0.0);
+        assert_eq!(p[(0, 0)], 0.0);
         for n in 1..40 {
             update_trace_rise_decay(&mut p, &mut e, (alpha, alpha_r, coupling), &[0.0], &[0.0]);
             let want = k * (alpha.powi(n) - alpha_r.powi(n));
-            assert!((p[0] - want).abs() < 1e-12, "n = {n}: {} vs {want}", p[0]);
+            assert!((p[(0, 0)] - want).abs() < 1e-12, "n = {n}: {} vs {want}", p[(0, 0)]);
         }
     }
 
@@ -355,15 +390,15 @@ mod tests {
         assert!(agent.trace().iter().all(|&p| p == 0.0), "rise_decay: the input is in e, not yet in p");
         let step = Outcome { position: [45.0, 40.0], reward: 0.0, terminal: false, direct_reward: false };
         agent.learn(&step, &mut rec);
-        let first: Vec<f64> = agent.e.clone();
+        let first = agent.e.clone();
         agent.evaluate([45.0, 40.0], &mut rec);
         agent.act(0.0, &mut rec);
         let (alpha_rise, coupling) =
             cfg.spiking.as_ref().unwrap().rise_decay_trace(cfg.learning.tau_c_ms, 100.0).unwrap();
         assert!(alpha_rise > 0.0 && coupling > 0.0);
-        let n = agent.trace().iter().filter(|&&p| p > 0.0).count();
+        let n = agent.p.iter().filter(|&&p| p > 0.0).count();
         assert!(n > 0);
-        for (p, e) in agent.trace().iter().zip(&first) {
+        for (p, e) in agent.p.iter().zip(first.iter()) {
             assert!((p - coupling * e).abs() <= 1e-15, "{p} vs {}", coupling * e);
         }
     }
