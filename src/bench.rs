@@ -128,7 +128,9 @@ pub struct BenchOps {
     /// Synaptic-current increments by PC spikes (PC spikes × N_AC).
     pub pc_psp_deliveries: u64,
     /// Synaptic-current increments by ring spikes (AC spikes × N_AC).
-    pub ring_psp_deliveries: u64,
+    /// (The JSON key keeps its old name, `ring_psp_deliveries`, for scripts that read it.)
+    #[serde(rename = "ring_psp_deliveries")]
+    pub lateral_psp_deliveries: u64,
     /// STDP tag increments.
     pub tag_updates: u64,
     /// Weight changes by dopamine.
@@ -189,7 +191,7 @@ pub fn run(cfg: &BenchConfig, model: &ModelConfig) -> anyhow::Result<BenchReport
     net.syn.eta_s = cfg.eta / (kappa * cfg.scale);
 
     let mut ring_mean = Vec::new();
-    net.ring.mean_drive_mv(&vec![cfg.ac_rate_hz; n_ac], lif.tau_syn_ms, &mut ring_mean);
+    net.lateral.mean_drive_mv(&vec![cfg.ac_rate_hz; n_ac], lif.tau_syn_ms, &mut ring_mean);
     let mu = lif.drive_for_rate_mv(cfg.ac_rate_hz);
     let drive: Vec<f64> = ring_mean.iter().map(|r| mu - r).collect();
     let mut rng = stream(cfg.seed, 0, Purpose::Spikes);
@@ -198,7 +200,7 @@ pub fn run(cfg: &BenchConfig, model: &ModelConfig) -> anyhow::Result<BenchReport
     net.lif.set_drive(&drive);
 
     let phase =
-        Phase { steps: (cfg.segment_ms / lif.dt_ms).round() as usize, pc_current: true, ring: true, plastic: true };
+        Phase { steps: (cfg.segment_ms / lif.dt_ms).round() as usize, pc_current: true, lateral: true, plastic: true };
     let segments = (cfg.seconds * 1000.0 / cfg.segment_ms).round().max(1.0) as usize;
     let centre = cfg.arena_cm / 2.0;
     let dtheta = cfg.path_step_cm / cfg.path_radius_cm;
@@ -243,7 +245,7 @@ pub fn run(cfg: &BenchConfig, model: &ModelConfig) -> anyhow::Result<BenchReport
             dopamine_pulses: segments as u64,
             lif_updates: net.ops.lif_updates,
             pc_psp_deliveries: net.ops.pc_psp_deliveries,
-            ring_psp_deliveries: net.ops.ring_psp_deliveries,
+            lateral_psp_deliveries: net.ops.lateral_psp_deliveries,
             tag_updates: net.syn.ops.tag_updates,
             dopamine_weight_updates: net.syn.ops.weight_updates,
         },

@@ -10,10 +10,10 @@ use spikenav::rate::RateAgent;
 use spikenav::record::NullRecorder;
 use spikenav::rng::RunId;
 use spikenav::spiking::dopamine_delay::PendingDopamine;
+use spikenav::spiking::lateral::LateralRing;
 use spikenav::spiking::network::{Network, Phase};
 use spikenav::spiking::plasticity::PlasticSynapses;
 use spikenav::spiking::poisson::PoissonPopulation;
-use spikenav::spiking::ring::Ring;
 use spikenav::spiking::{agent as sagent, SpikingAgent};
 
 const GOAL: Outcome = Outcome { position: [60.0, 60.0], reward: 1.0, terminal: true, direct_reward: true };
@@ -220,7 +220,7 @@ fn a_pulse_inside_a_phase_acts_on_the_tags_at_its_time() {
     let lif = sagent::lif_params(s);
     let mut syn = PlasticSynapses::new(sagent::stdp_params(&cfg), n_ac, n_pc);
     syn.eta_s = 0.05;
-    let ring = Ring::new(&geometry, s.ring_excitation_mv, s.ring_inhibition_mv, s.ring_width_deg);
+    let ring = LateralRing::new(&geometry, s.ring_excitation_mv, s.ring_inhibition_mv, s.ring_width_deg);
     let mut net = Network::new(
         spikenav::spiking::lif::LifPopulation::new(lif.clone(), n_ac),
         PoissonPopulation::new(n_pc),
@@ -236,7 +236,7 @@ fn a_pulse_inside_a_phase_acts_on_the_tags_at_its_time() {
     // every step, so that some follow the pulse within its step.
     net.pcs.set_rates(0.0, rates.iter().map(|r| 5000.0 * r), &mut rng);
     net.lif.set_uniform_drive(lif.drive_for_rate_mv(80.0));
-    let phase = |steps| Phase { steps, pc_current: true, ring: false, plastic: true };
+    let phase = |steps| Phase { steps, pc_current: true, lateral: false, plastic: true };
     // Tags from an earlier phase, so that a pulse anywhere moves weights.
     net.run_phase(&phase(300), &mut rng);
     let t0 = net.now_ms;

@@ -96,7 +96,7 @@ fn bench_workload_runs_at_its_operating_point() {
     assert_eq!(o.dopamine_pulses, 50);
     assert_eq!(o.lif_updates, o.steps * n_ac, "LIF updates");
     assert_eq!(o.pc_psp_deliveries, o.pc_spikes * n_ac, "PC→AC PSP deliveries");
-    assert_eq!(o.ring_psp_deliveries, o.ac_spikes * n_ac, "ring PSP deliveries");
+    assert_eq!(o.lateral_psp_deliveries, o.ac_spikes * n_ac, "ring PSP deliveries");
     assert_eq!(o.tag_updates, o.ac_spikes * n_pc, "STDP tag updates (one row per AC spike)");
     assert_eq!(o.dopamine_weight_updates, o.dopamine_pulses * n_pc * n_ac, "dopamine weight updates");
     assert_eq!(o.pc_spikes as f64, r.pc_spikes_per_sim_s * r.sim_s);

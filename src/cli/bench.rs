@@ -80,7 +80,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
              {} dopamine weight updates ({} pulses)",
             o.lif_updates,
             o.pc_psp_deliveries,
-            o.ring_psp_deliveries,
+            o.lateral_psp_deliveries,
             o.tag_updates,
             o.dopamine_weight_updates,
             o.dopamine_pulses

@@ -36,8 +36,9 @@ fn default_tau_rise_ms() -> f64 {
 pub enum Generalisation {
     /// The lateral ring makes the bump: a uniform subthreshold bias, a weak broad cue at a^x
     /// that selects where the bump forms, and the ring's Mexican-hat connectivity that makes
-    /// its shape and keeps it (an attractor). The default.
-    Ring,
+    /// its shape and keeps it (an attractor). The default; `"ring"` in model files.
+    #[serde(rename = "ring")]
+    Lateral,
     /// An *imposed* bump: each cell gets the constant drive that gives it its target rate
     /// `bump_rate_hz · ²r_i` (inverse f–I curve) minus the ring's mean input; the ring does
     /// no work. Kept as a reference.
@@ -112,7 +113,7 @@ pub struct SpikingConfig {
     /// the measured peak of the ring's bump, which κ uses.
     pub bump_rate_hz: f64,
     /// Bump cells with a target rate below this (Hz) get no compensation of the ring's mean
-    /// drive (see `spiking::ring`).
+    /// drive (see `spiking::lateral`).
     pub bump_min_rate_hz: f64,
     /// Lateral ring: peak local excitation, summed over the ring (mV per spike · N_AC).
     pub ring_excitation_mv: f64,

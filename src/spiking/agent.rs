@@ -126,11 +126,11 @@ impl SpikingAgent {
         let SpikingParts { place, geometry, lif, readout, net } = SpikingParts::new(cfg, run);
         let (n_ac, n_pc) = (geometry.len(), place.len());
         let eval_phase =
-            Phase { steps: steps(cfg.theta.evaluation_ms, s.dt_ms), pc_current: true, ring: false, plastic: false };
+            Phase { steps: steps(cfg.theta.evaluation_ms, s.dt_ms), pc_current: true, lateral: false, plastic: false };
         let gen_phase = Phase {
             steps: steps(cfg.theta.generalisation_ms, s.dt_ms),
             pc_current: s.pc_current_in_generalisation,
-            ring: true,
+            lateral: true,
             plastic: true,
         };
         let cue_steps = steps(s.cue_ms, s.dt_ms).min(gen_phase.steps);
@@ -346,13 +346,13 @@ impl Agent for SpikingAgent {
         self.monitor(Boundary::GeneralisationStart);
         self.net.log_spikes = self.recording;
         match self.generalisation {
-            Generalisation::Ring => {
+            Generalisation::Lateral => {
                 // The theta reset: every cell at the resting state of the bias, so the cue
                 // (not the last evaluation or a random start) decides where the bump forms.
                 if self.reset_at_generalisation {
                     self.net.lif.reset_to_rest(self.ring_bias_mv);
                 }
-                self.net.ring.cue_drive(
+                self.net.lateral.cue_drive(
                     &self.geometry,
                     a_x,
                     self.ring_bias_mv,
@@ -368,13 +368,13 @@ impl Agent for SpikingAgent {
                 }
             }
             Generalisation::Imposed => {
-                self.net.ring.bump_drive(
+                self.net.lateral.bump_drive(
                     &self.geometry,
                     &self.net.lif.params,
                     a_x,
                     self.bump_rate_hz,
                     self.bump_min_rate_hz,
-                    self.gen_phase.ring,
+                    self.gen_phase.lateral,
                     &mut self.target_hz,
                     &mut self.scratch,
                     &mut self.drive_mv,

@@ -7,12 +7,12 @@
 //! (mV) to the synaptic current of action cell i, `psp_mv_per_weight = m / (ρ_max τ_syn)` with m
 //! the read-out's drive per unit of Q, so the mean evaluation drive is `μ_b + m Q_i`.
 
+use super::lateral::LateralRing;
 use super::lif::{LifParams, LifPopulation};
 use super::network::Network;
 use super::plasticity::{PlasticSynapses, StdpParams};
 use super::poisson::{Background, PoissonPopulation};
 use super::readout::Readout;
-use super::ring::Ring;
 use crate::cells::{ActionRing, PlaceCells};
 use crate::config::ModelConfig;
 use crate::rng::{Purpose, RunId};
@@ -47,7 +47,7 @@ impl SpikingParts {
             s.smooth_q,
         );
         let psp = readout.mv_per_q() / (cfg.place_cells.rho_max_hz / 1000.0 * s.tau_syn_ms);
-        let ring = Ring::new(&geometry, s.ring_excitation_mv, s.ring_inhibition_mv, s.ring_width_deg);
+        let ring = LateralRing::new(&geometry, s.ring_excitation_mv, s.ring_inhibition_mv, s.ring_width_deg);
         let syn = PlasticSynapses::new(StdpParams::from_config(cfg), n_ac, n_pc);
         let mut net = Network::new(LifPopulation::new(lif.clone(), n_ac), PoissonPopulation::new(n_pc), syn, ring, psp);
         net.bg = Background::new(n_ac, s.background_rate_hz, s.background_jump_mv);

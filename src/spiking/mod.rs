@@ -6,7 +6,7 @@
 //! |---|---|
 //! | [`lif`] | LIF action cells: exact integration, f–I curve and its inverse |
 //! | [`poisson`] | place-cell Poisson trains, drawn exactly; the action cells' background input |
-//! | [`ring`] | lateral ring (Mexican hat) and the drive of the generalisation phase: the cue that selects where the ring's bump forms, or the imposed profile |
+//! | [`lateral`] | lateral ring (Mexican hat) and the drive of the generalisation phase: the cue that selects where the ring's bump forms, or the imposed profile |
 //! | [`plasticity`] | PC→AC weights, STDP tags (the trace), dopamine (δ̂), κ |
 //! | [`dopamine_delay`] | dopamine scheduled D after δ̂ (reward delay, SPEC §9) |
 //! | [`readout`] | Q̂ from evaluation-phase counts |
@@ -29,7 +29,7 @@
 //! - η_s = η/κ with κ analytic ([`plasticity::StdpParams::expected_tag_per_unit`]), checked
 //!   against simulated tags in `tests/spiking_kappa.rs`: `eta_from_kappa`;
 //! - the bump made by the ring (an attractor; weak broad cue, theta reset): `generalisation`,
-//!   `ring_*`, `cue_*`; the imposed profile as `generalisation = "imposed"` ([`ring`]);
+//!   `ring_*`, `cue_*`; the imposed profile as `generalisation = "imposed"` ([`lateral`]);
 //! - background input so counts are noisy rate estimates, not a quantiser: `background_*`
 //!   ([`poisson::Background`]); the analytic read-out control `readout = "analytic"`;
 //! - signed weights in rate-model units (mapping in [`agent`]); dopamine pulse or decaying
@@ -91,12 +91,12 @@ pub fn avx2_enabled() -> bool {
 pub mod agent;
 pub mod build;
 pub mod dopamine_delay;
+pub mod lateral;
 pub mod lif;
 pub mod monitor;
 pub mod network;
 pub mod plasticity;
 pub mod poisson;
 pub mod readout;
-pub mod ring;
 
 pub use agent::SpikingAgent;

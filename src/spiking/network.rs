@@ -12,10 +12,10 @@
 //! phase: after every spike at a time ≤ its time, before every later one.
 
 use super::dopamine_delay::DopamineQueue;
+use super::lateral::LateralRing;
 use super::lif::LifPopulation;
 use super::plasticity::PlasticSynapses;
 use super::poisson::{Background, PoissonPopulation};
-use super::ring::Ring;
 use rand::Rng;
 
 /// What a phase switches on.
@@ -26,7 +26,7 @@ pub struct Phase {
     /// PC→AC synaptic current flows.
     pub pc_current: bool,
     /// Lateral ring connections are on.
-    pub ring: bool,
+    pub lateral: bool,
     /// STDP updates the tags.
     pub plastic: bool,
 }
@@ -39,7 +39,7 @@ pub struct NetworkOps {
     /// Synaptic-current increments of PC→AC spikes (spikes delivered × N_AC).
     pub pc_psp_deliveries: u64,
     /// Synaptic-current increments of ring spikes (AC spikes delivered × N_AC).
-    pub ring_psp_deliveries: u64,
+    pub lateral_psp_deliveries: u64,
     /// Background events delivered (one cell each).
     pub background_events: u64,
 }
@@ -67,7 +67,7 @@ pub struct Network {
     pub lif: LifPopulation,
     pub pcs: PoissonPopulation,
     pub syn: PlasticSynapses,
-    pub ring: Ring,
+    pub lateral: LateralRing,
     /// Background input of the action cells (off when its rate is 0).
     pub bg: Background,
     /// Operations performed since construction.
@@ -91,13 +91,19 @@ pub struct Network {
 }
 
 impl Network {
-    pub fn new(lif: LifPopulation, pcs: PoissonPopulation, syn: PlasticSynapses, ring: Ring, psp: f64) -> Self {
+    pub fn new(
+        lif: LifPopulation,
+        pcs: PoissonPopulation,
+        syn: PlasticSynapses,
+        lateral: LateralRing,
+        psp: f64,
+    ) -> Self {
         let n_ac = lif.len();
         Self {
             lif,
             pcs,
             syn,
-            ring,
+            lateral,
             bg: Background::new(n_ac, 0.0, 0.0),
             ops: NetworkOps::default(),
             psp_mv_per_weight: psp,
@@ -167,8 +173,8 @@ impl Network {
                 let i = i as usize;
                 self.counts[i] += 1;
                 self.syn.on_post_spike(i, t_end, phase.plastic);
-                if phase.ring {
-                    self.ring.deliver(i, &mut self.lif.i_syn);
+                if phase.lateral {
+                    self.lateral.deliver(i, &mut self.lif.i_syn);
                     ring_delivered += 1;
                 }
             }
@@ -181,7 +187,7 @@ impl Network {
         self.now_ms = t0 + phase.steps as f64 * dt;
         self.ops.lif_updates += phase.steps as u64 * n_ac;
         self.ops.pc_psp_deliveries += pc_delivered * n_ac;
-        self.ops.ring_psp_deliveries += ring_delivered * n_ac;
+        self.ops.lateral_psp_deliveries += ring_delivered * n_ac;
         self.ops.background_events += bg_events;
         self.dopamine.deliver_until(self.now_ms, &mut self.syn);
     }

@@ -2,6 +2,12 @@
 //! inhibition between action cells, on only when the phase gates it on, and the drive of the
 //! bump phase.
 //!
+//! Names: in code, "ring" is the action cells' geometry ([`crate::cells::ActionRing`]: preferred
+//! directions on a circle) and "lateral" these connections ([`LateralRing`], `Network::lateral`,
+//! `Phase::lateral`). Model-file keys (`ring_excitation_mv`, `generalisation = "ring"`, …) and
+//! output names keep their historical `ring` spelling, so old model files and run files stay as
+//! they were.
+//!
 //! Ring weight from cell k to cell i (a jump of i's synaptic current per spike of k, mV):
 //! `W_ik = (J_exc e^{−Δφ_ik²/2σ_ring²} − J_inh) / N_AC`, no self-connection: a signed
 //! Mexican-hat kernel (one current-based synapse per pair, τ_syn) rather than separate E and I
@@ -27,7 +33,7 @@ use crate::cells::action::circular_distance;
 use crate::cells::ActionRing;
 
 #[derive(Debug, Clone)]
-pub struct Ring {
+pub struct LateralRing {
     n: usize,
     /// W, row k = the targets of cell k (symmetric).
     w: Vec<f64>,
@@ -35,7 +41,7 @@ pub struct Ring {
     w_state: Vec<State>,
 }
 
-impl Ring {
+impl LateralRing {
     pub fn new(ring: &ActionRing, excitation_mv: f64, inhibition_mv: f64, width_deg: f64) -> Self {
         let n = ring.len();
         let inv = 1.0 / (2.0 * width_deg.to_radians().powi(2));
