@@ -4,7 +4,7 @@ use crate::config::{ModelConfig, ModelKind};
 use crate::record::RunFile;
 use crate::rng::RunId;
 use crate::simulation::run_model;
-use crate::task::run_trials;
+use crate::task::{run_trials, Arena};
 use crate::validate::ShadowAgent;
 use anyhow::Result;
 use clap::Args;
@@ -151,7 +151,17 @@ pub fn run(a: RunArgs) -> Result<()> {
     if cfg.spiking.is_some() {
         let steps: u64 = summary.trials.iter().map(|t| t.latency as u64).sum();
         let sim_s = steps as f64 * cfg.theta.cycle_ms() / 1000.0;
-        println!("simulated {sim_s:.1} s ({steps} theta cycles): {:.0}× real time", sim_s / wall);
+        // Each navigation map runs one evaluation phase per sample point (the recorded maps and
+        // the final one): simulated network time too, outside the closed loop.
+        let points = crate::task::map::sample_points(&Arena::new(&cfg.task), cfg.navigation_map.n_per_side).len();
+        let maps = summary.map_errors_deg.len() + 1;
+        let map_s = (maps * points) as f64 * cfg.theta.evaluation_ms / 1000.0;
+        println!(
+            "simulated {sim_s:.1} s ({steps} theta cycles) + {map_s:.1} s of map evaluations ({maps} maps × {points} \
+             points): {:.0}× real time ({:.0}× counting the closed loop alone)",
+            (sim_s + map_s) / wall,
+            sim_s / wall
+        );
     }
     if let Some(kib) = peak_memory_kib() {
         println!("peak memory {:.1} MiB", kib as f64 / 1024.0);

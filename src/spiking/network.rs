@@ -139,8 +139,8 @@ impl Network {
         let dt = self.lif.params.dt_ms;
         let t0 = self.now_ms;
         let n_ac = self.lif.len() as u64;
-        // Memoryless: restarting the background at each phase is exact (draws nothing when off).
-        self.bg.restart(t0, rng);
+        // Memoryless: drawing the background afresh at each phase is exact (nothing when off).
+        self.bg.schedule(phase.steps, dt, rng);
         let (mut pc_delivered, mut ring_delivered, mut bg_events) = (0u64, 0u64, 0u64);
         for k in 0..phase.steps {
             let t_end = t0 + (k + 1) as f64 * dt;
@@ -154,7 +154,7 @@ impl Network {
                     pc_delivered += 1;
                 }
             }
-            bg_events += self.bg.deliver_before(t_end, rng, &mut self.lif.i_syn);
+            bg_events += self.bg.deliver_step(k, &mut self.lif.i_syn);
             self.total_pc_spikes += self.pc_buf.len() as u64;
             if self.log_spikes {
                 self.log.pc_times_ms.extend(self.pc_buf.iter().map(|s| s.0));
@@ -215,7 +215,7 @@ pub fn frozen_evaluation<R: Rng>(
     counts.resize(lif.len(), 0);
     let dt = lif.params.dt_ms;
     let (mut buf, mut spiked) = (Vec::new(), Vec::new());
-    bg.restart(0.0, rng);
+    bg.schedule(steps, dt, rng);
     for k in 0..steps {
         buf.clear();
         let t_end = (k + 1) as f64 * dt;
@@ -223,7 +223,7 @@ pub fn frozen_evaluation<R: Rng>(
         for &(_, j) in &buf {
             syn.deliver_frozen(j as usize, psp_mv_per_weight, 0.0, &mut lif.i_syn);
         }
-        bg.deliver_before(t_end, rng, &mut lif.i_syn);
+        bg.deliver_step(k, &mut lif.i_syn);
         spiked.clear();
         lif.step(&mut spiked);
         for &i in &spiked {

@@ -80,8 +80,11 @@ impl PoissonPopulation {
 /// count carries information below one spike's worth.
 ///
 /// The 2N trains are drawn as one merged Poisson process of rate 2Nν (exact: a superposition
-/// of independent Poisson processes), each event assigned to a uniformly drawn cell and sign:
-/// two random numbers per event and no per-cell state beyond the next event time.
+/// of independent Poisson processes), each event assigned to a uniformly drawn cell and sign.
+/// An event acts on the current from the start of the step it falls in (as a place-cell spike
+/// does), so only its step matters: [`Background::schedule`] draws a whole phase's events at
+/// its start, in one tight loop (two random numbers per event), and
+/// [`Background::deliver_step`] adds those of each step: no per-step draw, no per-cell state.
 #[derive(Debug, Clone)]
 pub struct Background {
     n: usize,
@@ -89,7 +92,10 @@ pub struct Background {
     total_per_ms: f64,
     /// Jump per event (mV).
     pub jump_mv: f64,
-    next_ms: f64,
+    /// The scheduled events in step order: (step index in the phase, 2 · cell + sign bit).
+    events: Vec<(u32, u32)>,
+    /// The first event not yet delivered.
+    next: usize,
 }
 
 impl Background {
@@ -100,7 +106,8 @@ impl Background {
             n,
             total_per_ms: if on { 2.0 * n as f64 * rate_hz / 1000.0 } else { 0.0 },
             jump_mv,
-            next_ms: f64::INFINITY,
+            events: Vec::new(),
+            next: 0,
         }
     }
 
@@ -108,27 +115,42 @@ impl Background {
         self.total_per_ms > 0.0
     }
 
-    /// Start the process afresh at `t_ms` (memoryless: exact at any time).
-    pub fn restart<R: Rng>(&mut self, t_ms: f64, rng: &mut R) {
-        self.next_ms = if self.is_on() {
-            t_ms + <Exp1 as Distribution<f64>>::sample(&Exp1, rng) / self.total_per_ms
-        } else {
-            f64::INFINITY
-        };
+    /// Draw the events of the next `steps` steps of `dt_ms` (memoryless: exact from any time on;
+    /// draws nothing when off). Event times are drawn in units of steps, so that an event at
+    /// u steps after the start falls in step ⌊u⌋.
+    pub fn schedule<R: Rng>(&mut self, steps: usize, dt_ms: f64, rng: &mut R) {
+        self.events.clear();
+        self.next = 0;
+        if !self.is_on() {
+            return;
+        }
+        // Mean interval between events, in steps.
+        let mean_gap = 1.0 / (self.total_per_ms * dt_ms);
+        let (end, targets) = (steps as f64, 2 * self.n as u32);
+        let mut u = 0.0;
+        loop {
+            u += <Exp1 as Distribution<f64>>::sample(&Exp1, rng) * mean_gap;
+            if u >= end {
+                break;
+            }
+            self.events.push((u as u32, rng.gen_range(0..targets)));
+        }
     }
 
-    /// Add every event before `t_end_ms` to the synaptic currents `i_syn`; returns how many.
-    #[inline]
-    pub fn deliver_before<R: Rng>(&mut self, t_end_ms: f64, rng: &mut R, i_syn: &mut [super::lif::State]) -> u64 {
-        let mut k = 0;
-        while self.next_ms < t_end_ms {
-            let u = rng.gen_range(0..2 * self.n);
-            let (cell, sign) = (u >> 1, if u & 1 == 0 { 1.0 } else { -1.0 });
-            i_syn[cell] += (sign * self.jump_mv) as super::lif::State;
-            k += 1;
-            self.next_ms += <Exp1 as Distribution<f64>>::sample(&Exp1, rng) / self.total_per_ms;
+    /// Add the scheduled events of step `k` (steps are delivered in order) to the synaptic
+    /// currents `i_syn`; returns how many.
+    #[inline(always)]
+    pub fn deliver_step(&mut self, k: usize, i_syn: &mut [super::lif::State]) -> u64 {
+        let jump = self.jump_mv as super::lif::State;
+        let first = self.next;
+        while let Some(&(step, target)) = self.events.get(self.next) {
+            if step as usize != k {
+                break;
+            }
+            i_syn[(target >> 1) as usize] += if target & 1 == 0 { jump } else { -jump };
+            self.next += 1;
         }
-        k
+        (self.next - first) as u64
     }
 }
 
@@ -150,5 +172,36 @@ mod tests {
         // 1000 and 10000 expected; 5 standard deviations.
         assert!((count(1) - 1000.0).abs() < 5.0 * 1000f64.sqrt());
         assert!((count(2) - 10000.0).abs() < 5.0 * 10000f64.sqrt());
+    }
+
+    #[test]
+    fn background_counts_and_balance_match_the_rates() {
+        // 4 cells × 2 signs × 100 Hz over 1000 phases of 500 steps of 0.1 ms (50 s): 40 000
+        // events expected, each cell and sign a quarter of an eighth; the jumps sum to ±J.
+        let mut rng = stream(5, 0, Purpose::Aux);
+        let mut bg = Background::new(4, 100.0, 3.0);
+        let (mut i_syn, mut total) = (vec![0.0 as crate::spiking::lif::State; 4], 0u64);
+        let mut per_target = [0u64; 8];
+        for _ in 0..1000 {
+            bg.schedule(500, 0.1, &mut rng);
+            assert!(bg.events.windows(2).all(|w| w[0].0 <= w[1].0) && bg.events.iter().all(|e| e.0 < 500));
+            bg.events.iter().for_each(|e| per_target[e.1 as usize] += 1);
+            for k in 0..500 {
+                total += bg.deliver_step(k, &mut i_syn);
+            }
+            assert_eq!(bg.next, bg.events.len(), "every scheduled event delivered");
+        }
+        let expect = 40_000.0;
+        assert!((total as f64 - expect).abs() < 5.0 * expect.sqrt(), "{total} events");
+        for &c in &per_target {
+            assert!((c as f64 - expect / 8.0).abs() < 5.0 * (expect / 8.0).sqrt(), "{per_target:?}");
+        }
+        let net: i64 = (0..4).map(|i| per_target[2 * i] as i64 - per_target[2 * i + 1] as i64).sum();
+        let sum: f64 = i_syn.iter().map(|&x| x as f64).sum();
+        assert!((sum - 3.0 * net as f64).abs() < 1e-3 * (1.0 + sum.abs()), "{sum} vs {net}");
+        // Off: nothing drawn, nothing delivered.
+        let mut off = Background::new(4, 0.0, 3.0);
+        off.schedule(500, 0.1, &mut rng);
+        assert_eq!(off.deliver_step(0, &mut i_syn), 0);
     }
 }
