@@ -1,11 +1,13 @@
 #!/usr/bin/env python3
 """Reward delay D × trace time constant τ_c (the `delay_tau` experiment, SPEC §9).
 
-    delay_tau.py DIR/summary.h5 -o FIG.png [--final 21:30] [--boot 2000] [--table]
+    delay_tau.py DIR/summary.h5 [DIR2/summary.h5 ...] -o FIG.png [--final 21:30] [--boot 2000] [--table]
 
 Reads an experiment summary with the axes learning.dopamine_delay_ms and learning.tau_c_ms
 (layout: src/experiment/summary.rs; one row per run under /runs) and draws, per model (by its
-experiment name, /runs/model, so that several spiking variants get rows of their own):
+experiment name, /runs/model, so that several spiking variants get rows of their own; several
+summaries, e.g. delay_tau and delay_tau_rise_decay, are read together, each model on the (D, τ_c)
+grid of its own runs):
 
 (a) a heat map of trials to criterion over (D, τ_c): mean over paired seeds (a run that never
     meets the criterion counts as trials + 1, so the mean is a lower bound there), with the
@@ -69,14 +71,32 @@ def load(path: Path) -> dict:
     return d
 
 
+def load_many(paths: list[Path]) -> dict:
+    """Several summaries as one: their runs concatenated; a model name may come from one only."""
+    ds = [load(p) for p in paths]
+    if len(ds) == 1:
+        return ds[0]
+    seen: dict[str, Path] = {}
+    for p, d in zip(paths, ds):
+        for m in np.unique(d["model"]):
+            if m in seen:
+                raise sio.LayoutError(f"{p}: model {m!r} is also in {seen[m]} (one summary per model name)")
+            seen[m] = p
+    trials = {d["latency"].shape[1] for d in ds}
+    if len(trials) != 1:
+        raise sio.LayoutError(f"{', '.join(map(str, paths))}: runs of different trial counts {sorted(trials)}")
+    return {k: np.concatenate([d[k] for d in ds]) for k in ds[0]}
+
+
 def grids(d: dict, model: str, first: int, last: int) -> dict:
-    """Per (D, τ_c) of one model: replicate × value matrices and their reductions."""
-    Ds, taus = np.unique(d["D"]), np.unique(d["tau"])
-    reps = np.unique(d["rep"])
+    """Per (D, τ_c) of one model (on the axes of its own runs): replicate × value matrices and
+    their reductions."""
+    sel_m = d["model"] == model
+    Ds, taus = np.unique(d["D"][sel_m]), np.unique(d["tau"][sel_m])
+    reps = np.unique(d["rep"][sel_m])
     n_trials = d["latency"].shape[1]
     ttc = np.full((len(Ds), len(taus), len(reps)), np.nan)
     final = np.full_like(ttc, np.nan)
-    sel_m = d["model"] == model
     lat = np.nanmean(d["latency"][:, first - 1:last], axis=1)
     opt = np.nanmean(d["optimal"][:, first - 1:last], axis=1)
     for i, D in enumerate(Ds):
@@ -178,15 +198,15 @@ def table(model: str, g: dict, bests) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("summary", type=Path, help="DIR/summary.h5 (or DIR)")
+    ap.add_argument("summary", type=Path, nargs="+", help="DIR/summary.h5 (or DIR); several are read together")
     ap.add_argument("-o", "--out", required=True)
     ap.add_argument("--final", default=None, help="trials FIRST:LAST of the final latency (default: last third)")
     ap.add_argument("--boot", type=int, default=2000, help="bootstrap resamples for the best-τ_c interval")
     ap.add_argument("--table", action="store_true", help="print Markdown tables of the figures")
     a = ap.parse_args(argv)
-    path = a.summary / "summary.h5" if a.summary.is_dir() else a.summary
+    paths = [p / "summary.h5" if p.is_dir() else p for p in a.summary]
     try:
-        d = load(path)
+        d = load_many(paths)
     except (sio.LayoutError, OSError) as e:
         sio.die(str(e))
     n_trials = d["latency"].shape[1]

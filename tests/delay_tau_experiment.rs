@@ -5,6 +5,7 @@
 mod common;
 
 use common::{run_ok, s, scratch, venv_python};
+use spikenav::config::spiking::TagKernelKind;
 use spikenav::experiment::config::CliOverrides;
 use spikenav::experiment::{Experiment, Plan};
 use std::path::Path;
@@ -41,6 +42,24 @@ fn shipped_delay_tau_covers_the_issue_grid_with_paired_seeds() {
 }
 
 #[test]
+fn shipped_delay_tau_rise_decay_pairs_with_delay_tau_on_valid_kernels() {
+    let load = |f: &str| Plan::new(Experiment::load(&repo().join(f), &CliOverrides::default()).unwrap()).unwrap();
+    let (rd, base) = (load("experiments/delay_tau_rise_decay.toml"), load("experiments/delay_tau.toml"));
+    let (f, g) = (&rd.experiment.file, &base.experiment.file);
+    assert!(f.seeds >= 20 && f.trials == g.trials && f.seed == g.seed, "paired with delay_tau");
+    let mut taus = Vec::new();
+    for p in 0..rd.points.len() {
+        let run = rd.runs.iter().find(|r| r.point == p).unwrap();
+        let c = rd.config(run).unwrap();
+        let s = c.spiking.as_ref().expect("a spiking model");
+        assert_eq!(s.tag_kernel, TagKernelKind::RiseDecay);
+        assert!(s.tau_rise_ms < c.learning.tau_c_ms, "τ_rise {} ≥ τ_c {}", s.tau_rise_ms, c.learning.tau_c_ms);
+        taus.push(c.learning.tau_c_ms);
+    }
+    assert!(taus.contains(&448.142) && taus.contains(&5000.0));
+}
+
+#[test]
 fn delay_tau_py_draws_the_figure_from_a_reduced_sweep() {
     let dir = scratch("delay_tau_py");
     let (rate, spiking) = (common::rate_model(), repo().join("models/spiking.toml").display().to_string());
@@ -67,11 +86,36 @@ values = [200.0, 948.0]
     .unwrap();
     let out = dir.join("out");
     run_ok(&["experiment", s(&exp), "--out", s(&out), "--jobs", "2"]);
+    // A second summary (another model, its own τ_c axis), read together with the first.
+    let exp_rd = dir.join("delay_tau_rd_small.toml");
+    std::fs::write(
+        &exp_rd,
+        format!(
+            r#"name = "delay_tau_rd_small"
+models = [{{ name = "spiking_rd", path = "{spiking}", set = {{ "spiking.tag_kernel" = "rise_decay", "spiking.tau_rise_ms" = 150.0 }} }}]
+seed = 2003
+seeds = 3
+trials = 4
+[set]
+task.max_steps = 150
+[[axis]]
+key = "learning.dopamine_delay_ms"
+values = [0.0, 250.0]
+[[axis]]
+key = "learning.tau_c_ms"
+values = [948.0]
+"#
+        ),
+    )
+    .unwrap();
+    let out_rd = dir.join("out_rd");
+    run_ok(&["experiment", s(&exp_rd), "--out", s(&out_rd), "--jobs", "2"]);
     let py = venv_python();
     let png = dir.join("delay_tau.png");
     let o = Command::new(py)
         .arg(repo().join("analysis/delay_tau.py"))
         .arg(out.join("summary.h5"))
+        .arg(out_rd.join("summary.h5"))
         .args(["-o", s(&png), "--table", "--boot", "200"])
         .env("MPLBACKEND", "Agg")
         .output()
@@ -80,7 +124,13 @@ values = [200.0, 948.0]
     assert!(o.status.success(), "{text}\n{}", String::from_utf8_lossy(&o.stderr));
     let bytes = std::fs::read(&png).unwrap();
     assert!(bytes.starts_with(b"\x89PNG") && bytes.len() > 20_000, "{} bytes", bytes.len());
-    for want in ["### rate: trials to criterion", "### spiking: trials to criterion", "best τ_c per D", "| 250 |"] {
+    for want in [
+        "### rate: trials to criterion",
+        "### spiking: trials to criterion",
+        "### spiking_rd: trials to criterion",
+        "best τ_c per D",
+        "| 250 |",
+    ] {
         assert!(text.contains(want), "no {want:?} in\n{text}");
     }
     // A summary without the D axis is refused with the missing name.
@@ -91,4 +141,12 @@ values = [200.0, 948.0]
         .output()
         .unwrap();
     assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("/runs"));
+    // The same summary twice: one model from two files is refused, naming it.
+    let twice = Command::new(py)
+        .arg(repo().join("analysis/delay_tau.py"))
+        .args([out.join("summary.h5"), out.join("summary.h5")])
+        .args(["-o", s(&dir.join("y.png"))])
+        .output()
+        .unwrap();
+    assert!(!twice.status.success() && String::from_utf8_lossy(&twice.stderr).contains("'rate'"));
 }
