@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Validation of the spiking model against the rate model (SPEC §4, V1–V5) from one file.
+"""Validation of the spiking model against the rate model (SPEC §4, V1–V6) from one file.
 
     compare.py VALIDATE.h5 -o compare.png
 
@@ -56,6 +56,8 @@ ATTRS = [
 ]
 DATASETS = ["v1/corr", "v2/angle_deg", "v4/latency_rate", "v4/latency_spiking"]
 MAPS = ["v5/map_rate", "v5/map_spiking"]
+V4_DIFF = ["v4_ttc_difference", "v4_ttc_difference_ci_lo", "v4_ttc_difference_ci_hi"]
+V6 = ["block_first_trial", "undefined_rate", "undefined_spiking", "at_baseline", "floor_or_ceiling"]
 DEFAULT_TASK = dict(arena_cm=80.0, goal_x_cm=60.0, goal_y_cm=60.0, goal_radius_cm=8.0)
 
 
@@ -92,6 +94,14 @@ def load(path: Path) -> dict:
         d["optimal"] = np.asarray(v["v4/optimal_latency"][()], float) if "v4/optimal_latency" in v else None
         for g in MAPS:
             d[g] = sio.read_map(v[g])
+        d["v4_diff"] = None
+        if "v4/ttc_difference" in v and all(n in v.attrs for n in V4_DIFF):
+            d["v4_diff"] = (np.asarray(v["v4/ttc_difference"][()], float), *(float(v.attrs[n]) for n in V4_DIFF))
+        d["v6"] = None
+        if all(f"v6/{n}" in v for n in V6):
+            d["v6"] = {n: np.asarray(v[f"v6/{n}"][()], float) for n in V6}
+            if len({x.shape for x in d["v6"].values()}) != 1:
+                raise sio.LayoutError(f"{path}: /validation/v6/* differ in length")
         if "task" in f:
             d["task"] = {k: float(f["task"].attrs.get(k, DEFAULT_TASK[k])) for k in DEFAULT_TASK}
         else:
@@ -116,7 +126,9 @@ def main(argv=None) -> int:
     sio.paper_style()
     import matplotlib.pyplot as plt
 
-    fig, axs = plt.subplots(2, 3, figsize=(11.5, 7.2), layout="constrained")
+    extra_row = d["v4_diff"] is not None or d["v6"] is not None
+    fig, axs = plt.subplots(3 if extra_row else 2, 3, figsize=(11.5, 10.6 if extra_row else 7.2),
+                            layout="constrained")
     after = f" after trial {d['after']}" if d["after"] is not None else ""
 
     # (a) V4 latency curves
@@ -201,10 +213,65 @@ def main(argv=None) -> int:
     ax.set_title("Summary (V1–V5)")
     sio.panel_label(ax, "f")
 
+    if extra_row:
+        draw_v4_difference(axs[2, 0], d["v4_diff"])
+        draw_v6(axs[2, 1], axs[2, 2], d["v6"])
+
     fig.suptitle(f"Spiking vs rate model: validation ({a.validation.name})", fontsize=11)
     fig.savefig(a.out)
     print(f"wrote {a.out}")
     return 0
+
+
+def draw_v4_difference(ax, diff) -> None:
+    """(g) Spiking − rate trials to criterion per paired seed, with the mean and its interval."""
+    sio.panel_label(ax, "g")
+    if diff is None:
+        ax.axis("off")
+        return
+    per_seed, mean, lo, hi = diff
+    ok = np.isfinite(per_seed)
+    vals = per_seed[ok]
+    span = max(5.0, float(np.max(np.abs(vals))) if vals.size else 5.0)
+    width = 1.0 if span <= 15 else 3.0
+    edges = np.arange(-math.ceil(span) - width / 2, math.ceil(span) + 1.5 * width, width)
+    ax.hist(vals, bins=edges, color="0.6", ec="white", lw=0.5, label=f"{vals.size} paired seeds")
+    ax.axvline(0.0, color="k", lw=0.8)
+    ax.axvline(mean, color="#c0392b", lw=1.4, label=f"mean {mean:+.2f}")
+    ax.axvspan(lo, hi, color="#c0392b", alpha=0.18, lw=0, label=f"95 % interval [{lo:+.2f}, {hi:+.2f}]")
+    ax.set_xlabel("spiking − rate trials to criterion (per seed)")
+    ax.set_ylabel("seeds")
+    ax.set_title("V4 paired difference")
+    ax.legend(frameon=True, facecolor="white", edgecolor="none", framealpha=0.9, fontsize=7.5, loc="upper left")
+
+
+def draw_v6(ax_dir, ax_cells, v6) -> None:
+    """(h) Evaluations without a greedy direction per block; (i) action-cell counts at the
+    baseline and at the floor or ceiling per block (spiking model)."""
+    sio.panel_label(ax_dir, "h")
+    sio.panel_label(ax_cells, "i")
+    if v6 is None:
+        ax_dir.axis("off")
+        ax_cells.axis("off")
+        return
+    x = v6["block_first_trial"]
+    for kind in ("rate", "spiking"):
+        ax_dir.plot(x, 100 * v6[f"undefined_{kind}"], "o-", ms=3, lw=1.2, color=sio.kind_colour(kind),
+                    label=sio.kind_label(kind))
+    ax_dir.set_xlabel("first trial of the block")
+    ax_dir.set_ylabel("evaluations with aᵒ undefined (%)")
+    ax_dir.set_ylim(bottom=0)
+    ax_dir.set_title("V6 undefined greedy direction")
+    ax_dir.legend(frameon=False)
+    ax_cells.plot(x, 100 * v6["at_baseline"], "o-", ms=3, lw=1.2, color=sio.kind_colour("spiking"),
+                  label="count = baseline (Q̂_i = 0)")
+    ax_cells.plot(x, 100 * v6["floor_or_ceiling"], "s--", ms=3, lw=1.2, color="0.35",
+                  label="count at floor or ceiling")
+    ax_cells.set_xlabel("first trial of the block")
+    ax_cells.set_ylabel("action cells (%)")
+    ax_cells.set_ylim(0, 100)
+    ax_cells.set_title("V6 spiking read-out")
+    ax_cells.legend(frameon=False)
 
 
 if __name__ == "__main__":
