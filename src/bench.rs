@@ -190,10 +190,10 @@ pub fn run(cfg: &BenchConfig, model: &ModelConfig) -> anyhow::Result<BenchReport
     let kappa = net.syn.params().expected_tag_per_unit(cfg.rho_max_hz, cfg.ac_rate_hz, f64::INFINITY, 0.0);
     net.syn.eta_s = cfg.eta / (kappa * cfg.scale);
 
-    let mut ring_mean = Vec::new();
-    net.lateral.mean_drive_mv(&vec![cfg.ac_rate_hz; n_ac], lif.tau_syn_ms, &mut ring_mean);
+    // Every cell at the wanted rate with the lateral ring on (its mean input compensated).
+    let (mut scratch, mut drive) = (Vec::new(), Vec::new());
+    net.lateral.drive_for_rates(&lif, &vec![cfg.ac_rate_hz; n_ac], Some(0.0), &mut scratch, &mut drive);
     let mu = lif.drive_for_rate_mv(cfg.ac_rate_hz);
-    let drive: Vec<f64> = ring_mean.iter().map(|r| mu - r).collect();
     let mut rng = stream(cfg.seed, 0, Purpose::Spikes);
     let mut signs = stream(cfg.seed, 0, Purpose::Aux);
     net.lif.reset_phases(mu, &mut rng);

@@ -123,9 +123,25 @@ impl LateralRing {
     ) {
         geometry.profile_into(a_x, target_hz);
         target_hz.iter_mut().for_each(|f| *f *= f_bump_hz);
+        self.drive_for_rates(lif, target_hz, ring_on.then_some(min_rate_hz), scratch, drive_mv);
+    }
+
+    /// The constant drive (mV) that holds each cell at its target rate with the lateral
+    /// connections on: the inverse f–I curve of the rate minus the mean lateral input that the
+    /// targets themselves produce (for cells whose target is at least `compensate_from_hz`;
+    /// `None`: no lateral input, the inverse f–I alone). The imposed bump and the bench's
+    /// uniform operating point both use it.
+    pub fn drive_for_rates(
+        &self,
+        lif: &LifParams,
+        target_hz: &[f64],
+        compensate_from_hz: Option<f64>,
+        scratch: &mut Vec<f64>,
+        drive_mv: &mut Vec<f64>,
+    ) {
         drive_mv.clear();
         drive_mv.extend(target_hz.iter().map(|&f| lif.drive_for_rate_mv(f)));
-        if ring_on {
+        if let Some(min_rate_hz) = compensate_from_hz {
             self.mean_drive_mv(target_hz, lif.tau_syn_ms, scratch);
             for ((d, r), &f) in drive_mv.iter_mut().zip(scratch.iter()).zip(target_hz.iter()) {
                 if f >= min_rate_hz {
