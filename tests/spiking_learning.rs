@@ -27,8 +27,10 @@ fn spiking_agent_learns_the_task_over_twenty_seeds() {
     let late = mean(20, 30, &|t| t.latency as f64);
     let optimal = mean(20, 30, &|t| t.optimal_latency as f64);
     eprintln!("latency trials 1–3: {early:.1}, trials 20–30: {late:.1}, optimal {optimal:.1}");
-    // Measured 1.25× (8.5 vs 6.8 steps); without the TD bootstrap (δ̂ := R, the tags alone
-    // carrying reward back) 1.63×, which this bound rejects. Fixed seeds: deterministic.
+    // Measured 1.34× (9.1 vs 6.8 steps). Without the TD bootstrap (δ̂ := R, the tags alone
+    // carrying reward back) 1.38×: in this small arena the τ_c = 448 ms tags reach most of the
+    // ≈7 steps to the goal, so learning alone cannot tell the two apart;
+    // `delta_hat_is_the_td_error_of_the_count_readout` does. Fixed seeds: deterministic.
     assert!(late <= 1.45 * optimal, "late latency {late:.1} > 1.45 × optimal {optimal:.1}");
     assert!(early >= 4.0 * late, "early latency {early:.1} not ≥ 4 × late {late:.1}");
 }
@@ -139,4 +141,53 @@ fn tags_are_cleared_on_direct_reward_and_only_then() {
             assert!(left > 0.0, "tags cleared without a direct reward");
         }
     }
+}
+
+/// δ̂ is the TD error of the spike-count read-out, `R + γ Q̂(s', a^o') − Q̂(s, a^x)` (SPEC §4),
+/// with no bootstrap term at the goal: checked step by step against the agent's own Q̂, with
+/// weights that make Q̂ clearly non-zero (so that δ̂ := R, the tags alone carrying reward back,
+/// fails it; the learning test above does not separate the two in this small arena).
+#[test]
+fn delta_hat_is_the_td_error_of_the_count_readout() {
+    use spikenav::agent::{Agent, Outcome};
+    use spikenav::record::NullRecorder;
+    use spikenav::spiking::SpikingAgent;
+    let cfg = common::spiking_model(&[]);
+    let gamma = cfg.learning.gamma;
+    let mut agent = SpikingAgent::new(&cfg, RunId::new(7, 0));
+    let (n_ac, n_pc) = (agent.ring().len(), agent.place_cells().len());
+    // Q(s, a) larger towards east: w_ij = 0.4 (1 + cos φ_i).
+    let w: Vec<f64> = (0..n_ac)
+        .flat_map(|i| {
+            let phi = std::f64::consts::TAU * i as f64 / n_ac as f64;
+            std::iter::repeat_n(0.4 * (1.0 + phi.cos()), n_pc)
+        })
+        .collect();
+    agent.set_weights(&w);
+    let mut rec = NullRecorder;
+    agent.begin_trial(1, false, &mut rec);
+    let mut pos = [20.0, 30.0];
+    let mut bootstraps = 0;
+    for (k, reward) in [0.0, -1.0, 0.0, 0.0, 1.0].into_iter().enumerate() {
+        agent.evaluate(pos, &mut rec);
+        agent.act(0.0, &mut rec);
+        let q_taken = agent.q_taken();
+        let terminal = k == 4;
+        let next = [pos[0] + 2.0, pos[1]];
+        let outcome = Outcome { position: next, reward, terminal, direct_reward: reward != 0.0 };
+        let delta = agent.learn(&outcome, &mut rec);
+        let want = if terminal {
+            reward - q_taken
+        } else {
+            // learn() evaluated s' (the next step reuses it): its Q̂ is the bootstrap.
+            let q_next = spikenav::rate::greedy_value(agent.ring(), agent.q_hat());
+            assert!(q_next.abs() > 0.1, "step {k}: Q̂(s', a^o) = {q_next}, too small to test");
+            bootstraps += 1;
+            reward + gamma * q_next - q_taken
+        };
+        assert!(q_taken.abs() > 0.1, "step {k}: Q̂(s, a^x) = {q_taken}, too small to test");
+        assert_eq!(delta.to_bits(), want.to_bits(), "step {k}: δ̂ = {delta}, TD error {want}");
+        pos = next;
+    }
+    assert_eq!(bootstraps, 4);
 }
