@@ -63,53 +63,29 @@ fn shipped_delay_tau_rise_decay_pairs_with_delay_tau_on_valid_kernels() {
 fn delay_tau_py_draws_the_figure_from_a_reduced_sweep() {
     let dir = scratch("delay_tau_py");
     let (rate, spiking) = (common::rate_model(), repo().join("models/spiking.toml").display().to_string());
-    let exp = dir.join("delay_tau_small.toml");
-    std::fs::write(
-        &exp,
-        format!(
-            r#"name = "delay_tau_small"
-models = [{{ name = "rate", path = "{rate}" }}, {{ name = "spiking", path = "{spiking}" }}]
-seed = 2003
-seeds = 3
-trials = 4
-[set]
-task.max_steps = 150
-[[axis]]
-key = "learning.dopamine_delay_ms"
-values = [0.0, 250.0]
-[[axis]]
-key = "learning.tau_c_ms"
-values = [200.0, 948.0]
-"#
-        ),
-    )
-    .unwrap();
-    let out = dir.join("out");
-    run_ok(&["experiment", s(&exp), "--out", s(&out), "--jobs", "2"]);
+    // A reduced sweep (3 seeds × 4 trials, D ∈ {0, 250} ms) of `models` over `taus`, run into
+    // DIR/out_NAME; its summary.
+    let sweep = |name: &str, models: String, taus: &str| {
+        let exp = dir.join(format!("{name}.toml"));
+        let text = format!(
+            "name = \"{name}\"\nmodels = [{models}]\nseed = 2003\nseeds = 3\ntrials = 4\n[set]\n\
+             task.max_steps = 150\n[[axis]]\nkey = \"learning.dopamine_delay_ms\"\nvalues = [0.0, 250.0]\n\
+             [[axis]]\nkey = \"learning.tau_c_ms\"\nvalues = [{taus}]\n"
+        );
+        std::fs::write(&exp, text).unwrap();
+        let out = dir.join(format!("out_{name}"));
+        run_ok(&["experiment", s(&exp), "--out", s(&out), "--jobs", "2"]);
+        out
+    };
+    let out = sweep(
+        "delay_tau_small",
+        format!(r#"{{ name = "rate", path = "{rate}" }}, {{ name = "spiking", path = "{spiking}" }}"#),
+        "200.0, 948.0",
+    );
     // A second summary (another model, its own τ_c axis), read together with the first.
-    let exp_rd = dir.join("delay_tau_rd_small.toml");
-    std::fs::write(
-        &exp_rd,
-        format!(
-            r#"name = "delay_tau_rd_small"
-models = [{{ name = "spiking_rd", path = "{spiking}", set = {{ "spiking.tag_kernel" = "rise_decay", "spiking.tau_rise_ms" = 150.0 }} }}]
-seed = 2003
-seeds = 3
-trials = 4
-[set]
-task.max_steps = 150
-[[axis]]
-key = "learning.dopamine_delay_ms"
-values = [0.0, 250.0]
-[[axis]]
-key = "learning.tau_c_ms"
-values = [948.0]
-"#
-        ),
-    )
-    .unwrap();
-    let out_rd = dir.join("out_rd");
-    run_ok(&["experiment", s(&exp_rd), "--out", s(&out_rd), "--jobs", "2"]);
+    let rd = r#"set = { "spiking.tag_kernel" = "rise_decay", "spiking.tau_rise_ms" = 150.0 }"#;
+    let out_rd =
+        sweep("delay_tau_rd_small", format!(r#"{{ name = "spiking_rd", path = "{spiking}", {rd} }}"#), "948.0");
     let py = venv_python();
     let png = dir.join("delay_tau.png");
     let o = Command::new(py)
