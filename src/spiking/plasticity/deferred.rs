@@ -226,21 +226,10 @@ impl Deferred {
 mod tests {
     use crate::config::spiking::DopamineMode;
     use crate::spiking::lif::State;
-    use crate::spiking::plasticity::{ExpTrace, PlasticSynapses, StdpParams, TagKernel, REBASE_EXPONENT};
+    use crate::spiking::plasticity::{ExpTrace, PlasticSynapses, StdpParams, REBASE_EXPONENT};
 
     fn params(tau_c_ms: f64, dopamine: DopamineMode) -> StdpParams {
-        StdpParams {
-            a_plus: 1.0,
-            a_minus: 0.0,
-            tau_plus_ms: 20.0,
-            tau_minus_ms: 20.0,
-            tau_c_ms,
-            kernel: TagKernel::Exponential,
-            dopamine,
-            tau_d_ms: 200.0,
-            dopamine_baseline: 0.0,
-            weight_bounds: None,
-        }
+        StdpParams::for_tests(tau_c_ms, 0.0, dopamine)
     }
 
     /// The deferred (lazy, per-block) updates of pulse mode give bit for bit what the eager

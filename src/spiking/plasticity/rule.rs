@@ -225,6 +225,24 @@ pub struct StdpParams {
 }
 
 impl StdpParams {
+    /// The parameters the unit tests of the plasticity engine start from: A_+ = 1, the given
+    /// A_-, τ_± = 20 ms, the exponential tag with τ_c, τ_d = 200 ms, no baseline, no bounds.
+    #[cfg(test)]
+    pub(crate) fn for_tests(tau_c_ms: f64, a_minus: f64, dopamine: DopamineMode) -> Self {
+        StdpParams {
+            a_plus: 1.0,
+            a_minus,
+            tau_plus_ms: 20.0,
+            tau_minus_ms: 20.0,
+            tau_c_ms,
+            kernel: TagKernel::Exponential,
+            dopamine,
+            tau_d_ms: 200.0,
+            dopamine_baseline: 0.0,
+            weight_bounds: None,
+        }
+    }
+
     /// The rule of a validated spiking model (τ_c from `[learning]`, the rest from `[spiking]`).
     /// Panics without a `[spiking]` section.
     pub fn from_config(cfg: &ModelConfig) -> Self {

@@ -554,18 +554,7 @@ mod tests {
     use crate::spiking::plasticity::TagKernel;
 
     fn params(tau_c_ms: f64, dopamine: DopamineMode) -> StdpParams {
-        StdpParams {
-            a_plus: 1.0,
-            a_minus: 0.5,
-            tau_plus_ms: 20.0,
-            tau_minus_ms: 20.0,
-            tau_c_ms,
-            kernel: TagKernel::Exponential,
-            dopamine,
-            tau_d_ms: 200.0,
-            dopamine_baseline: 0.0,
-            weight_bounds: None,
-        }
+        StdpParams::for_tests(tau_c_ms, 0.5, dopamine)
     }
 
     /// Closed-form tags and traces equal a per-dt reference that decays every quantity each step.
