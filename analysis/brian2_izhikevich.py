@@ -20,6 +20,7 @@ monitor records at the start of a step, before that step's events, so spikenav's
 compared with Brian2's at t + dt.
 """
 import argparse
+import importlib.metadata
 import sys
 import tomllib
 
@@ -101,7 +102,7 @@ def main():
         print(f"{k}: max |spikenav − brian2| / max |brian2| = {err:.3e}")
     print(f"final w: spikenav {ours['w'][-1]:.9e}, brian2 {theirs['w'][-1]:.9e}")
     if a.out:
-        np.savez(a.out, t=t_b, c=c_b, d=d_b, s=s_b)
+        np.savez(a.out, t=t_b, c=c_b, d=d_b, s=s_b, brian2_version=np.array(importlib.metadata.version("brian2")))
     sys.exit(0 if worst <= a.tolerance else 1)
 
 

@@ -58,8 +58,9 @@ def main(argv=None) -> int:
         title = f.attrs["name"]
     if a.brian2:
         b = np.load(a.brian2)
+        version = f" {b['brian2_version']}" if "brian2_version" in b.files else ""
         for ax, ds in zip([axes[3], axes[4], axes[5]], ["c", "d", "s"]):
-            ax.plot(b["t"] / 1000.0, b[ds], "k--", lw=0.8, label="Brian2 2.11 (Euler, dt 0.1 ms)")
+            ax.plot(b["t"] / 1000.0, b[ds], "k--", lw=0.8, label=f"Brian2{version} (Euler, dt 0.1 ms)")
     for ax, (_, lab) in zip(axes, PANELS):
         ax.set_ylabel(lab, fontsize=8)
     axes[0].set_title(f"{title} (pre | blue, post | red, dopamine ▼)")
