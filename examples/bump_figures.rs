@@ -5,12 +5,12 @@
 //! `... -- 1000 spiking.ring_excitation_mv=0 spiking.ring_inhibition_mv=0` (ring off) or
 //! `... -- 200 theta.generalisation_ms=300 spiking.cue_ms=10` (persistence after a brief cue).
 
-use spikenav::agent::Agent;
 use spikenav::cells::action::angle_diff;
 use spikenav::config::ModelConfig;
-use spikenav::record::NullRecorder;
 use spikenav::rng::RunId;
 use spikenav::spiking::SpikingAgent;
+use spikenav::task::Agent;
+use spikenav::task::NullRecorder;
 use spikenav::validate::{fit_gaussian, BumpProfile};
 use std::f64::consts::TAU;
 

@@ -5,9 +5,9 @@
 
 use rayon::prelude::*;
 use spikenav::config::ModelConfig;
-use spikenav::record::MemoryRecorder;
 use spikenav::rng::RunId;
 use spikenav::simulation::run_model;
+use spikenav::task::MemoryRecorder;
 use std::time::Instant;
 
 fn main() -> anyhow::Result<()> {

@@ -2,11 +2,10 @@
 //! spiking network whose dopamine-gated STDP tags are the eligibility trace.
 //!
 //! Layout (the arrows point down): `config` describes a model; `task` and `cells` know nothing
-//! of either model; `rate` and `spiking` implement [`agent::Agent`]; `record` stores what they
-//! report; `experiment` and `validate` reach the models only through config, the trait and the
-//! recorder.
+//! of either model; `rate` and `spiking` implement [`task::Agent`] and report typed records to a
+//! [`task::Recorder`]; `record` stores them in HDF5; `experiment` and `validate` reach the
+//! models only through config, the trait and the recorder.
 
-pub mod agent;
 pub mod bench;
 pub mod cells;
 pub mod cli;

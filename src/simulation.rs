@@ -1,13 +1,11 @@
 //! Build the agent a model file describes and run it: the one place that knows which struct
 //! implements which `model.kind`.
 
-use crate::agent::Agent;
 use crate::config::{ModelConfig, ModelKind};
 use crate::rate::RateAgent;
-use crate::record::Recorder;
 use crate::rng::RunId;
 use crate::spiking::SpikingAgent;
-use crate::task::{run_trials, TrialSummary};
+use crate::task::{run_trials, Agent, Recorder, TrialSummary};
 
 /// The agent for `cfg.model.kind`; refused (instead of an allocation abort) when its cells and
 /// synapses alone would not fit in memory ([`crate::config::budget`]).

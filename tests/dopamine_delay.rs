@@ -5,9 +5,7 @@
 
 mod common;
 
-use spikenav::agent::{Agent, Outcome};
 use spikenav::rate::RateAgent;
-use spikenav::record::NullRecorder;
 use spikenav::rng::RunId;
 use spikenav::spiking::dopamine_delay::PendingDopamine;
 use spikenav::spiking::network::{Network, Phase};
@@ -15,6 +13,8 @@ use spikenav::spiking::plasticity::PlasticSynapses;
 use spikenav::spiking::poisson::PoissonPopulation;
 use spikenav::spiking::ring::Ring;
 use spikenav::spiking::{agent as sagent, SpikingAgent};
+use spikenav::task::NullRecorder;
+use spikenav::task::{Agent, Outcome};
 
 const GOAL: Outcome = Outcome { position: [60.0, 60.0], reward: 1.0, terminal: true, direct_reward: true };
 const STEP: Outcome = Outcome { position: [50.0, 52.0], reward: 0.0, terminal: false, direct_reward: false };

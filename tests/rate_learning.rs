@@ -3,9 +3,9 @@
 
 use rayon::prelude::*;
 use spikenav::config::ModelConfig;
-use spikenav::record::NullRecorder;
 use spikenav::rng::RunId;
 use spikenav::simulation::run_model;
+use spikenav::task::NullRecorder;
 use spikenav::task::TrialSummary;
 
 const SEEDS: u64 = 50;

@@ -4,10 +4,10 @@
 
 mod common;
 
-use spikenav::agent::Agent;
-use spikenav::record::NullRecorder;
 use spikenav::rng::RunId;
 use spikenav::spiking::SpikingAgent;
+use spikenav::task::Agent;
+use spikenav::task::NullRecorder;
 use spikenav::validate::{fit_gaussian, BumpProfile};
 use std::f64::consts::TAU;
 

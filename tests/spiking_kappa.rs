@@ -8,10 +8,10 @@
 
 mod common;
 
-use spikenav::agent::Agent;
-use spikenav::record::NullRecorder;
 use spikenav::rng::RunId;
 use spikenav::spiking::SpikingAgent;
+use spikenav::task::Agent;
+use spikenav::task::NullRecorder;
 
 /// κ for LTP-only tags from the model file: `ρ_max f_bump A_+ τ_+ τ_c (1 − e^{−T_gen/τ_c})
 /// e^{−delay/τ_c}` (per ms², as the tags count spikes × trace).

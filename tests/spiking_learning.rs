@@ -4,9 +4,9 @@
 mod common;
 
 use rayon::prelude::*;
-use spikenav::record::MemoryRecorder;
 use spikenav::rng::RunId;
 use spikenav::simulation::run_model;
+use spikenav::task::MemoryRecorder;
 
 #[test]
 fn spiking_agent_learns_the_task_over_twenty_seeds() {
@@ -19,7 +19,7 @@ fn spiking_agent_learns_the_task_over_twenty_seeds() {
             run_model(&cfg, RunId::new(seed, 0), trials, &mut rec, |_| {}).expect("run").trials
         })
         .collect();
-    let mean = |lo: usize, hi: usize, f: &dyn Fn(&spikenav::record::TrialRecord) -> f64| {
+    let mean = |lo: usize, hi: usize, f: &dyn Fn(&spikenav::task::record::TrialRecord) -> f64| {
         let v: Vec<f64> = runs.iter().flat_map(|r| r[lo - 1..hi].iter().map(f)).collect();
         v.iter().sum::<f64>() / v.len() as f64
     };
@@ -47,19 +47,19 @@ fn same_seed_gives_bit_identical_runs_and_maps_do_not_change_the_trajectory() {
     // Compared through their printed form: bit-identical, and NaN (undefined a^o) equal to NaN.
     let same = |x: &dyn std::fmt::Debug, y: &dyn std::fmt::Debug| format!("{x:?}") == format!("{y:?}");
     assert!(same(&a.steps, &b.steps));
-    assert!(same(&a.step_values, &b.step_values));
+    assert!(same(&a.spiking_steps, &b.spiking_steps));
     assert_eq!(sa.final_map_error_deg.to_bits(), sb.final_map_error_deg.to_bits());
-    assert!(same(&a.matrices, &b.matrices));
+    assert!(same(&a.final_weights, &b.final_weights));
     // Maps use their own stream and cells: the steps do not change.
     assert!(same(&a.steps, &c.steps));
-    assert_eq!(a.matrices["weights/final"], c.matrices["weights/final"]);
+    assert_eq!(a.final_weights, c.final_weights);
 }
 
 #[test]
 fn looking_at_the_tags_every_step_changes_nothing() {
-    use spikenav::agent::{Agent, Outcome};
-    use spikenav::record::NullRecorder;
     use spikenav::spiking::SpikingAgent;
+    use spikenav::task::NullRecorder;
+    use spikenav::task::{Agent, Outcome};
     let cfg = common::spiking_model(&[]);
     let steps = |look: bool| {
         let mut a = SpikingAgent::new(&cfg, RunId::new(9, 0));
@@ -97,11 +97,10 @@ fn phase_boundaries_are_recorded_once_per_step_in_order() {
     let mut rec = MemoryRecorder::new();
     run_model(&cfg, RunId::new(2, 0), 3, &mut rec, |_| {}).expect("run");
     let n = rec.steps.len();
-    let e = &rec.step_values["steps/eval_start_ms"];
-    let g = &rec.step_values["steps/generalisation_start_ms"];
-    let c = &rec.step_values["steps/cycle_end_ms"];
-    assert_eq!((e.len(), g.len(), c.len()), (n, n, n));
-    assert_eq!(rec.step_values["steps/q_taken"].len(), n);
+    assert_eq!(rec.spiking_steps.len(), n, "one spiking record per step");
+    let e: Vec<f64> = rec.spiking_steps.iter().map(|s| s.eval_start_ms).collect();
+    let g: Vec<f64> = rec.spiking_steps.iter().map(|s| s.generalisation_start_ms).collect();
+    let c: Vec<f64> = rec.spiking_steps.iter().map(|s| s.cycle_end_ms).collect();
     let (t_eval, t_gen) = (cfg.theta.evaluation_ms, cfg.theta.generalisation_ms);
     for k in 0..n {
         assert!((g[k] - e[k] - t_eval).abs() < 1e-6, "step {k}: evaluation lasts T_eval");
@@ -116,9 +115,9 @@ fn phase_boundaries_are_recorded_once_per_step_in_order() {
 /// them after its dopamine, an unrewarded move does not.
 #[test]
 fn tags_are_cleared_on_direct_reward_and_only_then() {
-    use spikenav::agent::{Agent, Outcome};
-    use spikenav::record::NullRecorder;
     use spikenav::spiking::SpikingAgent;
+    use spikenav::task::NullRecorder;
+    use spikenav::task::{Agent, Outcome};
     let cfg = common::spiking_model(&[]);
     let mut a = SpikingAgent::new(&cfg, RunId::new(4, 0));
     let mut rec = NullRecorder;

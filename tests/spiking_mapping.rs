@@ -3,12 +3,12 @@
 
 mod common;
 
-use spikenav::agent::Agent;
 use spikenav::cells::action::circular_distance;
 use spikenav::rate::RateAgent;
-use spikenav::record::MemoryRecorder;
 use spikenav::rng::RunId;
 use spikenav::spiking::SpikingAgent;
+use spikenav::task::Agent;
+use spikenav::task::MemoryRecorder;
 use spikenav::task::{map::sample_points, run_trials, Arena};
 
 #[test]
@@ -68,7 +68,7 @@ fn q_hat_follows_q_with_the_spread_of_count_noise() {
     let reps = 300;
     let n = q.len();
     let (mut sum, mut sq) = (vec![0.0; n], vec![0.0; n]);
-    let mut rec = spikenav::record::NullRecorder;
+    let mut rec = spikenav::task::NullRecorder;
     spiking.begin_trial(1, false, &mut rec);
     for _ in 0..reps {
         spiking.evaluate(pos, &mut rec);

@@ -5,12 +5,12 @@
 mod common;
 
 use common::{run_ok, s, scratch, spiking_model};
-use spikenav::agent::{Agent, Outcome, WeightsView};
 use spikenav::config::SynapseMonitorConfig;
-use spikenav::record::{MemoryRecorder, Recorder};
 use spikenav::rng::RunId;
 use spikenav::spiking::SpikingAgent;
 use spikenav::task::run_trials;
+use spikenav::task::{Agent, Outcome, WeightsView};
+use spikenav::task::{MemoryRecorder, Recorder};
 
 /// What the observer read at one phase boundary, after forcing every deferred update to run.
 struct Seen {

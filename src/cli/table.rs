@@ -1,6 +1,6 @@
 //! Short readable tables for the terminal.
 
-use crate::record::TrialRecord;
+use crate::task::record::TrialRecord;
 
 /// Trial blocks (1-based, inclusive) for a run of `n` trials: 1, 2–3, 4–10, then tens.
 pub fn trial_blocks(n: usize) -> Vec<(usize, usize)> {

@@ -38,7 +38,7 @@ fn preflight(cfg: &ModelConfig, trials: usize) -> Result<()> {
             c,
             crate::rng::RunId::new(2003, 0),
             trials,
-            &mut crate::record::NullRecorder,
+            &mut crate::task::NullRecorder,
             |_| {},
         )?;
     }

@@ -21,13 +21,13 @@
 
 use super::plan::{Plan, PlannedRun};
 use crate::config::ModelConfig;
-use crate::record::runfile::{temp_path, write_attr, write_str_attr, write_vec};
-use crate::stats::{mean_ci, trials_to_criterion, CONFIDENCE};
-use crate::task::{Arena, NavigationMap};
-use anyhow::{anyhow, ensure, Context, Result};
-use hdf5::types::VarLenUnicode;
-use hdf5::{File, Group};
-use ndarray::Array2;
+use crate::record::h5::{write_attr, write_file, write_matrix, write_str_attr, write_strings, write_vec};
+use crate::record::RunFileReader;
+use crate::stats::{criterion_value, mean_ci, trials_to_criterion, CONFIDENCE};
+use crate::task::record::TrialRecord;
+use crate::task::Arena;
+use anyhow::{ensure, Result};
+use hdf5::File;
 use std::path::Path;
 
 /// File name of the summary inside an experiment's output folder.
@@ -44,30 +44,12 @@ pub struct RunResult {
     pub final_map_error_deg: f64,
 }
 
-fn read_str_attr(f: &File, name: &str) -> Result<String> {
-    Ok(f.attr(name)?.read_scalar::<VarLenUnicode>()?.as_str().to_string())
-}
-
-fn read_map(f: &File, group: &str) -> Result<NavigationMap> {
-    let g = f.group(group)?;
-    Ok(NavigationMap {
-        x_cm: g.dataset("x_cm")?.read_raw()?,
-        y_cm: g.dataset("y_cm")?.read_raw()?,
-        angle_rad: g.dataset("angle_rad")?.read_raw()?,
-    })
-}
-
 /// Read a finished run file and check that it is the run the plan expects: same resolved
 /// model, seed, run index and number of trials. Any mismatch or damage is an error.
 pub fn read_run(path: &Path, cfg: &ModelConfig, run: &PlannedRun, trials: usize) -> Result<RunResult> {
-    let f = File::open(path).with_context(|| format!("opening {}", path.display()))?;
-    ensure!(
-        read_str_attr(&f, "model")? == cfg.to_toml_string(),
-        "{}: its model differs from the plan's",
-        path.display()
-    );
-    let seed: u64 = f.attr("seed")?.read_scalar()?;
-    let run_index: u64 = f.attr("run_index")?.read_scalar()?;
+    let f = RunFileReader::open(path)?;
+    ensure!(f.model_text()? == cfg.to_toml_string(), "{}: its model differs from the plan's", path.display());
+    let (seed, run_index) = (f.seed()?, f.run_index()?);
     ensure!(
         seed == run.run_id.seed && run_index == run.run_id.run_index,
         "{}: seed {seed} / run index {run_index}, the plan has {} / {}",
@@ -75,56 +57,39 @@ pub fn read_run(path: &Path, cfg: &ModelConfig, run: &PlannedRun, trials: usize)
         run.run_id.seed,
         run.run_id.run_index
     );
-    let latency: Vec<u32> = f.dataset("trials/latency")?.read_raw()?;
-    let censored: Vec<bool> = f.dataset("trials/censored")?.read_raw()?;
-    let optimal_latency: Vec<u32> = f.dataset("trials/optimal_latency")?.read_raw()?;
-    ensure!(
-        latency.len() == trials && censored.len() == trials && optimal_latency.len() == trials,
-        "{}: {} trials, the plan has {trials}",
-        path.display(),
-        latency.len()
-    );
+    let table = f.trials()?;
+    ensure!(table.len() == trials, "{}: {} trials, the plan has {trials}", path.display(), table.len());
     let arena = Arena::new(&cfg.task);
-    check_trials(path, cfg, &arena, &f, &latency, &censored, &optimal_latency)?;
+    check_trials(path, cfg, &arena, &table)?;
     let mut map_errors_deg = Vec::new();
     for &k in cfg.recording.map_trials.iter().filter(|&&k| k <= trials) {
-        map_errors_deg.push((k, read_map(&f, &format!("navigation_map/trial_{k}"))?.error_deg(&arena)));
+        map_errors_deg.push((k, f.navigation_map(Some(k))?.error_deg(&arena)));
     }
-    let final_map_error_deg = read_map(&f, "navigation_map")?.error_deg(&arena);
-    Ok(RunResult { latency, censored, optimal_latency, map_errors_deg, final_map_error_deg })
+    let final_map_error_deg = f.navigation_map(None)?.error_deg(&arena);
+    Ok(RunResult {
+        latency: table.iter().map(|t| t.latency).collect(),
+        censored: table.iter().map(|t| t.censored).collect(),
+        optimal_latency: table.iter().map(|t| t.optimal_latency).collect(),
+        map_errors_deg,
+        final_map_error_deg,
+    })
 }
 
 /// Consistency of the trial table with the model: HDF5 keeps no checksum of contiguous data,
 /// so a run file damaged inside a dataset still opens; these checks make such damage an error
 /// naming the file instead of a wrong summary. Every latency is in 1..=max_steps, a censored
 /// trial took exactly max_steps, and each optimal latency is the one of its start position.
-fn check_trials(
-    path: &Path,
-    cfg: &ModelConfig,
-    arena: &Arena,
-    f: &File,
-    latency: &[u32],
-    censored: &[bool],
-    optimal: &[u32],
-) -> Result<()> {
+fn check_trials(path: &Path, cfg: &ModelConfig, arena: &Arena, table: &[TrialRecord]) -> Result<()> {
     let max = cfg.task.max_steps;
-    let starts: Vec<f64> = f.dataset("trials/start_cm")?.read_raw()?;
-    ensure!(
-        starts.len() == 2 * latency.len(),
-        "{}: trials/start_cm has {} values for {} trials",
-        path.display(),
-        starts.len(),
-        latency.len()
-    );
-    for (i, ((&l, &c), &o)) in latency.iter().zip(censored).zip(optimal).enumerate() {
-        let k = i + 1;
+    for (i, t) in table.iter().enumerate() {
+        let (k, l, c, o) = (i + 1, t.latency, t.censored, t.optimal_latency);
         ensure!(
             (1..=max).contains(&(l as usize)) && (!c || l as usize == max),
             "{}: trial {k} has latency {l} (censored: {c}) with task.max_steps = {max}: the file is damaged",
             path.display()
         );
         // The same cast as the writer's (`TrialRecord::optimal_latency` is a u32).
-        let expected = arena.optimal_latency([starts[2 * i], starts[2 * i + 1]]) as u32;
+        let expected = arena.optimal_latency(t.start_cm) as u32;
         ensure!(
             o == expected,
             "{}: trial {k} has optimal latency {o}, its start position gives {expected}: the file is damaged",
@@ -234,8 +199,7 @@ impl<'a> Summary<'a> {
             }
             let cens = rs.iter().map(|r| r.censored.iter().filter(|&&c| c).count()).sum::<usize>();
             g.censored_fraction = cens as f64 / (rs.len() * n_trials) as f64;
-            let crit: Vec<f64> =
-                g.runs.iter().map(|&i| criterion[i].map_or((n_trials + 1) as f64, |k| k as f64)).collect();
+            let crit: Vec<f64> = g.runs.iter().map(|&i| criterion_value(criterion[i], n_trials)).collect();
             (g.criterion_mean, g.criterion_ci) = mean_ci(&crit);
             g.criterion_reached = g.runs.iter().filter(|&&i| criterion[i].is_some()).count();
             let maps: Vec<f64> = rs.iter().map(|r| r.final_map_error_deg).collect();
@@ -267,7 +231,7 @@ impl<'a> Summary<'a> {
             file.trials,
             file.report.criterion_window,
             file.report.criterion_factor,
-            file.trials + 1
+            criterion_value(None, file.trials)
         );
         let mut head = format!("{:<10} {:<34}", "model", "point");
         for b in &self.blocks {
@@ -298,17 +262,7 @@ impl<'a> Summary<'a> {
 
     /// Write `DIR/summary.h5` (as `summary.h5.tmp`, renamed when complete).
     pub fn write(&self, dir: &Path) -> Result<()> {
-        let path = dir.join(SUMMARY_FILE);
-        let tmp = temp_path(&path);
-        {
-            let f = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-            self.write_into(&f)?;
-            f.flush()?;
-            f.close()?;
-        }
-        crate::record::runfile::verify_readable(&tmp)?;
-        std::fs::rename(&tmp, &path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
-        Ok(())
+        write_file(&dir.join(SUMMARY_FILE), |f| self.write_into(f))
     }
 
     fn write_into(&self, f: &File) -> Result<()> {
@@ -350,14 +304,14 @@ impl<'a> Summary<'a> {
             for (k, key) in names.iter().enumerate() {
                 write_vec(&by_key, key, &params.iter().skip(k).step_by(names.len()).copied().collect::<Vec<_>>())?;
             }
-            write_matrix(&runs, "params", pr.len(), names.len(), params)?;
+            write_matrix(&runs, "params", pr.len(), names.len(), &params)?;
         }
         let n = file.trials;
         let flat = |g: &dyn Fn(&RunResult) -> Vec<u32>| self.results.iter().flat_map(g).collect::<Vec<u32>>();
-        write_matrix(&runs, "latency", pr.len(), n, flat(&|r| r.latency.clone()))?;
-        write_matrix(&runs, "optimal_latency", pr.len(), n, flat(&|r| r.optimal_latency.clone()))?;
+        write_matrix(&runs, "latency", pr.len(), n, &flat(&|r| r.latency.clone()))?;
+        write_matrix(&runs, "optimal_latency", pr.len(), n, &flat(&|r| r.optimal_latency.clone()))?;
         let cens: Vec<bool> = self.results.iter().flat_map(|r| r.censored.iter().copied()).collect();
-        write_matrix(&runs, "censored", pr.len(), n, cens)?;
+        write_matrix(&runs, "censored", pr.len(), n, &cens)?;
         write_vec(&runs, "map_trials", &self.map_trials.iter().map(|&k| k as u32).collect::<Vec<_>>())?;
         if !self.map_trials.is_empty() {
             let errs: Vec<f64> = self
@@ -369,7 +323,7 @@ impl<'a> Summary<'a> {
                         .map(|&k| r.map_errors_deg.iter().find(|e| e.0 == k).map_or(f64::NAN, |e| e.1))
                 })
                 .collect();
-            write_matrix(&runs, "map_error_deg", pr.len(), self.map_trials.len(), errs)?;
+            write_matrix(&runs, "map_error_deg", pr.len(), self.map_trials.len(), &errs)?;
         }
         write_vec(
             &runs,
@@ -389,12 +343,18 @@ impl<'a> Summary<'a> {
         write_strings(&groups, "point_label", &gs.iter().map(|g| plan.point_label(g.point)).collect::<Vec<_>>())?;
         write_vec(&groups, "n_runs", &gs.iter().map(|g| g.runs.len() as u32).collect::<Vec<_>>())?;
         let b = self.blocks.len();
-        write_matrix(&groups, "blocks", b, 2, self.blocks.iter().flat_map(|x| [x[0] as u32, x[1] as u32]).collect())?;
+        write_matrix(
+            &groups,
+            "blocks",
+            b,
+            2,
+            &self.blocks.iter().flat_map(|x| [x[0] as u32, x[1] as u32]).collect::<Vec<_>>(),
+        )?;
         let per_block =
             |f: &dyn Fn(&GroupStats) -> &Vec<f64>| gs.iter().flat_map(|g| f(g).clone()).collect::<Vec<f64>>();
-        write_matrix(&groups, "mean_latency", gs.len(), b, per_block(&|g| &g.mean_latency))?;
-        write_matrix(&groups, "ci95_latency", gs.len(), b, per_block(&|g| &g.ci_latency))?;
-        write_matrix(&groups, "mean_optimal_latency", gs.len(), b, per_block(&|g| &g.mean_optimal))?;
+        write_matrix(&groups, "mean_latency", gs.len(), b, &per_block(&|g| &g.mean_latency))?;
+        write_matrix(&groups, "ci95_latency", gs.len(), b, &per_block(&|g| &g.ci_latency))?;
+        write_matrix(&groups, "mean_optimal_latency", gs.len(), b, &per_block(&|g| &g.mean_optimal))?;
         let scalar = |f: &dyn Fn(&GroupStats) -> f64| gs.iter().map(f).collect::<Vec<f64>>();
         write_vec(&groups, "censored_fraction", &scalar(&|g| g.censored_fraction))?;
         write_vec(&groups, "criterion_mean", &scalar(&|g| g.criterion_mean))?;
@@ -415,21 +375,4 @@ fn numeric(v: &toml::Value) -> f64 {
         toml::Value::Boolean(b) => f64::from(u8::from(*b)),
         _ => f64::NAN,
     }
-}
-
-fn write_strings(g: &Group, name: &str, xs: &[String]) -> Result<()> {
-    let v: Vec<VarLenUnicode> =
-        xs.iter().map(|s| s.parse::<VarLenUnicode>().map_err(|e| anyhow!("{name}: {e:?}"))).collect::<Result<_>>()?;
-    if v.is_empty() {
-        g.new_dataset::<VarLenUnicode>().shape(0).create(name)?;
-    } else {
-        write_vec(g, name, &v)?;
-    }
-    Ok(())
-}
-
-fn write_matrix<T: hdf5::H5Type>(g: &Group, name: &str, rows: usize, cols: usize, data: Vec<T>) -> Result<()> {
-    let arr = Array2::from_shape_vec((rows, cols), data)?;
-    g.new_dataset_builder().with_data(&arr).create(name).with_context(|| format!("dataset {name}"))?;
-    Ok(())
 }

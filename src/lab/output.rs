@@ -11,25 +11,14 @@
 //!   attributes `sweep_value` and `protocol` (this run's resolved protocol).
 
 use super::{Kind, Trace, VariantResult};
-use crate::record::runfile::{temp_path, write_attr, write_str_attr};
+use crate::record::h5::{write_attr, write_file, write_matrix, write_str_attr, write_strings, write_vec};
 use anyhow::{Context, Result};
-use hdf5::types::VarLenUnicode;
 use hdf5::{File, Group};
-use ndarray::{Array1, Array2, Array3, Array4};
+use ndarray::{Array3, Array4};
 use std::path::Path;
 
-fn put1(g: &Group, name: &str, v: &[f64]) -> Result<()> {
-    g.new_dataset_builder()
-        .with_data(&Array1::from(v.to_vec()))
-        .create(name)
-        .with_context(|| format!("dataset {name}"))?;
-    Ok(())
-}
-
 fn put2(g: &Group, name: &str, v: &[f64], cols: usize) -> Result<()> {
-    let a = Array2::from_shape_vec((v.len() / cols.max(1), cols), v.to_vec())?;
-    g.new_dataset_builder().with_data(&a).create(name).with_context(|| format!("dataset {name}"))?;
-    Ok(())
+    write_matrix(g, name, v.len() / cols.max(1), cols, v)
 }
 
 fn put3(g: &Group, name: &str, v: &[f64], n_post: usize, n_pre: usize) -> Result<()> {
@@ -39,13 +28,13 @@ fn put3(g: &Group, name: &str, v: &[f64], n_post: usize, n_pre: usize) -> Result
 }
 
 fn write_trace(g: &Group, tr: &Trace, n_post: usize, n_pre: usize) -> Result<()> {
-    put1(g, "time_ms", &tr.time_ms)?;
+    write_vec(g, "time_ms", &tr.time_ms)?;
     put2(g, "x", &tr.x, n_pre)?;
     put2(g, "y", &tr.y, n_post)?;
     put3(g, "e", &tr.e, n_post, n_pre)?;
     put3(g, "c", &tr.c, n_post, n_pre)?;
     put3(g, "w", &tr.w, n_post, n_pre)?;
-    put1(g, "D", &tr.d)?;
+    write_vec(g, "D", &tr.d)?;
     let t: Vec<f64> = tr.events.iter().map(|e| e.0).collect();
     let (kind, cell, amount): (Vec<u8>, Vec<u64>, Vec<f64>) = tr
         .events
@@ -61,10 +50,10 @@ fn write_trace(g: &Group, tr: &Trace, n_post: usize, n_pre: usize) -> Result<()>
             acc.2.push(a);
             acc
         });
-    put1(g, "event_ms", &t)?;
-    g.new_dataset_builder().with_data(&Array1::from(kind)).create("event_kind")?;
-    g.new_dataset_builder().with_data(&Array1::from(cell)).create("event_cell")?;
-    put1(g, "event_amount", &amount)?;
+    write_vec(g, "event_ms", &t)?;
+    write_vec(g, "event_kind", &kind)?;
+    write_vec(g, "event_cell", &cell)?;
+    write_vec(g, "event_amount", &amount)?;
     Ok(())
 }
 
@@ -76,32 +65,23 @@ pub fn write(
     sweep: Option<(&str, &[f64])>,
     results: &[VariantResult],
 ) -> Result<()> {
-    let tmp = temp_path(path);
-    let r = write_to(&tmp, name, protocol_text, sweep, results);
-    if let Err(e) = r {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(e.context(format!("writing {}", tmp.display())));
-    }
-    std::fs::rename(&tmp, path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
+    write_file(path, |f| write_to(f, name, protocol_text, sweep, results))
 }
 
 fn write_to(
-    tmp: &Path,
+    f: &File,
     name: &str,
     protocol_text: &str,
     sweep: Option<(&str, &[f64])>,
     results: &[VariantResult],
 ) -> Result<()> {
-    let f = File::create(tmp)?;
-    write_str_attr(&f, "spikenav_version", env!("CARGO_PKG_VERSION"))?;
-    write_str_attr(&f, "name", name)?;
-    write_str_attr(&f, "protocol", protocol_text)?;
-    write_str_attr(&f, "sweep_key", sweep.map_or("", |s| s.0))?;
+    write_str_attr(f, "spikenav_version", env!("CARGO_PKG_VERSION"))?;
+    write_str_attr(f, "name", name)?;
+    write_str_attr(f, "protocol", protocol_text)?;
+    write_str_attr(f, "sweep_key", sweep.map_or("", |s| s.0))?;
     let values: Vec<f64> = sweep.map_or(vec![f64::NAN], |s| s.1.to_vec());
-    put1(&f, "sweep_values", &values)?;
-    let names: Vec<VarLenUnicode> =
-        results.iter().map(|v| v.name.parse().expect("variant names are plain text")).collect();
-    f.new_dataset_builder().with_data(&Array1::from(names)).create("variant_names")?;
+    write_vec(f, "sweep_values", &values)?;
+    write_strings(f, "variant_names", &results.iter().map(|v| v.name.clone()).collect::<Vec<_>>())?;
     let (n_post, n_pre) = results.first().map_or((0, 0), |v| (v.protocols[0].n_post, v.protocols[0].n_pre));
     let mut dw = Vec::new();
     for v in results {
@@ -121,6 +101,5 @@ fn write_to(
             write_trace(&g, tr, p.n_post, p.n_pre)?;
         }
     }
-    f.flush()?;
     Ok(())
 }

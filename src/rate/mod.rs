@@ -17,11 +17,10 @@ pub mod delay;
 
 pub use delay::DelayedDopamine;
 
-use crate::agent::{Agent, Outcome, WeightsView};
 use crate::cells::{ActionRing, PlaceCells};
 use crate::config::ModelConfig;
-use crate::record::Recorder;
 use crate::rng::{Purpose, RunId};
+use crate::task::{Agent, Outcome, Recorder, WeightsView};
 use std::borrow::Cow;
 
 /// `Q_i = Σ_j w_ij r_j` for the row-major N_AC × N_PC matrix `w`.
@@ -300,7 +299,7 @@ mod tests {
     fn goal_step_uses_no_bootstrap_and_clears_the_trace() {
         let cfg = model();
         let mut agent = RateAgent::new(&cfg, RunId::new(1, 0));
-        let mut rec = crate::record::NullRecorder;
+        let mut rec = crate::task::NullRecorder;
         agent.begin_trial(1, false, &mut rec);
         assert_eq!(agent.evaluate([55.0, 60.0], &mut rec), None, "zero weights: no direction");
         agent.act(0.0, &mut rec);
@@ -348,7 +347,7 @@ mod tests {
         let set = ["spiking.tag_kernel=rise_decay".to_string()];
         let cfg = ModelConfig::load(std::path::Path::new(path), &set).unwrap();
         let mut agent = RateAgent::new(&cfg, RunId::new(1, 0));
-        let mut rec = crate::record::NullRecorder;
+        let mut rec = crate::task::NullRecorder;
         agent.begin_trial(1, false, &mut rec);
         agent.evaluate([40.0, 40.0], &mut rec);
         agent.act(0.0, &mut rec);

@@ -1,117 +1,26 @@
-//! The run file (SPEC §6). Its names are a contract that `analysis/`, experiment summaries and
-//! users' own scripts rely on:
-//!
-//! - root attributes `spikenav_version`, `model` (resolved TOML), `seed`, `run_index`, and the
-//!   SONATA `magic` / `version`;
-//! - `/task` attributes `arena_cm`, `goal_x_cm`, `goal_y_cm`, `goal_radius_cm`, `step_cm`;
-//! - `/trials/{latency, censored, start_cm (n×2), optimal_latency, wall_hits}`;
-//! - `/steps/{trial, position_cm (n×2), action_rad, greedy_rad, epsilon, reward, delta}` and
-//!   any per-step series a model reports (e.g. `/steps/eval_start_ms`, `/shadow/...`);
-//! - `/weights/final` (N_AC × N_PC) and other matrices;
-//! - `/navigation_map/{x_cm, y_cm, angle_rad}` and `/navigation_map/trial_K/...`;
-//! - `/spikes/{place_cells, action_cells}` in the SONATA layout ([`super::sonata`]);
-//! - `/synapses/*` when the run has synapse monitors ([`super::synapses`]).
+//! The run file (SPEC §6; its layout is [`super::schema`]): a [`Recorder`] that streams spikes
+//! to the file as they come and keeps every other record in a [`MemoryRecorder`], written as
+//! tables when the run is finished.
 //!
 //! The file is written as `NAME.tmp` and renamed to `NAME` only when complete, so a file with
 //! the final name is always a finished run.
 
+use super::h5::{
+    commit, ensure_group, split_path, temp_path, write_attr, write_map, write_matrix, write_pairs, write_str_attr,
+    write_task_attrs, write_vec,
+};
+use super::schema::{self, root, steps, trials};
 use super::sonata::{SpikeWriter, SONATA_MAGIC, SONATA_VERSION};
-use super::{Population, Recorder, StepRecord, SynapseRecord, TrialRecord};
 use crate::config::ModelConfig;
-use crate::task::NavigationMap;
+use crate::task::record::{
+    Population, Recorder, ShadowFinalRecord, ShadowStepRecord, SpikingRunRecord, SpikingStepRecord, StepRecord,
+    SynapseRecord, TrialRecord,
+};
+use crate::task::{MemoryRecorder, NavigationMap, WeightsView};
 use anyhow::{anyhow, Context, Result};
-use hdf5::types::VarLenUnicode;
-use hdf5::{File, Group, Location};
-use ndarray::Array2;
+use hdf5::{File, Group};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-
-/// The temporary name a run file has while it is being written.
-pub fn temp_path(path: &Path) -> PathBuf {
-    let mut s = path.as_os_str().to_owned();
-    s.push(".tmp");
-    PathBuf::from(s)
-}
-
-/// Reopen a file just written and read its trial table: HDF5 refuses a file shorter than its
-/// superblock says (a write lost to a full disk or a file-size limit), so a file that passes is
-/// whole. Called before a run file is given its final name.
-pub fn verify_readable(path: &Path) -> Result<()> {
-    let check = || -> hdf5::Result<()> {
-        let f = File::open(path)?;
-        if f.link_exists("trials") {
-            f.dataset("trials/latency")?.read_raw::<u32>()?;
-        }
-        Ok(())
-    };
-    check().with_context(|| {
-        format!(
-            "{} does not read back after writing (disk full or a file-size limit?); it keeps its temporary name",
-            path.display()
-        )
-    })
-}
-
-/// Write a string attribute.
-pub fn write_str_attr(loc: &Location, name: &str, value: &str) -> Result<()> {
-    let v: VarLenUnicode = value.parse().map_err(|e| anyhow!("attribute {name}: {e:?}"))?;
-    loc.new_attr::<VarLenUnicode>().shape(()).create(name)?.write_scalar(&v)?;
-    Ok(())
-}
-
-/// Write a scalar attribute.
-pub fn write_attr<T: hdf5::H5Type>(loc: &Location, name: &str, value: T) -> Result<()> {
-    loc.new_attr::<T>().shape(()).create(name)?.write_scalar(&value)?;
-    Ok(())
-}
-
-/// The `/task` attributes every file with results carries: arena, goal and step (SPEC §6).
-pub fn write_task_attrs(task: &Group, t: &crate::config::TaskConfig) -> Result<()> {
-    for (name, v) in [
-        ("arena_cm", t.arena_cm),
-        ("goal_x_cm", t.goal_x_cm),
-        ("goal_y_cm", t.goal_y_cm),
-        ("goal_radius_cm", t.goal_radius_cm),
-        ("step_cm", t.step_cm),
-    ] {
-        write_attr(task, name, v)?;
-    }
-    Ok(())
-}
-
-/// Write a 1-D dataset.
-pub fn write_vec<T: hdf5::H5Type>(g: &Group, name: &str, data: &[T]) -> Result<()> {
-    g.new_dataset_builder().with_data(data).create(name).with_context(|| format!("dataset {name}"))?;
-    Ok(())
-}
-
-/// Write an n×2 dataset from pairs.
-pub fn write_pairs(g: &Group, name: &str, data: &[[f64; 2]]) -> Result<()> {
-    let flat: Vec<f64> = data.iter().flat_map(|p| [p[0], p[1]]).collect();
-    let arr = Array2::from_shape_vec((data.len(), 2), flat)?;
-    g.new_dataset_builder().with_data(&arr).create(name).with_context(|| format!("dataset {name}"))?;
-    Ok(())
-}
-
-/// Open `path` (`a/b/c`) as a group, creating the missing parts.
-pub fn ensure_group(file: &File, path: &str) -> Result<Group> {
-    let mut g: Group = file.as_group()?;
-    for part in path.split('/').filter(|s| !s.is_empty()) {
-        g = match g.group(part) {
-            Ok(x) => x,
-            Err(_) => g.create_group(part)?,
-        };
-    }
-    Ok(g)
-}
-
-/// Split `a/b/c` into (`a/b`, `c`).
-fn split_path(path: &str) -> (&str, &str) {
-    match path.trim_matches('/').rsplit_once('/') {
-        Some((g, n)) => (g, n),
-        None => ("", path.trim_matches('/')),
-    }
-}
 
 /// A run file being written. Call [`RunFile::finish`] to complete and rename it; dropping it
 /// unfinished leaves only the temporary file.
@@ -119,14 +28,9 @@ pub struct RunFile {
     file: File,
     tmp: PathBuf,
     path: PathBuf,
-    steps: Vec<StepRecord>,
-    trials: Vec<TrialRecord>,
-    step_values: BTreeMap<String, Vec<f64>>,
-    attributes: BTreeMap<String, f64>,
-    maps: Vec<(String, Option<usize>, NavigationMap)>,
-    matrices: Vec<(String, usize, usize, Vec<f64>)>,
+    /// Everything but the spikes, until the tables are written.
+    tables: MemoryRecorder,
     spikes: BTreeMap<Population, SpikeWriter>,
-    synapses: Option<SynapseRecord>,
     error: Option<anyhow::Error>,
 }
 
@@ -138,35 +42,22 @@ impl RunFile {
         }
         let tmp = temp_path(path);
         let file = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-        write_str_attr(&file, "spikenav_version", env!("CARGO_PKG_VERSION"))?;
-        write_str_attr(&file, "model", &cfg.to_toml_string())?;
-        write_attr(&file, "seed", seed)?;
-        write_attr(&file, "run_index", run_index)?;
-        write_attr(&file, "magic", SONATA_MAGIC)?;
-        file.new_attr_builder().with_data(&SONATA_VERSION[..]).create("version")?;
-        write_task_attrs(&file.create_group("task")?, &cfg.task)?;
-        let spikes_group = file.create_group("spikes")?;
+        write_str_attr(&file, root::SPIKENAV_VERSION, env!("CARGO_PKG_VERSION"))?;
+        write_str_attr(&file, root::MODEL, &cfg.to_toml_string())?;
+        write_attr(&file, root::SEED, seed)?;
+        write_attr(&file, root::RUN_INDEX, run_index)?;
+        write_attr(&file, root::MAGIC, SONATA_MAGIC)?;
+        file.new_attr_builder().with_data(&SONATA_VERSION[..]).create(root::SONATA_VERSION)?;
+        write_task_attrs(&file, &cfg.task)?;
+        let spikes_group = file.create_group(schema::SPIKES)?;
         let mut spikes = BTreeMap::new();
         if cfg.spiking.is_some() {
             for pop in [Population::PlaceCells, Population::ActionCells] {
-                spikes.insert(pop, SpikeWriter::create(&spikes_group, pop.name())?);
+                spikes.insert(pop, SpikeWriter::create(&spikes_group, schema::population(pop))?);
             }
         }
         file.flush()?;
-        Ok(Self {
-            file,
-            tmp,
-            path: path.to_path_buf(),
-            steps: Vec::new(),
-            trials: Vec::new(),
-            step_values: BTreeMap::new(),
-            attributes: BTreeMap::new(),
-            maps: Vec::new(),
-            matrices: Vec::new(),
-            spikes,
-            synapses: None,
-            error: None,
-        })
+        Ok(Self { file, tmp, path: path.to_path_buf(), tables: MemoryRecorder::new(), spikes, error: None })
     }
 
     fn keep_error(&mut self, r: Result<()>) {
@@ -190,8 +81,7 @@ impl RunFile {
         let RunFile { file, tmp, path, spikes, .. } = self;
         drop(spikes);
         file.close().with_context(|| format!("closing {} (the file keeps its temporary name)", tmp.display()))?;
-        verify_readable(&tmp)?;
-        std::fs::rename(&tmp, &path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
+        commit(&tmp, &path, Some(trials::LATENCY_PATH))?;
         Ok(path)
     }
 
@@ -207,50 +97,45 @@ impl RunFile {
     }
 
     fn write_tables(&mut self) -> Result<()> {
-        let f = &self.file;
-        let trials = f.create_group("trials")?;
-        let tr = &self.trials;
-        write_vec(&trials, "trial", &tr.iter().map(|t| t.trial).collect::<Vec<_>>())?;
-        write_vec(&trials, "latency", &tr.iter().map(|t| t.latency).collect::<Vec<_>>())?;
-        write_vec(&trials, "censored", &tr.iter().map(|t| t.censored).collect::<Vec<_>>())?;
-        write_pairs(&trials, "start_cm", &tr.iter().map(|t| t.start_cm).collect::<Vec<_>>())?;
-        write_vec(&trials, "optimal_latency", &tr.iter().map(|t| t.optimal_latency).collect::<Vec<_>>())?;
-        write_vec(&trials, "wall_hits", &tr.iter().map(|t| t.wall_hits).collect::<Vec<_>>())?;
+        let (f, t) = (&self.file, &self.tables);
+        let (g, tr) = (f.create_group(trials::GROUP)?, &t.trials);
+        write_field(&g, trials::TRIAL, tr, |t| t.trial)?;
+        write_field(&g, trials::LATENCY, tr, |t| t.latency)?;
+        write_field(&g, trials::CENSORED, tr, |t| t.censored)?;
+        write_pairs(&g, trials::START_CM, &tr.iter().map(|t| t.start_cm).collect::<Vec<_>>())?;
+        write_field(&g, trials::OPTIMAL_LATENCY, tr, |t| t.optimal_latency)?;
+        write_field(&g, trials::WALL_HITS, tr, |t| t.wall_hits)?;
 
-        let steps = f.create_group("steps")?;
-        let st = &self.steps;
-        write_vec(&steps, "trial", &st.iter().map(|s| s.trial).collect::<Vec<_>>())?;
-        write_pairs(&steps, "position_cm", &st.iter().map(|s| s.position_cm).collect::<Vec<_>>())?;
-        write_vec(&steps, "action_rad", &st.iter().map(|s| s.action_rad).collect::<Vec<_>>())?;
-        write_vec(&steps, "greedy_rad", &st.iter().map(|s| s.greedy_rad).collect::<Vec<_>>())?;
-        write_vec(&steps, "epsilon", &st.iter().map(|s| s.epsilon).collect::<Vec<_>>())?;
-        write_vec(&steps, "reward", &st.iter().map(|s| s.reward).collect::<Vec<_>>())?;
-        write_vec(&steps, "delta", &st.iter().map(|s| s.delta).collect::<Vec<_>>())?;
+        let (g, st) = (f.create_group(steps::GROUP)?, &t.steps);
+        write_field(&g, steps::TRIAL, st, |s| s.trial)?;
+        write_pairs(&g, steps::POSITION_CM, &st.iter().map(|s| s.position_cm).collect::<Vec<_>>())?;
+        write_field(&g, steps::ACTION_RAD, st, |s| s.action_rad)?;
+        write_field(&g, steps::GREEDY_RAD, st, |s| s.greedy_rad)?;
+        write_field(&g, steps::EPSILON, st, |s| s.epsilon)?;
+        write_field(&g, steps::REWARD, st, |s| s.reward)?;
+        write_field(&g, steps::DELTA, st, |s| s.delta)?;
+        write_columns(f, &schema::SHADOW_STEP, &t.shadow_steps)?;
+        write_columns(f, &schema::SPIKING_STEP, &t.spiking_steps)?;
 
-        for (path, values) in &self.step_values {
-            let (g, name) = split_path(path);
-            write_vec(&ensure_group(f, g)?, name, values)?;
+        for (&trial, map) in &t.maps {
+            write_map(f, &schema::map_group(trial), map)?;
         }
-        for (prefix, trial, map) in &self.maps {
-            let mut g = format!("{}/navigation_map", prefix.trim_matches('/'));
-            if let Some(k) = trial {
-                g.push_str(&format!("/trial_{k}"));
+        if let Some(s) = &t.shadow_final {
+            write_map(f, schema::SHADOW_NAVIGATION_MAP, &s.map)?;
+            let (g, name) = split_path(schema::SHADOW_WEIGHTS_FINAL);
+            write_matrix(&ensure_group(f, g)?, name, s.weights.rows, s.weights.cols, &s.weights.data)?;
+        }
+        if let Some(w) = &t.final_weights {
+            let (g, name) = split_path(schema::WEIGHTS_FINAL);
+            write_matrix(&ensure_group(f, g)?, name, w.rows, w.cols, &w.data)?;
+        }
+        if let Some(r) = &t.spiking_run {
+            for c in &schema::SPIKING_RUN {
+                write_attr(f, c.0, schema::get(c, r))?;
             }
-            let g = ensure_group(f, &g)?;
-            write_vec(&g, "x_cm", &map.x_cm)?;
-            write_vec(&g, "y_cm", &map.y_cm)?;
-            write_vec(&g, "angle_rad", &map.angle_rad)?;
         }
-        for (path, rows, cols, data) in &self.matrices {
-            let (g, name) = split_path(path);
-            let arr = Array2::from_shape_vec((*rows, *cols), data.clone())?;
-            ensure_group(f, g)?.new_dataset_builder().with_data(&arr).create(name)?;
-        }
-        for (name, v) in &self.attributes {
-            write_attr(f, name, *v)?;
-        }
-        if let Some(s) = &self.synapses {
-            s.write(f)?;
+        if let Some(s) = &t.synapses {
+            super::synapses::write(f, s)?;
         }
         for w in self.spikes.values_mut() {
             w.write_buffer()?;
@@ -259,15 +144,38 @@ impl RunFile {
     }
 }
 
+/// The dataset `name` of one field of every record.
+fn write_field<R, T: hdf5::H5Type>(g: &Group, name: &str, records: &[R], field: impl Fn(&R) -> T) -> Result<()> {
+    write_vec(g, name, &records.iter().map(field).collect::<Vec<_>>())
+}
+
+/// One dataset per column of `records` (none when there are no records).
+fn write_columns<R: Copy>(f: &File, columns: &[schema::Column<R>], records: &[R]) -> Result<()> {
+    if records.is_empty() {
+        return Ok(());
+    }
+    for c in columns {
+        let (g, name) = split_path(c.0);
+        write_vec(&ensure_group(f, g)?, name, &records.iter().map(|r| schema::get(c, r)).collect::<Vec<_>>())?;
+    }
+    Ok(())
+}
+
 impl Recorder for RunFile {
     fn step(&mut self, step: &StepRecord) {
-        self.steps.push(*step);
+        self.tables.step(step);
     }
     fn trial(&mut self, trial: &TrialRecord) {
-        self.trials.push(*trial);
+        self.tables.trial(trial);
     }
-    fn step_value(&mut self, path: &str, value: f64) {
-        self.step_values.entry(path.to_string()).or_default().push(value);
+    fn spiking_step(&mut self, step: &SpikingStepRecord) {
+        self.tables.spiking_step(step);
+    }
+    fn shadow_step(&mut self, step: &ShadowStepRecord) {
+        self.tables.shadow_step(step);
+    }
+    fn spiking_run(&mut self, run: &SpikingRunRecord) {
+        self.tables.spiking_run(run);
     }
     fn spikes(&mut self, population: Population, times_ms: &[f64], node_ids: &[u64]) {
         let r = match self.spikes.get_mut(&population) {
@@ -276,20 +184,23 @@ impl Recorder for RunFile {
                 Ok(false) => Ok(()),
                 Err(e) => Err(e),
             },
-            None => Err(anyhow!("spikes of {} reported to a run file of a model without spikes", population.name())),
+            None => Err(anyhow!(
+                "spikes of {} reported to a run file of a model without spikes",
+                schema::population(population)
+            )),
         };
         self.keep_error(r);
     }
-    fn navigation_map(&mut self, prefix: &str, trial: Option<usize>, map: &NavigationMap) {
-        self.maps.push((prefix.to_string(), trial, map.clone()));
+    fn navigation_map(&mut self, trial: Option<usize>, map: &NavigationMap) {
+        self.tables.navigation_map(trial, map);
     }
-    fn matrix(&mut self, path: &str, rows: usize, cols: usize, data: &[f64]) {
-        self.matrices.push((path.to_string(), rows, cols, data.to_vec()));
+    fn final_weights(&mut self, weights: &WeightsView) {
+        self.tables.final_weights(weights);
     }
-    fn attribute(&mut self, name: &str, value: f64) {
-        self.attributes.insert(name.to_string(), value);
+    fn shadow_final(&mut self, record: &ShadowFinalRecord) {
+        self.tables.shadow_final(record);
     }
     fn synapses(&mut self, record: &SynapseRecord) {
-        self.synapses = Some(record.clone());
+        self.tables.synapses(record);
     }
 }

@@ -10,76 +10,62 @@
 //! | `tag`, `weight` | (m, k) f64 | c_ij and w_ij at the sample (weights in rate-model units) |
 //! | `tag_field` | (m, N_PC) f64 | Σ_i c_ij per place cell (only with `tag_field = true`) |
 //!
-//! The group attribute `selection` says how the pairs were chosen, `boundaries` names the codes.
+//! The group attribute `selection` says how the pairs were chosen, `boundaries` names the codes
+//! of [`Boundary`](crate::task::record::Boundary).
 
-use super::runfile::{ensure_group, write_str_attr, write_vec};
-use anyhow::Result;
+use super::h5::{ensure_group, read_str_attr, write_matrix, write_pairs, write_str_attr, write_vec};
+use crate::task::record::SynapseRecord;
+use anyhow::{ensure, Result};
 use hdf5::File;
-use ndarray::Array2;
 
-/// Where in the theta cycle a sample is taken.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(u8)]
-pub enum Boundary {
-    /// End of the evaluation at s, start of the generalisation phase (after the per-phase
-    /// resets: with τ_c = 0 the tags are already cleared).
-    GeneralisationStart = 0,
-    /// End of the generalisation phase: the tags have grown.
-    GeneralisationEnd = 1,
-    /// After the dopamine for δ̂ (end of the evaluation at s', or the goal), before a direct
-    /// reward clears the tags: the weights include this step's update.
-    Dopamine = 2,
-}
+/// The group.
+pub const GROUP: &str = "synapses";
 
 /// The attribute `boundaries` of `/synapses`.
 pub const BOUNDARY_NAMES: &str = "0 = generalisation start (end of the evaluation at s), \
 1 = generalisation end, 2 = after the dopamine pulse for delta (end of the evaluation at s'; \
 before a direct reward clears the tags)";
 
-/// Everything the monitors of one run recorded.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct SynapseRecord {
-    /// (action cell i, place cell j) per monitored synapse.
-    pub pairs: Vec<[u64; 2]>,
-    /// How the pairs were chosen (stored as the attribute `selection`).
-    pub selection: String,
-    pub time_ms: Vec<f64>,
-    pub boundary: Vec<u8>,
-    pub trial: Vec<u32>,
-    pub step: Vec<u64>,
-    /// Row-major samples × pairs.
-    pub tag: Vec<f64>,
-    pub weight: Vec<f64>,
-    /// Row-major samples × N_PC, when the tag field is recorded.
-    pub tag_field: Option<Vec<f64>>,
-    pub n_pc: usize,
+/// Write `/synapses/*` into the run file.
+pub fn write(f: &File, r: &SynapseRecord) -> Result<()> {
+    let g = ensure_group(f, GROUP)?;
+    write_str_attr(&g, "selection", &r.selection)?;
+    write_str_attr(&g, "boundaries", BOUNDARY_NAMES)?;
+    let (m, k) = (r.samples(), r.pairs.len());
+    write_pairs(&g, "pairs", &r.pairs)?;
+    write_vec(&g, "time_ms", &r.time_ms)?;
+    write_vec(&g, "boundary", &r.boundary)?;
+    write_vec(&g, "trial", &r.trial)?;
+    write_vec(&g, "step", &r.step)?;
+    write_matrix(&g, "tag", m, k, &r.tag)?;
+    write_matrix(&g, "weight", m, k, &r.weight)?;
+    if let Some(field) = &r.tag_field {
+        write_matrix(&g, "tag_field", m, r.n_pc, field)?;
+    }
+    Ok(())
 }
 
-impl SynapseRecord {
-    pub fn samples(&self) -> usize {
-        self.time_ms.len()
+/// Read `/synapses/*` back (`None` when the run had no monitors); `n_pc` is the network's
+/// number of place cells, which the group itself holds only as the tag field's width.
+pub fn read(f: &File, n_pc: usize) -> Result<Option<SynapseRecord>> {
+    if !f.link_exists(GROUP) {
+        return Ok(None);
     }
-
-    /// Write `/synapses/*` into the run file.
-    pub fn write(&self, f: &File) -> Result<()> {
-        let g = ensure_group(f, "synapses")?;
-        write_str_attr(&g, "selection", &self.selection)?;
-        write_str_attr(&g, "boundaries", BOUNDARY_NAMES)?;
-        let (m, k) = (self.samples(), self.pairs.len());
-        let pairs = Array2::from_shape_vec((k, 2), self.pairs.iter().flatten().copied().collect())?;
-        g.new_dataset_builder().with_data(&pairs).create("pairs")?;
-        write_vec(&g, "time_ms", &self.time_ms)?;
-        write_vec(&g, "boundary", &self.boundary)?;
-        write_vec(&g, "trial", &self.trial)?;
-        write_vec(&g, "step", &self.step)?;
-        for (name, data) in [("tag", &self.tag), ("weight", &self.weight)] {
-            let a = Array2::from_shape_vec((m, k), data.clone())?;
-            g.new_dataset_builder().with_data(&a).create(name)?;
-        }
-        if let Some(field) = &self.tag_field {
-            let a = Array2::from_shape_vec((m, self.n_pc), field.clone())?;
-            g.new_dataset_builder().with_data(&a).create("tag_field")?;
-        }
-        Ok(())
-    }
+    let g = f.group(GROUP)?;
+    let pairs: Vec<u64> = g.dataset("pairs")?.read_raw()?;
+    let tag_field = if g.link_exists("tag_field") { Some(g.dataset("tag_field")?) } else { None };
+    let r = SynapseRecord {
+        pairs: pairs.chunks_exact(2).map(|p| [p[0], p[1]]).collect(),
+        selection: read_str_attr(&g, "selection")?,
+        time_ms: g.dataset("time_ms")?.read_raw()?,
+        boundary: g.dataset("boundary")?.read_raw()?,
+        trial: g.dataset("trial")?.read_raw()?,
+        step: g.dataset("step")?.read_raw()?,
+        tag: g.dataset("tag")?.read_raw()?,
+        weight: g.dataset("weight")?.read_raw()?,
+        tag_field: tag_field.map(|d| d.read_raw()).transpose()?,
+        n_pc,
+    };
+    ensure!(r.tag.len() == r.samples() * r.pairs.len(), "/{GROUP}/tag does not match its samples and pairs");
+    Ok(Some(r))
 }

@@ -30,13 +30,13 @@ use super::plasticity::{PlasticSynapses, StdpParams};
 use super::poisson::{Background, PoissonPopulation};
 use super::readout::Readout;
 use super::ring::Ring;
-use crate::agent::{Agent, Outcome, WeightsView};
 use crate::cells::{ActionRing, PlaceCells};
 use crate::config::spiking::{Generalisation, ReadoutMode};
 use crate::config::{ModelConfig, SpikingConfig};
 use crate::rate;
-use crate::record::{Boundary, Population, Recorder};
 use crate::rng::{Purpose, RunId, SimRng};
+use crate::task::record::{Boundary, Population, Recorder, SpikingRunRecord, SpikingStepRecord};
+use crate::task::{Agent, Outcome, WeightsView};
 use std::borrow::Cow;
 
 /// An evaluation already run at s' by `learn`, handed to the next `evaluate` at s'.
@@ -94,7 +94,10 @@ pub struct SpikingAgent {
     gen_end_ms: f64,
     recording: bool,
     learning_frozen: bool,
-    attributes_written: bool,
+    constants_reported: bool,
+    /// This step's [`SpikingStepRecord`]: `evaluate` fills the evaluation's part, `act` the rest
+    /// and reports it.
+    step_record: SpikingStepRecord,
     bump_rates_hz: Vec<f64>,
     tag_view: Vec<f64>,
     r: Vec<f64>,
@@ -188,7 +191,8 @@ impl SpikingAgent {
             gen_end_ms: 0.0,
             recording: false,
             learning_frozen: false,
-            attributes_written: false,
+            constants_reported: false,
+            step_record: SpikingStepRecord::default(),
             bump_rates_hz: vec![0.0; n_ac],
             tag_view: Vec::new(),
             r: Vec::new(),
@@ -309,24 +313,26 @@ impl SpikingAgent {
         }
     }
 
-    fn write_attributes(&mut self, rec: &mut dyn Recorder) {
-        if self.attributes_written {
+    fn report_constants(&mut self, rec: &mut dyn Recorder) {
+        if self.constants_reported {
             return;
         }
-        self.attributes_written = true;
+        self.constants_reported = true;
         let t_eval = self.eval_phase.steps as f64 * self.net.lif.params.dt_ms;
-        rec.attribute("readout_gain_hz_per_q", self.readout.gain_hz_per_q());
-        rec.attribute("readout_mv_per_q", self.readout.mv_per_q());
-        rec.attribute("baseline_drive_mv", self.readout.baseline_drive_mv());
-        rec.attribute("psp_mv_per_weight", self.net.psp_mv_per_weight);
-        rec.attribute("kappa", self.kappa(t_eval));
-        rec.attribute("eta_s", self.eta_s(t_eval));
+        rec.spiking_run(&SpikingRunRecord {
+            readout_gain_hz_per_q: self.readout.gain_hz_per_q(),
+            readout_mv_per_q: self.readout.mv_per_q(),
+            baseline_drive_mv: self.readout.baseline_drive_mv(),
+            psp_mv_per_weight: self.net.psp_mv_per_weight,
+            kappa: self.kappa(t_eval),
+            eta_s: self.eta_s(t_eval),
+        });
     }
 }
 
 impl Agent for SpikingAgent {
     fn begin_trial(&mut self, trial: usize, record_spikes: bool, rec: &mut dyn Recorder) {
-        self.write_attributes(rec);
+        self.report_constants(rec);
         self.end_trial(rec);
         self.recording = record_spikes;
         self.cached = None;
@@ -345,17 +351,15 @@ impl Agent for SpikingAgent {
                 (self.evaluation(position, rec), start, self.flatness)
             }
         };
-        rec.step_value("steps/eval_start_ms", start);
-        rec.step_value("steps/readout_at_baseline", flat.0);
-        rec.step_value("steps/readout_at_floor_or_ceiling", flat.1);
+        let s = &mut self.step_record;
+        (s.eval_start_ms, s.readout_at_baseline, s.readout_at_floor_or_ceiling) = (start, flat.0, flat.1);
         a_o
     }
 
     fn act(&mut self, a_x: f64, rec: &mut dyn Recorder) {
         self.q_taken = self.geometry.interpolate(&self.q_hat, a_x);
-        rec.step_value("steps/q_taken", self.q_taken);
         let t = self.net.now_ms;
-        rec.step_value("steps/generalisation_start_ms", t);
+        (self.step_record.q_taken, self.step_record.generalisation_start_ms) = (self.q_taken, t);
         if self.no_trace {
             self.net.syn.clear_tags(t);
         }
@@ -409,7 +413,8 @@ impl Agent for SpikingAgent {
         self.bump_rates_hz.clear();
         self.bump_rates_hz.extend(self.net.counts.iter().map(|&c| c as f64 * per_s));
         self.gen_end_ms = self.net.now_ms;
-        rec.step_value("steps/cycle_end_ms", self.gen_end_ms);
+        self.step_record.cycle_end_ms = self.gen_end_ms;
+        rec.spiking_step(&self.step_record);
         self.monitor(Boundary::GeneralisationEnd);
     }
 

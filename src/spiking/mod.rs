@@ -11,7 +11,7 @@
 //! | [`dopamine_delay`] | dopamine scheduled D after δ̂ (reward delay, SPEC §9) |
 //! | [`readout`] | Q̂ from evaluation-phase counts |
 //! | [`network`] | one phase of the theta cycle, step by step |
-//! | [`agent`] | [`SpikingAgent`]: the theta cycle as an [`crate::agent::Agent`] |
+//! | [`agent`] | [`SpikingAgent`]: the theta cycle as an [`crate::task::Agent`] |
 //! | [`monitor`] | synapse monitors: tag and weight of chosen synapses at phase boundaries |
 
 //!

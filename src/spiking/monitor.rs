@@ -16,7 +16,7 @@
 
 use super::plasticity::PlasticSynapses;
 use crate::config::SynapseMonitorConfig;
-use crate::record::{Boundary, Recorder, SynapseRecord};
+use crate::task::record::{Boundary, Recorder, SynapseRecord};
 
 /// A sample taken before the strongest pairs were chosen: the whole matrices.
 #[derive(Debug, Clone)]

@@ -43,6 +43,13 @@ pub fn trials_to_criterion(latency: &[f64], optimal: &[f64], window: usize, fact
     first
 }
 
+/// Trials to criterion as a number to average: the trial where it was reached, or, for a run
+/// of `trials` trials that never reached it, `trials + 1` (experiment summaries and V4 both
+/// count it so).
+pub fn criterion_value(reached: Option<usize>, trials: usize) -> f64 {
+    reached.map_or((trials + 1) as f64, |k| k as f64)
+}
+
 /// Quantile of Student's t distribution with `df` degrees of freedom, by bisection on the
 /// exact CDF (regularised incomplete beta function).
 pub fn t_quantile(p: f64, df: f64) -> f64 {

@@ -3,7 +3,7 @@
 
 mod criterion;
 
-pub use criterion::{mean_ci, t_quantile, trials_to_criterion, CONFIDENCE};
+pub use criterion::{criterion_value, mean_ci, t_quantile, trials_to_criterion, CONFIDENCE};
 
 /// Mean of `x` (NaN for an empty slice).
 pub fn mean(x: &[f64]) -> f64 {

@@ -1,11 +1,18 @@
 //! The navigation task (SPEC §1), shared by both models and ignorant of either: the arena with
-//! its walls and goal disc, the trial loop that drives any [`Agent`](crate::agent::Agent), and
-//! the navigation map with its error.
+//! its walls and goal disc, the trial loop, the navigation map with its error, and the two
+//! interfaces the loop works through: the [`Agent`] it drives and the [`Recorder`] it and the
+//! models report to (typed records; no storage format).
 
+pub mod agent;
 pub mod arena;
 pub mod map;
+pub mod memory;
+pub mod record;
 pub mod trial;
 
+pub use agent::{Agent, Outcome, WeightsView};
 pub use arena::{Arena, MoveOutcome};
 pub use map::NavigationMap;
+pub use memory::MemoryRecorder;
+pub use record::{NullRecorder, Recorder};
 pub use trial::{run_trials, TrialSummary};

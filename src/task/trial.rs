@@ -11,11 +11,11 @@
 //! the run file keeps them in its `.tmp` for inspection), and [`TrialSummary::into_result`]
 //! turns the divergence into the error that keeps a run file from being finished.
 
+use super::agent::{Agent, Outcome};
+use super::record::{Recorder, StepRecord, TrialRecord};
 use super::{Arena, NavigationMap};
-use crate::agent::{Agent, Outcome};
 use crate::cells::EpsilonSchedule;
 use crate::config::{fmt_num as n, ModelConfig};
-use crate::record::{Recorder, StepRecord, TrialRecord};
 use crate::rng::{Purpose, RunId};
 use rand::Rng;
 use std::f64::consts::TAU;
@@ -175,14 +175,14 @@ pub fn run_trials(
         if cfg.recording.map_trials.contains(&trial) {
             let map = NavigationMap::compute(&arena, cfg.navigation_map.n_per_side, |p| agent.greedy_direction(p));
             map_errors.push((trial, map.error_deg(&arena)));
-            rec.navigation_map("", Some(trial), &map);
+            rec.navigation_map(Some(trial), &map);
         }
         progress(trial);
     }
     agent.finish(rec);
     let map = NavigationMap::compute(&arena, cfg.navigation_map.n_per_side, |p| agent.greedy_direction(p));
-    rec.navigation_map("", None, &map);
+    rec.navigation_map(None, &map);
     let w = agent.weights();
-    rec.matrix("weights/final", w.n_ac, w.n_pc, &w.data);
+    rec.final_weights(&w);
     TrialSummary { trials, final_map_error_deg: map.error_deg(&arena), map_errors_deg: map_errors, diverged }
 }

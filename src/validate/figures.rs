@@ -105,8 +105,8 @@ pub fn trials_to_criterion_per_run(runs: &[TrialSummary]) -> Vec<f64> {
         .map(|r| {
             let lat: Vec<f64> = r.trials.iter().map(|t| t.latency as f64).collect();
             let opt: Vec<f64> = r.trials.iter().map(|t| t.optimal_latency as f64).collect();
-            crate::stats::trials_to_criterion(&lat, &opt, CRITERION_WINDOW, CRITERION_RATIO)
-                .map_or((lat.len() + 1) as f64, |k| k as f64)
+            let reached = crate::stats::trials_to_criterion(&lat, &opt, CRITERION_WINDOW, CRITERION_RATIO);
+            crate::stats::criterion_value(reached, lat.len())
         })
         .collect()
 }

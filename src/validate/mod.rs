@@ -13,16 +13,14 @@ pub mod shadow;
 pub use figures::{Figure, ValidationReport};
 pub use shadow::ShadowAgent;
 
-use crate::agent::Agent;
 use crate::cells::action::{angle_diff, circular_distance};
 use crate::config::ModelConfig;
 use crate::rate::RateAgent;
-use crate::record::{MemoryRecorder, NullRecorder};
 use crate::rng::{Purpose, RunId};
 use crate::spiking::SpikingAgent;
 use crate::stats::{mean, quantile};
 use crate::task::map::sample_points;
-use crate::task::{run_trials, Arena, NavigationMap, TrialSummary};
+use crate::task::{run_trials, Agent, Arena, MemoryRecorder, NavigationMap, NullRecorder, TrialSummary};
 use rand::Rng;
 use rayon::prelude::*;
 use std::f64::consts::TAU;
@@ -122,8 +120,7 @@ pub fn v1_tags_vs_traces(cfg: &ModelConfig, plan: &ValidationPlan) -> (Vec<f64>,
             let mut agent = ShadowAgent::new(cfg, run);
             let mut rec = MemoryRecorder::new();
             run_trials(cfg, run, plan.v1_trials, &mut agent, &mut rec, |_| {});
-            let corr = rec.step_values.remove("shadow/corr_tag_trace").unwrap_or_default();
-            corr.into_iter().zip(rec.steps.iter().map(|s| s.trial as f64)).collect()
+            rec.shadow_steps.iter().zip(&rec.steps).map(|(sh, s)| (sh.corr_tag_trace, s.trial as f64)).collect()
         })
         .collect();
     per_seed.into_iter().flatten().filter(|c| c.0.is_finite()).unzip()
@@ -271,14 +268,15 @@ impl ReadoutTally {
             at_baseline: vec![0.0; trials],
             floor_or_ceiling: vec![0.0; trials],
         };
-        let base = rec.step_values.get("steps/readout_at_baseline");
-        let edge = rec.step_values.get("steps/readout_at_floor_or_ceiling");
         for (k, s) in rec.steps.iter().enumerate() {
             let i = s.trial as usize - 1;
             t.evaluations[i] += 1.0;
             t.undefined[i] += f64::from(u8::from(s.greedy_rad.is_nan()));
-            t.at_baseline[i] += base.map_or(0.0, |b| b[k]);
-            t.floor_or_ceiling[i] += edge.map_or(0.0, |e| e[k]);
+            // The rate model reports no spiking part: its read-out has no floor or baseline.
+            if let Some(sp) = rec.spiking_steps.get(k) {
+                t.at_baseline[i] += sp.readout_at_baseline;
+                t.floor_or_ceiling[i] += sp.readout_at_floor_or_ceiling;
+            }
         }
         t
     }
@@ -320,7 +318,7 @@ pub fn v4_learning(cfg: &ModelConfig, plan: &ValidationPlan) -> (Vec<LearningRun
                 if spiking { Box::new(SpikingAgent::new(&cfg, run)) } else { Box::new(RateAgent::new(&cfg, run)) };
             let mut rec = MemoryRecorder::new();
             let summary = run_trials(&cfg, run, plan.v4_trials, agent.as_mut(), &mut rec, |_| {});
-            let map = rec.maps.remove(&(String::new(), None)).expect("run_trials records the final map");
+            let map = rec.maps.remove(&None).expect("run_trials records the final map");
             let tally = ReadoutTally::from_recorder(&rec, plan.v4_trials);
             (spiking, (summary, map, tally))
         })

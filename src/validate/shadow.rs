@@ -1,32 +1,29 @@
 //! Shadow mode (SPEC §4, "run alongside"): the rate model runs on the spiking agent's own
 //! experience — the same positions, the same executed actions a^x, the same rewards — and both
 //! learn. The spiking agent alone decides what happens (its a^o, its δ̂), so a run with and
-//! without the shadow has the same trajectory. Per step it records:
-//!
-//! - `shadow/corr_tag_trace`: Pearson correlation between the tag matrix c and the trace p,
-//!   taken after the generalisation phase (when both have taken up this step's ²r_i r_j);
-//! - `shadow/greedy_angle_deg`: angle between the two models' greedy directions (NaN where
-//!   either is undefined);
-//! - `shadow/q_rate`, `shadow/q_spiking`: both models' Q at the executed action;
-//! - `shadow/delta_rate`: the rate model's δ on the same transition.
-//!
-//! At the end it writes the rate model's weights (`shadow/rate/weights_final`) and map
-//! (`shadow/rate/navigation_map`).
+//! without the shadow has the same trajectory. Per step it reports a [`ShadowStepRecord`]: the
+//! Pearson correlation between the tag matrix c and the trace p, taken after the
+//! generalisation phase (when both have taken up this step's ²r_i r_j); the angle between the
+//! two models' greedy directions (NaN where either is undefined); both models' Q at the
+//! executed action; the rate model's δ on the same transition. At the end it reports the rate
+//! model's weights and map ([`ShadowFinalRecord`]). Where they go in a run file:
+//! `crate::record::schema`.
 
-use crate::agent::{Agent, Outcome, WeightsView};
 use crate::cells::action::circular_distance;
 use crate::config::ModelConfig;
 use crate::rate::RateAgent;
-use crate::record::Recorder;
 use crate::rng::RunId;
 use crate::spiking::SpikingAgent;
 use crate::stats::correlation;
-use crate::task::{Arena, NavigationMap};
+use crate::task::record::{Recorder, ShadowFinalRecord, ShadowStepRecord};
+use crate::task::{Agent, Arena, NavigationMap, Outcome, WeightsView};
 
 pub struct ShadowAgent {
     pub spiking: SpikingAgent,
     pub rate: RateAgent,
     rate_greedy: Option<f64>,
+    /// This step's [`ShadowStepRecord`], filled phase by phase and reported by `learn`.
+    step_record: ShadowStepRecord,
     arena: Arena,
     map_n: usize,
 }
@@ -39,6 +36,7 @@ impl ShadowAgent {
             spiking: SpikingAgent::new(cfg, run),
             rate: RateAgent::new(cfg, run),
             rate_greedy: None,
+            step_record: ShadowStepRecord::default(),
             arena: Arena::new(&cfg.task),
             map_n: cfg.navigation_map.n_per_side,
         }
@@ -54,27 +52,25 @@ impl Agent for ShadowAgent {
     fn evaluate(&mut self, position: [f64; 2], rec: &mut dyn Recorder) -> Option<f64> {
         let a_s = self.spiking.evaluate(position, rec);
         self.rate_greedy = self.rate.evaluate(position, rec);
-        let angle = match (a_s, self.rate_greedy) {
+        self.step_record.greedy_angle_deg = match (a_s, self.rate_greedy) {
             (Some(a), Some(b)) => circular_distance(a, b).to_degrees(),
             _ => f64::NAN,
         };
-        rec.step_value("shadow/greedy_angle_deg", angle);
         a_s
     }
 
     fn act(&mut self, a_x: f64, rec: &mut dyn Recorder) {
         self.spiking.act(a_x, rec);
         self.rate.act(a_x, rec);
-        rec.step_value("shadow/q_rate", self.rate.q_taken());
-        rec.step_value("shadow/q_spiking", self.spiking.q_taken());
-        let corr = correlation(self.spiking.tags(), self.rate.trace());
-        rec.step_value("shadow/corr_tag_trace", corr);
+        let s = &mut self.step_record;
+        (s.q_rate, s.q_spiking) = (self.rate.q_taken(), self.spiking.q_taken());
+        s.corr_tag_trace = correlation(self.spiking.tags(), self.rate.trace());
     }
 
     fn learn(&mut self, outcome: &Outcome, rec: &mut dyn Recorder) -> f64 {
         let delta = self.spiking.learn(outcome, rec);
-        let delta_rate = self.rate.learn(outcome, rec);
-        rec.step_value("shadow/delta_rate", delta_rate);
+        self.step_record.delta_rate = self.rate.learn(outcome, rec);
+        rec.shadow_step(&self.step_record);
         delta
     }
 
@@ -93,10 +89,8 @@ impl Agent for ShadowAgent {
 
     fn finish(&mut self, rec: &mut dyn Recorder) {
         self.spiking.finish(rec);
-        let w = self.rate.weights();
-        rec.matrix("shadow/rate/weights_final", w.n_ac, w.n_pc, &w.data);
         let rate = &mut self.rate;
         let map = NavigationMap::compute(&self.arena, self.map_n, |p| rate.greedy_direction(p));
-        rec.navigation_map("shadow/rate", None, &map);
+        rec.shadow_final(&ShadowFinalRecord { weights: self.rate.weights(), map });
     }
 }

@@ -11,7 +11,7 @@
 //!
 //! After the last step of a trial the loop calls [`Agent::end_trial`].
 
-use crate::record::Recorder;
+use super::record::Recorder;
 use std::borrow::Cow;
 
 /// What the move of this step did, as the agent needs it to learn.

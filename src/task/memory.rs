@@ -1,0 +1,88 @@
+//! An in-memory recorder: what tests, validation and the run file keep of a run (everything
+//! but spikes, which the run file streams to disk). The run file
+//! (`record::RunFile`) buffers its tables in one and writes them when it is finished;
+//! `record::RunFileReader` reads a finished file back into one.
+
+use super::agent::WeightsView;
+use super::record::{
+    Recorder, ShadowFinalRecord, ShadowStepRecord, SpikingRunRecord, SpikingStepRecord, StepRecord, SynapseRecord,
+    TrialRecord,
+};
+use super::NavigationMap;
+use std::collections::BTreeMap;
+
+/// A dense row-major matrix owned by a recorder.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Matrix {
+    pub rows: usize,
+    pub cols: usize,
+    pub data: Vec<f64>,
+}
+
+impl From<&WeightsView<'_>> for Matrix {
+    fn from(w: &WeightsView<'_>) -> Self {
+        Self { rows: w.n_ac, cols: w.n_pc, data: w.data.to_vec() }
+    }
+}
+
+/// The shadow rate model's final weights and map, owned.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShadowFinal {
+    pub weights: Matrix,
+    pub map: NavigationMap,
+}
+
+#[derive(Debug, Default, Clone, PartialEq)]
+pub struct MemoryRecorder {
+    pub steps: Vec<StepRecord>,
+    pub trials: Vec<TrialRecord>,
+    pub spiking_steps: Vec<SpikingStepRecord>,
+    pub shadow_steps: Vec<ShadowStepRecord>,
+    pub spiking_run: Option<SpikingRunRecord>,
+    /// The agent's navigation maps: after trial K (`Some(K)`) and the final one (`None`).
+    pub maps: BTreeMap<Option<usize>, NavigationMap>,
+    pub final_weights: Option<Matrix>,
+    pub shadow_final: Option<ShadowFinal>,
+    pub synapses: Option<SynapseRecord>,
+}
+
+impl MemoryRecorder {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The final navigation map, once the run is over.
+    pub fn final_map(&self) -> Option<&NavigationMap> {
+        self.maps.get(&None)
+    }
+}
+
+impl Recorder for MemoryRecorder {
+    fn step(&mut self, step: &StepRecord) {
+        self.steps.push(*step);
+    }
+    fn trial(&mut self, trial: &TrialRecord) {
+        self.trials.push(*trial);
+    }
+    fn spiking_step(&mut self, step: &SpikingStepRecord) {
+        self.spiking_steps.push(*step);
+    }
+    fn shadow_step(&mut self, step: &ShadowStepRecord) {
+        self.shadow_steps.push(*step);
+    }
+    fn spiking_run(&mut self, run: &SpikingRunRecord) {
+        self.spiking_run = Some(*run);
+    }
+    fn navigation_map(&mut self, trial: Option<usize>, map: &NavigationMap) {
+        self.maps.insert(trial, map.clone());
+    }
+    fn final_weights(&mut self, weights: &WeightsView) {
+        self.final_weights = Some(weights.into());
+    }
+    fn shadow_final(&mut self, record: &ShadowFinalRecord) {
+        self.shadow_final = Some(ShadowFinal { weights: (&record.weights).into(), map: record.map.clone() });
+    }
+    fn synapses(&mut self, record: &SynapseRecord) {
+        self.synapses = Some(record.clone());
+    }
+}
