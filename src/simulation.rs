@@ -3,15 +3,13 @@
 //! `bench` all build through here; adding a model kind is one arm of [`build_agent`] (and of
 //! [`crate::config::budget`]'s estimate).
 
-use crate::agent::Agent;
 use crate::config::{ModelConfig, ModelKind};
 use crate::rate::RateAgent;
-use crate::record::Recorder;
 use crate::rng::RunId;
 use crate::shadow::ShadowAgent;
 use crate::spiking::build::SpikingParts;
 use crate::spiking::SpikingAgent;
-use crate::task::{run_trials, TrialSummary};
+use crate::task::{run_trials, Agent, Recorder, TrialSummary};
 
 /// What to build from a model: the agent alone, or (spiking models only) the agent with the
 /// rate model running alongside on its experience ([`ShadowAgent`], SPEC §4).

@@ -39,7 +39,7 @@ fn preflight(cfg: &ModelConfig, trials: usize) -> Result<()> {
             crate::rng::RunId::new(2003, 0),
             trials,
             crate::simulation::Shadow::Off,
-            &mut crate::record::NullRecorder,
+            &mut crate::task::NullRecorder,
             |_| {},
         )?;
     }

@@ -29,10 +29,10 @@
 use super::config::Experiment;
 use super::plan::{Plan, PlannedRun, Shard, RUNS_DIR};
 use super::summary::read_run;
-use crate::agent::Agent;
-use crate::record::{MemoryRecorder, Recorder, RunFile};
+use crate::record::RunFile;
 use crate::simulation::{build_agent, run_agent};
 use crate::task::TrialSummary;
+use crate::task::{Agent, MemoryRecorder, Recorder};
 use anyhow::{anyhow, bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;

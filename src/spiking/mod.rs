@@ -12,7 +12,7 @@
 //! | [`readout`] | Q̂ from evaluation-phase counts |
 //! | [`network`] | one phase of the theta cycle, step by step |
 //! | [`build`] | the network a model describes, for the agent and the bench |
-//! | [`agent`] | [`SpikingAgent`]: the theta cycle as an [`crate::agent::Agent`] |
+//! | [`agent`] | [`SpikingAgent`]: the theta cycle as an [`crate::task::Agent`] |
 //! | [`monitor`] | synapse monitors: tag and weight of chosen synapses at phase boundaries |
 
 //!

@@ -15,17 +15,15 @@ pub mod output;
 
 pub use figures::{Figure, ValidationReport};
 
-use crate::agent::Agent;
 use crate::cells::action::{angle_diff, circular_distance};
 use crate::config::{ModelConfig, ModelKind};
 use crate::experiment::config::{ExperimentFile, ModelEntry, RecordingOptions, ReportOptions};
 use crate::experiment::{run_in_memory, Experiment, Plan};
-use crate::record::{MemoryRecorder, NullRecorder};
 use crate::rng::{Purpose, RunId};
 use crate::simulation::spiking_agent;
 use crate::stats::{mean, quantile};
 use crate::task::map::sample_points;
-use crate::task::{Arena, NavigationMap, TrialSummary};
+use crate::task::{Agent, Arena, MemoryRecorder, NavigationMap, NullRecorder, TrialSummary};
 use anyhow::Result;
 use rand::Rng;
 use std::f64::consts::TAU;
@@ -167,9 +165,14 @@ pub fn v1_tags_vs_traces(cfg: &ModelConfig, plan: &ValidationPlan) -> Result<(Ve
         (plan.v1_seeds, plan.v1_trials, 0),
         RecordingOptions::default(),
     )?;
-    let per_seed = run_in_memory(&stage, jobs(), |_, mut out| {
-        let corr = out.recorder.step_values.remove("shadow/corr_tag_trace").unwrap_or_default();
-        Ok(corr.into_iter().zip(out.recorder.steps.iter().map(|s| s.trial as f64)).collect::<Vec<_>>())
+    let per_seed = run_in_memory(&stage, jobs(), |_, out| {
+        let rec = &out.recorder;
+        Ok(rec
+            .shadow_steps
+            .iter()
+            .zip(&rec.steps)
+            .map(|(sh, s)| (sh.corr_tag_trace, s.trial as f64))
+            .collect::<Vec<_>>())
     })?;
     Ok(per_seed.into_iter().flatten().filter(|c| c.0.is_finite()).unzip())
 }
@@ -319,14 +322,15 @@ impl ReadoutTally {
             at_baseline: vec![0.0; trials],
             floor_or_ceiling: vec![0.0; trials],
         };
-        let base = rec.step_values.get("steps/readout_at_baseline");
-        let edge = rec.step_values.get("steps/readout_at_floor_or_ceiling");
         for (k, s) in rec.steps.iter().enumerate() {
             let i = s.trial as usize - 1;
             t.evaluations[i] += 1.0;
             t.undefined[i] += f64::from(u8::from(s.greedy_rad.is_nan()));
-            t.at_baseline[i] += base.map_or(0.0, |b| b[k]);
-            t.floor_or_ceiling[i] += edge.map_or(0.0, |e| e[k]);
+            // The rate model reports no spiking part: its read-out has no floor or baseline.
+            if let Some(sp) = rec.spiking_steps.get(k) {
+                t.at_baseline[i] += sp.readout_at_baseline;
+                t.floor_or_ceiling[i] += sp.readout_at_floor_or_ceiling;
+            }
         }
         t
     }
@@ -365,7 +369,7 @@ pub fn v4_learning(cfg: &ModelConfig, plan: &ValidationPlan) -> Result<(Vec<Lear
     let stage = stage_plan(cfg, plan, &models, (plan.v4_seeds, plan.v4_trials, 0), recording)?;
     let trials = plan.v4_trials;
     let results = run_in_memory(&stage, jobs(), |run, mut out| {
-        let map = out.recorder.maps.remove(&(String::new(), None)).expect("run_trials records the final map");
+        let map = out.recorder.maps.remove(&None).expect("run_trials records the final map");
         let tally = ReadoutTally::from_recorder(&out.recorder, trials);
         Ok((run.model == 1, (out.summary, map, tally)))
     })?;
