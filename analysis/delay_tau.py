@@ -249,7 +249,9 @@ def main(argv=None) -> int:
         rows = bests[m]
         if not rows:
             continue
-        c = sio.kind_colour(m if m in sio.KIND_COLOURS else kinds[m], i)
+        # The shipped models by their kind's colour; any other variant (e.g. a second spiking
+        # model) a colour of its own, so that the lines stay apart.
+        c = sio.kind_colour(m if m in sio.KIND_COLOURS else f"variant {m}", i)
         Ds = np.array([x[0] for x in rows])
         x = Ds * (1 + 0.04 * (i - (len(models) - 1) / 2)) + 0.5 * 100 * (i - (len(models) - 1) / 2)
         b = np.array([x_[1] for x_ in rows])
