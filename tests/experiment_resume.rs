@@ -63,8 +63,11 @@ fn check_no_partial_final(plan: &Plan, out: &Path) -> usize {
 #[test]
 fn killed_sweep_resumes_to_the_same_summary() {
     let dir = scratch("resume");
-    // Runs long enough (tens of ms each) for the kill to land inside one.
-    let exp_path = small_experiment(&dir, 4, 30);
+    // 24 runs of ≈170 ms each (300 trials; `--jobs 1`): the kill lands inside a run, and
+    // whenever it lands the sweep still has seconds of runs ahead of it. With 16 runs of
+    // ≈55 ms the remaining ≈0.8 s could pass on a loaded machine between the last poll and
+    // the signal, the sweep finished first and the test failed ("must not report success").
+    let exp_path = small_experiment(&dir, 6, 300);
     let plan = Plan::new(Experiment::load(&exp_path, &CliOverrides::default()).unwrap()).unwrap();
     let total = plan.runs.len();
 
