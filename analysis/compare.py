@@ -25,7 +25,8 @@ Expected layout (also in analysis/VALIDATION_LAYOUT.md; float64 unless stated):
 /validation/v5/map_rate/{x_cm,y_cm,angle_rad}     (points,) each, navigation map, rate model
 /validation/v5/map_spiking/{x_cm,y_cm,angle_rad}  (points,) each, spiking model
 
-Draws: (a) V4 latency curves with 95 % bands, (b, c) V5 maps side by side, (d) V1 over steps,
+Draws: (a) V4 latency curves with 95 % bands, (b, c) V5 maps side by side, (d) V1's distribution
+over steps per trial (median, 25–75 %, 5–95 %),
 (e) V2 histogram, (f) table of the headline numbers (incl. V3).
 """
 
@@ -150,28 +151,37 @@ def main(argv=None) -> int:
                      title=f"V5 map, {sio.kind_label(kind)}{after}\n(error {err:.1f}°)")
         sio.panel_label(ax, "bc"[j])
 
-    # (d) V1 over steps
+    # (d) V1 as a distribution: per trial of the shadow runs, the median correlation over the
+    # steps of that trial (all runs pooled) with its 25–75 % and 5–95 % ranges. Tens of
+    # thousands of concatenated steps drawn as a line are a black band; this shows both the
+    # spread and whether it changes as the agents learn. Without /validation/v1/trial, a
+    # histogram of all steps.
     ax = axs[1, 0]
     corr = d["v1/corr"]
-    steps = np.arange(1, corr.size + 1)
-    ax.plot(steps, corr, color="#444444", lw=0.7)
+    ok = np.isfinite(corr)
     if d["trial"] is not None and len(d["trial"]) == corr.size:
-        starts = np.nonzero(np.diff(np.asarray(d["trial"]).astype(np.int64)) != 0)[0] + 1.5
-        if len(starts) > 60:  # hundreds of trials (many shadow runs): lines would hide the trace
-            starts = []
-        for i, s in enumerate(starts):
-            ax.axvline(s, color="0.75", lw=0.6, zorder=0, label="trial start" if i == 0 else None)
-    ax.axhline(d["attrs"]["v1_corr_mean"], color="#2a8a3e", lw=1.0, ls="--",
+        trial = np.asarray(d["trial"]).astype(np.int64)
+        ks = np.unique(trial[ok])
+        q = np.array([np.quantile(corr[ok & (trial == k)], [0.05, 0.25, 0.5, 0.75, 0.95]) for k in ks])
+        n_steps = np.array([int((ok & (trial == k)).sum()) for k in ks])
+        ax.fill_between(ks, q[:, 0], q[:, 4], color="#2a8a3e", alpha=0.18, lw=0, label="5–95 % of steps")
+        ax.fill_between(ks, q[:, 1], q[:, 3], color="#2a8a3e", alpha=0.35, lw=0, label="25–75 %")
+        ax.plot(ks, q[:, 2], color="#1d5e2b", lw=1.3, label="median")
+        ax.set_xlabel(f"trial of the shadow runs ({ok.sum()} steps, {n_steps.min()}–{n_steps.max()} per trial)")
+        ax.set_xlim(ks.min(), max(ks.max(), ks.min() + 1))
+    else:
+        ax.hist(corr[ok], bins=40, color="#2a8a3e", alpha=0.8, ec="white", lw=0.5)
+        ax.set_xlabel("corr(spiking tag c, rate trace p) per step")
+    ax.axhline(d["attrs"]["v1_corr_mean"], color="k", lw=1.0, ls="--",
                label=f"mean {d['attrs']['v1_corr_mean']:.3f}")
-    ax.axhline(d["attrs"]["v1_corr_p5"], color="#2a8a3e", lw=1.0, ls=":",
+    ax.axhline(d["attrs"]["v1_corr_p5"], color="k", lw=1.0, ls=":",
                label=f"5th percentile {d['attrs']['v1_corr_p5']:.3f}")
-    ax.set_xlabel("step (along the shared trajectory)")
-    ax.set_ylabel("corr(spiking tag c, rate trace p)")
-    lo = np.nanmin(corr) if np.isfinite(corr).any() else 0
-    ax.set_ylim(min(0.0, lo - 0.05), 1.02)
-    ax.set_xlim(1, max(2, corr.size))
-    ax.set_title("V1 tags vs traces")
-    ax.legend(frameon=False, loc="lower right")
+    if d["trial"] is not None and len(d["trial"]) == corr.size:
+        ax.set_ylabel("corr(spiking tag c, rate trace p)")
+        lo = float(np.nanmin(q[:, 0])) if len(ks) else 0.0
+        ax.set_ylim(max(-1.0, lo - 0.05), 1.0)
+    ax.set_title("V1 tags vs traces, per step")
+    ax.legend(frameon=False, loc="lower right", fontsize=7.5)
     sio.panel_label(ax, "d")
 
     # (e) V2 histogram
