@@ -3,7 +3,8 @@
     python analysis/replay.py RUN.h5 --trial K -o replay.mp4     # ffmpeg (scripts/ensure-system.sh ffmpeg)
     python analysis/replay.py RUN.h5 --trial K -o replay.gif     # Pillow
     python analysis/replay.py RUN.h5 --trial K --frame N -o frame.png
-    options: --steps A:B (a part of the trial), --fps F
+    options: --steps A:B (a part of the trial), --fps F (default: the trial lasts ≥ 8 s, at most
+    10 frames per second)
 
 One frame per step (frame N = the trial's step N, 1-based):
 - the arena: goal disc, the path so far, the agent; the place cells' activity at the agent's
@@ -122,7 +123,19 @@ class Trial:
         s = math.radians(float(self.cfg["action_cells"]["sigma_ac_deg"]))
         d = np.angle(np.exp(1j * (self.phi - self.a_x[k])))
         peak = float(self.cfg.get("spiking", {}).get("bump_rate_hz", 1.0))
-        return peak * np.exp(-d * d / (2 * s * s)), "bump ²r around a^x (/steps)"
+        label = "bump ²r around $a^x$ (/steps)"
+        return peak * np.exp(-d * d / (2 * s * s)), label
+
+    @property
+    def spiking(self) -> bool:
+        return self.cfg.get("model", {}).get("kind") == "spiking"
+
+    def ring_title(self) -> str:
+        """What the ring's radius means: rates in Hz (spiking), or the unitless profile ²r of
+        the rate model (which has no firing rates to show)."""
+        if self.spiking:
+            return "action cells: rate (Hz)"
+        return "action cells: profile ²r (rate model, unitless)"
 
 
 def draw(tr: Trial, fig):
@@ -168,13 +181,18 @@ def draw(tr: Trial, fig):
     rmax = max(np.nanmax(tr.eval_counts) if tr.eval_counts is not None else 0,
                np.nanmax(tr.gen_counts) if tr.gen_counts is not None else tr.bump(0)[0].max(), 1.0)
     ring.set_ylim(0, rmax * 1.1)
-    ring.set_yticklabels([])
+    # A radial scale: three rings labelled in the ring's unit, placed away from the arrows.
+    ticks = np.linspace(0, rmax, 4)[1:]
+    ring.set_yticks(ticks)
+    ring.set_yticklabels([f"{t:.0f} Hz" if tr.spiking else f"{t:.2g}" for t in ticks], fontsize=6.5, color="0.35")
+    ring.set_rlabel_position(112.5)
     ao = ring.annotate("", xy=(0, 0), xytext=(0, 0), arrowprops=dict(arrowstyle="->", color="#1f5fa8", lw=2))
     ax_ = ring.annotate("", xy=(0, 0), xytext=(0, 0), arrowprops=dict(arrowstyle="->", color="#c4421a", lw=2))
-    ring.plot([], [], color="#1f5fa8", lw=2, label="a^o (greedy)")
-    ring.plot([], [], color="#c4421a", lw=2, label="a^x (executed)")
+    ring.plot([], [], color="#1f5fa8", lw=2, label="$a^o$ (greedy)")
+    ring.plot([], [], color="#c4421a", lw=2, label="$a^x$ (executed)")
+    # Fixed places (never "best"): a legend that moves from frame to frame is unreadable.
     ring.legend(frameon=False, fontsize=6.5, loc="lower left", bbox_to_anchor=(0.85, -0.15))
-    ring.set_title("action cells (Hz)", fontsize=9)
+    ring.set_title(tr.ring_title(), fontsize=9)
 
     steps = np.arange(1, len(tr.rows) + 1)
     ts.plot(steps, tr.eps, color="0.4", lw=1, label="ε")
@@ -182,7 +200,7 @@ def draw(tr: Trial, fig):
     ts.axhline(0, color="k", lw=0.5)
     cursor = ts.axvline(1, color="#c4421a", lw=1)
     ts.set_xlabel("step of the trial")
-    ts.legend(frameon=False, fontsize=7, ncol=2)
+    ts.legend(frameon=False, fontsize=7, ncol=2, loc="upper right")
     ts.set_xlim(0.5, len(steps) + 0.5)
 
     size_scale = 60.0 / max(np.nanmax(tr.pc_counts) if tr.pc_counts is not None else 1.0, 1.0)
@@ -220,7 +238,8 @@ def main(argv=None) -> int:
     ap.add_argument("-o", "--out", required=True, help=".mp4 (ffmpeg), .gif (Pillow), or .png with --frame")
     ap.add_argument("--frame", type=int, help="write only this step (1-based) as an image")
     ap.add_argument("--steps", help="A:B, a part of the trial (1-based, inclusive)")
-    ap.add_argument("--fps", type=float, default=10.0)
+    ap.add_argument("--fps", type=float, default=None,
+                    help="frames (steps) per second; default: at most 10, and slow enough that the trial lasts ≥ 8 s")
     a = ap.parse_args(argv)
     out = Path(a.out)
     ext = out.suffix.lower()
@@ -246,13 +265,17 @@ def main(argv=None) -> int:
         fig.savefig(out, dpi=150)
         print(f"wrote {out} (step {a.frame} of trial {a.trial})")
         return 0
+    fps = a.fps if a.fps is not None else min(10.0, max(1.0, len(tr.rows) / 8.0))
+    if fps <= 0:
+        io.die(f"--fps {a.fps}: must be > 0")
     anim = animation.FuncAnimation(fig, update, frames=len(tr.rows), blit=False)
-    writer = animation.FFMpegWriter(fps=a.fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"]) if ext == ".mp4" \
-        else animation.PillowWriter(fps=a.fps)
+    writer = animation.FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"]) if ext == ".mp4" \
+        else animation.PillowWriter(fps=fps)
     tmp = out.with_name(out.stem + ".tmp" + out.suffix)
     anim.save(str(tmp), writer=writer, dpi=100)
     tmp.replace(out)
-    print(f"wrote {out}: {len(tr.rows)} frames (trial {a.trial}, steps {tr.rows[0] + 1}..{tr.rows[-1] + 1} of /steps)")
+    print(f"wrote {out}: {len(tr.rows)} frames at {fps:g} per second, {len(tr.rows) / fps:.1f} s "
+          f"(trial {a.trial}, steps {tr.rows[0] + 1}..{tr.rows[-1] + 1} of /steps)")
     return 0
 
 
