@@ -11,8 +11,7 @@
 //!
 //! After the last step of a trial the loop calls [`Agent::end_trial`].
 
-use super::record::Recorder;
-use std::borrow::Cow;
+use super::record::{Recorder, WeightsView};
 
 /// What the move of this step did, as the agent needs it to learn.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -25,15 +24,6 @@ pub struct Outcome {
     pub terminal: bool,
     /// A direct reward (goal or wall) was given: the trace / tags are cleared after the update.
     pub direct_reward: bool,
-}
-
-/// Weights of the PC→AC projection as a dense row-major N_AC × N_PC matrix: borrowed where the
-/// model stores them so, a copy where it does not (the spiking model stores them PC-major).
-#[derive(Debug, Clone)]
-pub struct WeightsView<'a> {
-    pub n_ac: usize,
-    pub n_pc: usize,
-    pub data: Cow<'a, [f64]>,
 }
 
 pub trait Agent {

@@ -3,7 +3,7 @@
 //! (`record::RunFile`) buffers its tables in one and writes them when it is finished;
 //! `record::RunFileReader` reads a finished file back into one.
 
-use super::agent::WeightsView;
+use super::record::WeightsView;
 use super::record::{
     Recorder, ShadowFinalRecord, ShadowStepRecord, SpikingRunRecord, SpikingStepRecord, StepRecord, SynapseRecord,
     TrialRecord,

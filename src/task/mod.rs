@@ -10,9 +10,9 @@ pub mod memory;
 pub mod record;
 pub mod trial;
 
-pub use agent::{Agent, Outcome, WeightsView};
+pub use agent::{Agent, Outcome};
 pub use arena::{Arena, MoveOutcome};
 pub use map::NavigationMap;
 pub use memory::MemoryRecorder;
-pub use record::{NullRecorder, Recorder};
+pub use record::{NullRecorder, Recorder, WeightsView};
 pub use trial::{run_trials, TrialSummary};

@@ -5,8 +5,8 @@
 //! record goes in a run file, and under which dataset names, is `record::schema`'s
 //! business alone.
 
-use super::agent::WeightsView;
 use super::map::NavigationMap;
+use std::borrow::Cow;
 
 /// One action step of the trial loop.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -77,6 +77,17 @@ pub struct SpikingRunRecord {
     pub psp_mv_per_weight: f64,
     pub kappa: f64,
     pub eta_s: f64,
+}
+
+/// Weights of the PC→AC projection as a dense row-major N_AC × N_PC matrix: borrowed where the
+/// model stores them so, a copy where it does not (the spiking model stores them PC-major).
+/// It lives with the records (the recorder shows it) so that `agent.rs` and `record.rs` do not
+/// import each other.
+#[derive(Debug, Clone)]
+pub struct WeightsView<'a> {
+    pub n_ac: usize,
+    pub n_pc: usize,
+    pub data: Cow<'a, [f64]>,
 }
 
 /// The shadow rate model's state at the end of the run: its weights and navigation map.
