@@ -12,8 +12,12 @@ use std::time::Instant;
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let seeds: u64 = args[0].parse()?;
-    let trials: usize = args[1].parse()?;
+    if args.len() < 3 {
+        eprintln!("usage: cargo run --release --example latency_curve -- SEEDS TRIALS MODEL.toml [MODEL.toml ...] [--set k=v ...]");
+        std::process::exit(2);
+    }
+    let seeds: u64 = args[0].parse().map_err(|e| anyhow::anyhow!("SEEDS = {:?}: {e}", args[0]))?;
+    let trials: usize = args[1].parse().map_err(|e| anyhow::anyhow!("TRIALS = {:?}: {e}", args[1]))?;
     let mut models = vec![];
     let mut sets = vec![];
     let mut it = args[2..].iter();
