@@ -30,8 +30,15 @@ pub(super) fn axpy_transposed(k: f64, c: &[f64], w_t: &mut [f64], n_post: usize,
     assert!(c.len() >= n_post * ld && w_t.len() >= j1 * n_post && j1 <= ld);
     dispatch_avx2!(
         axpy_transposed_avx2(k, c, w_t, n_post, ld, j0, j1),
-        axpy_transposed_scalar(k, c, w_t, n_post, ld, j0, j1, 0)
+        axpy_transposed_portable(k, c, w_t, n_post, ld, j0, j1)
     )
+}
+
+/// The portable twin of [`axpy_transposed`]: the scalar walk over every row. The only path on
+/// a CPU without AVX2 (or with `SPIKENAV_PORTABLE`), so its own tests call it directly.
+#[inline(always)]
+fn axpy_transposed_portable(k: f64, c: &[f64], w_t: &mut [f64], n_post: usize, ld: usize, j0: usize, j1: usize) {
+    axpy_transposed_scalar(k, c, w_t, n_post, ld, j0, j1, 0)
 }
 
 /// The scalar walk of [`axpy_transposed`], for rows `i_from..n_post`.
@@ -115,34 +122,95 @@ mod tests {
         (0..n).map(|_| rng.gen_range(-1.0..1.0)).collect()
     }
 
-    /// The transposed axpy (AVX2 tiles and scalar edges) equals the plain double loop bit for
-    /// bit, for sizes that are and are not multiples of the 4 × 4 tile.
-    #[test]
-    fn transposed_axpy_equals_plain_loop() {
-        for (n_post, n_pre) in [(7, 37), (8, 16), (72, 400), (3, 5)] {
-            let ld = tag_stride(n_pre);
-            let c = data(n_post * ld, 1);
-            let w0 = data(n_post * n_pre, 2);
-            let (j0, j1) = (1.min(n_pre), n_pre);
-            let mut w = w0.clone();
-            axpy_transposed(0.37, &c, &mut w, n_post, ld, j0, j1);
-            let mut want = w0.clone();
-            for j in j0..j1 {
-                for i in 0..n_post {
-                    want[j * n_post + i] += 0.37 * c[i * ld + j];
-                }
+    /// The plain double loop that [`axpy_transposed`] computes.
+    #[allow(clippy::too_many_arguments)]
+    fn transposed_reference(k: f64, c: &[f64], w: &mut [f64], n_post: usize, ld: usize, j0: usize, j1: usize) {
+        for j in j0..j1 {
+            for i in 0..n_post {
+                w[j * n_post + i] += k * c[i * ld + j];
             }
-            assert!(w.iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits()), "{n_post} × {n_pre}");
         }
     }
 
+    /// Sizes that are and are not multiples of the 4 × 4 tile (n_post = 72 is the model's
+    /// N_AC; 400 its N_PC), and column ranges that are full, ragged at either end, empty,
+    /// one column wide, and blocks of 4 or 8 that end at the last column (as the deferred
+    /// replay's blocks do).
+    fn transposed_cases() -> Vec<(usize, usize, usize, usize)> {
+        let mut cases = vec![];
+        for (n_post, n_pre) in [(1, 1), (3, 5), (4, 4), (5, 9), (7, 37), (8, 16), (72, 400), (72, 13)] {
+            let mut ranges =
+                vec![(0, n_pre), (1.min(n_pre), n_pre), (0, n_pre - 1), (n_pre - 1, n_pre), (n_pre, n_pre)];
+            for width in [4, 8] {
+                ranges.extend((0..n_pre).step_by(width).map(|j0| (j0, (j0 + width).min(n_pre))));
+            }
+            ranges.extend(cases_from(n_pre));
+            cases.extend(ranges.into_iter().map(|(j0, j1)| (n_post, n_pre, j0, j1)));
+        }
+        cases
+    }
+
+    /// Ragged ranges inside `0..n_pre`: every start and length below 6.
+    fn cases_from(n_pre: usize) -> Vec<(usize, usize)> {
+        (0..n_pre.min(6)).flat_map(|j0| (j0..(j0 + 6).min(n_pre + 1)).map(move |j1| (j0, j1))).collect()
+    }
+
+    fn check_transposed(name: &str, kernel: impl Fn(f64, &[f64], &mut [f64], usize, usize, usize, usize)) {
+        for (n_post, n_pre, j0, j1) in transposed_cases() {
+            let ld = tag_stride(n_pre);
+            let c = data(n_post * ld, 1);
+            let w0 = data(n_post * n_pre, 2);
+            let mut w = w0.clone();
+            kernel(0.37, &c, &mut w, n_post, ld, j0, j1);
+            let mut want = w0.clone();
+            transposed_reference(0.37, &c, &mut want, n_post, ld, j0, j1);
+            let bad = w.iter().zip(&want).position(|(a, b)| a.to_bits() != b.to_bits());
+            assert!(
+                bad.is_none(),
+                "{name}: {n_post} × {n_pre}, columns {j0}..{j1}: differs at place cell {}, action cell {}",
+                bad.unwrap() / n_post,
+                bad.unwrap() % n_post
+            );
+        }
+    }
+
+    /// The portable twin alone (the only path without AVX2) equals the plain loop bit for bit.
+    #[test]
+    fn portable_transposed_axpy_equals_plain_loop() {
+        check_transposed("portable", axpy_transposed_portable);
+    }
+
+    /// The dispatched kernel (AVX2 tiles and scalar edges where the CPU has AVX2) too.
+    #[test]
+    fn transposed_axpy_equals_plain_loop() {
+        check_transposed("dispatched", axpy_transposed);
+    }
+
+    /// `y += k x`, portable twin and dispatched kernel, every length 0..=33 (ragged against
+    /// the 4-wide vectors) and sub-slices that do not start at 0.
     #[test]
     fn axpy_adds_k_x() {
-        let x = data(13, 3);
-        let mut y = data(13, 4);
-        let want: Vec<f64> = y.iter().zip(&x).map(|(y, x)| y + 0.5 * x).collect();
-        axpy(0.5, &x, &mut y);
-        assert!(y.iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits()));
+        type Axpy = fn(f64, &[f64], &mut [f64]);
+        let kernels: [(&str, Axpy); 2] = [("portable", axpy_impl), ("dispatched", axpy)];
+        for (name, kernel) in kernels {
+            for n in 0..=33 {
+                for off in [0, 1, 3] {
+                    let x = data(n + off, 3);
+                    let mut y = data(n + off, 4);
+                    let want: Vec<f64> = y
+                        .iter()
+                        .zip(&x)
+                        .enumerate()
+                        .map(|(q, (y, x))| if q < off { *y } else { y + 0.5 * x })
+                        .collect();
+                    kernel(0.5, &x[off..], &mut y[off..]);
+                    assert!(
+                        y.iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits()),
+                        "{name}: n = {n}, offset {off}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]
