@@ -111,3 +111,36 @@ fn bump_persists_after_a_brief_cue() {
     assert!(on.mean_err() < 15.0, "bump drifted {:.1}° from a^x on average", on.mean_err());
     assert!(off.peak_hz < 0.2 * want, "ring off: {:.0} Hz after a brief cue", off.peak_hz);
 }
+
+/// `generalisation = "imposed"` (the model before the ring, kept as a control): each cell's
+/// drive imposes the profile, so the bump has σ_AC's width and a^x's centre, and the ring does
+/// no work — with its weights at 0 the same bump (where the ring mode has none, above). With
+/// the ring it was used with (30/15 mV, 20°, README "before"): the compensation does not
+/// cancel today's strong ring (720/130 mV, 19°), which then gives a 120°-wide profile 60°
+/// off a^x (measured).
+#[test]
+fn imposed_bump_needs_no_ring() {
+    let sigma = common::spiking_model(&[]).action_cells.sigma_ac_deg;
+    let imposed = [
+        "spiking.generalisation=imposed",
+        "spiking.ring_excitation_mv=30",
+        "spiking.ring_inhibition_mv=15",
+        "spiking.ring_width_deg=20",
+    ];
+    let on = measure(&imposed, 100);
+    let off = measure(&[&imposed[..], &["spiking.ring_excitation_mv=0", "spiking.ring_inhibition_mv=0"]].concat(), 100);
+    for (b, what) in [(&on, "ring on"), (&off, "ring off")] {
+        assert!(
+            (b.sigma_deg - sigma).abs() < 0.1 * sigma,
+            "imposed, {what}: width {:.1}° vs σ_AC {sigma}°",
+            b.sigma_deg
+        );
+        assert!(b.mean_err() < 5.0, "imposed, {what}: centre off a^x by {:.2}°", b.mean_err());
+    }
+    assert!(
+        (off.amp_hz / on.amp_hz - 1.0).abs() < 0.25,
+        "imposed: amplitude {:.0} Hz without the ring vs {:.0} Hz with it",
+        off.amp_hz,
+        on.amp_hz
+    );
+}

@@ -78,3 +78,25 @@ fn eta_s_is_eta_over_kappa_of_the_configured_parameters() {
         }
     }
 }
+
+/// `eta_from_kappa = false`: the pulses use η itself (the README's "fails, 90× optimal"
+/// control), and the default delivers η/κ: both checked on the dopamine the synapses got.
+#[test]
+fn eta_from_kappa_false_delivers_eta_itself() {
+    use spikenav::task::{Agent, NullRecorder, Outcome};
+    for (set, scaled) in [(&["spiking.eta_from_kappa=false"][..], false), (&[][..], true)] {
+        let cfg = common::spiking_model(set);
+        let mut agent = SpikingAgent::new(&cfg, RunId::new(11, 0));
+        let mut rec = NullRecorder;
+        agent.begin_trial(1, false, &mut rec);
+        agent.evaluate([20.0, 20.0], &mut rec);
+        agent.act(0.5, &mut rec);
+        let moved = Outcome { position: [24.4, 22.4], reward: 0.0, terminal: false, direct_reward: false };
+        agent.learn(&moved, &mut rec);
+        let eta = cfg.learning.eta;
+        let want = if scaled { eta / kappa_from_config(&cfg, cfg.theta.evaluation_ms) } else { eta };
+        let got = agent.last_eta_s();
+        assert!((got / want - 1.0).abs() < 1e-9, "{set:?}: delivered η_s {got}, want {want}");
+        assert!(scaled || agent.eta_s(0.0) == eta, "{set:?}: η_s at the goal");
+    }
+}
