@@ -144,3 +144,40 @@ fn imposed_bump_needs_no_ring() {
         on.amp_hz
     );
 }
+
+/// Mean cos(a^o − previous a^x) over `cycles` cycles with weights 0: how far the evaluation
+/// after a bump points back at it.
+fn carry_over(set: &[&str], cycles: usize) -> f64 {
+    let cfg = common::spiking_model(set);
+    let mut agent = SpikingAgent::new(&cfg, RunId::new(6, 0));
+    agent.set_learning_frozen(true);
+    let mut rec = NullRecorder;
+    agent.begin_trial(1, false, &mut rec);
+    let (mut sum, mut n) = (0.0, 0);
+    let mut last: Option<f64> = None;
+    for k in 0..cycles {
+        let a_o = agent.evaluate([40.0, 40.0 + (k % 2) as f64], &mut rec);
+        if let (Some(a_o), Some(a_x)) = (a_o, last) {
+            sum += (a_o - a_x).cos();
+            n += 1;
+        }
+        let a_x = (k as f64 * 2.39).rem_euclid(TAU);
+        agent.act(a_x, &mut rec);
+        last = Some(a_x);
+    }
+    sum / n as f64
+}
+
+/// `reset_at_evaluation`: with it (the default) an untrained agent's a^o after a bump is
+/// unrelated to the bump's direction; without it the bump's leftover activity (membranes and
+/// ring currents) points a^o back at the last action.
+#[test]
+fn evaluation_reset_removes_the_last_bump() {
+    let on = carry_over(&[], 400);
+    let off = carry_over(&["spiking.reset_at_evaluation=false"], 400);
+    eprintln!("mean cos(a^o − last a^x): reset {on:.3}, no reset {off:.3}");
+    // Measured 0.021 and 0.998; an unbiased a^o gives 0 ± 0.035 (s.d. of a mean of 400
+    // cosines of a uniform angle): 4 s.d. either side.
+    assert!(on.abs() < 0.15, "with the reset a^o still follows the last a^x: mean cos {on:.3}");
+    assert!(off > 0.5, "without the reset a^o is unbiased (mean cos {off:.3}): the control sees nothing");
+}
