@@ -111,3 +111,73 @@ fn bump_persists_after_a_brief_cue() {
     assert!(on.mean_err() < 15.0, "bump drifted {:.1}° from a^x on average", on.mean_err());
     assert!(off.peak_hz < 0.2 * want, "ring off: {:.0} Hz after a brief cue", off.peak_hz);
 }
+
+/// `generalisation = "imposed"` (the model before the ring, kept as a control): each cell's
+/// drive imposes the profile, so the bump has σ_AC's width and a^x's centre, and the ring does
+/// no work — with its weights at 0 the same bump (where the ring mode has none, above). With
+/// the ring it was used with (30/15 mV, 20°, README "before"): the compensation does not
+/// cancel today's strong ring (720/130 mV, 19°), which then gives a 120°-wide profile 60°
+/// off a^x (measured).
+#[test]
+fn imposed_bump_needs_no_ring() {
+    let sigma = common::spiking_model(&[]).action_cells.sigma_ac_deg;
+    let imposed = [
+        "spiking.generalisation=imposed",
+        "spiking.ring_excitation_mv=30",
+        "spiking.ring_inhibition_mv=15",
+        "spiking.ring_width_deg=20",
+    ];
+    let on = measure(&imposed, 100);
+    let off = measure(&[&imposed[..], &["spiking.ring_excitation_mv=0", "spiking.ring_inhibition_mv=0"]].concat(), 100);
+    for (b, what) in [(&on, "ring on"), (&off, "ring off")] {
+        assert!(
+            (b.sigma_deg - sigma).abs() < 0.1 * sigma,
+            "imposed, {what}: width {:.1}° vs σ_AC {sigma}°",
+            b.sigma_deg
+        );
+        assert!(b.mean_err() < 5.0, "imposed, {what}: centre off a^x by {:.2}°", b.mean_err());
+    }
+    assert!(
+        (off.amp_hz / on.amp_hz - 1.0).abs() < 0.25,
+        "imposed: amplitude {:.0} Hz without the ring vs {:.0} Hz with it",
+        off.amp_hz,
+        on.amp_hz
+    );
+}
+
+/// Mean cos(a^o − previous a^x) over `cycles` cycles with weights 0: how far the evaluation
+/// after a bump points back at it.
+fn carry_over(set: &[&str], cycles: usize) -> f64 {
+    let cfg = common::spiking_model(set);
+    let mut agent = SpikingAgent::new(&cfg, RunId::new(6, 0));
+    agent.set_learning_frozen(true);
+    let mut rec = NullRecorder;
+    agent.begin_trial(1, false, &mut rec);
+    let (mut sum, mut n) = (0.0, 0);
+    let mut last: Option<f64> = None;
+    for k in 0..cycles {
+        let a_o = agent.evaluate([40.0, 40.0 + (k % 2) as f64], &mut rec);
+        if let (Some(a_o), Some(a_x)) = (a_o, last) {
+            sum += (a_o - a_x).cos();
+            n += 1;
+        }
+        let a_x = (k as f64 * 2.39).rem_euclid(TAU);
+        agent.act(a_x, &mut rec);
+        last = Some(a_x);
+    }
+    sum / n as f64
+}
+
+/// `reset_at_evaluation`: with it (the default) an untrained agent's a^o after a bump is
+/// unrelated to the bump's direction; without it the bump's leftover activity (membranes and
+/// ring currents) points a^o back at the last action.
+#[test]
+fn evaluation_reset_removes_the_last_bump() {
+    let on = carry_over(&[], 400);
+    let off = carry_over(&["spiking.reset_at_evaluation=false"], 400);
+    eprintln!("mean cos(a^o − last a^x): reset {on:.3}, no reset {off:.3}");
+    // Measured 0.021 and 0.998; an unbiased a^o gives 0 ± 0.035 (s.d. of a mean of 400
+    // cosines of a uniform angle): 4 s.d. either side.
+    assert!(on.abs() < 0.15, "with the reset a^o still follows the last a^x: mean cos {on:.3}");
+    assert!(off > 0.5, "without the reset a^o is unbiased (mean cos {off:.3}): the control sees nothing");
+}
