@@ -161,20 +161,6 @@ pub fn max_rate_hz(t_ref_ms: f64) -> f64 {
 }
 
 impl SpikingConfig {
-    /// The rate model's second-order trace for `tag_kernel = "rise_decay"` (SPEC §8), mapped as
-    /// α is: `Some((α_rise, k (α − α_rise)))` with `α_rise = e^{−T_cycle/τ_rise}`,
-    /// `α = e^{−T_cycle/τ_c}`, `k = τ_c/(τ_c − τ_rise)`, so that one unit of input gives the
-    /// spiking kernel sampled once per cycle, `p_n = k (α^n − α_rise^n)`. `None` for `exponential`.
-    pub fn rise_decay_trace(&self, tau_c_ms: f64, cycle_ms: f64) -> Option<(f64, f64)> {
-        match self.tag_kernel {
-            TagKernelKind::Exponential => None,
-            TagKernelKind::RiseDecay => {
-                let (alpha, alpha_rise) = ((-cycle_ms / tau_c_ms).exp(), (-cycle_ms / self.tau_rise_ms).exp());
-                Some((alpha_rise, tau_c_ms / (tau_c_ms - self.tau_rise_ms) * (alpha - alpha_rise)))
-            }
-        }
-    }
-
     pub fn validate(&self, model: &ModelConfig) -> Result<(), ConfigError> {
         let tau_m = self.tau_m_ms;
         check("spiking.tau_m_ms", tau_m, tau_m > 0.0, "> 0")?;

@@ -18,11 +18,12 @@
 //! pending: the agent rests, the trace only decays (no new pairs), every δ arrives once.
 //!
 //! With the `rise_decay` trace (SPEC §8; the rate model has it only as the shadow of a spiking
-//! model with that kernel) the delayed δ uses the same α^f p: the decay of p between steps,
-//! without the rise still feeding p from the precursor e meanwhile — exact for the
-//! single-exponential trace only.
+//! model with that kernel) p keeps being fed by the precursor e between steps and while the
+//! agent rests: x steps on, the trace is `α^x p + B (α_rise^x − α^x) e`
+//! ([`RateTrace::advance`]), for the fractional part of D and for the rest alike.
 
 use super::update_weights;
+use crate::spiking::calibration::RateTrace;
 use std::collections::VecDeque;
 
 /// A δ on its way to the synapses.
@@ -43,16 +44,29 @@ pub struct DelayedDopamine {
     /// α^f: the trace's decay over the fractional part of the delay.
     alpha_frac: f64,
     alpha: f64,
+    /// The rise–decay trace, whose p is fed by e between steps (`None`: p only decays).
+    rise: Option<RateTrace>,
     pending: VecDeque<Pending>,
 }
 
 impl DelayedDopamine {
-    /// The delay `delay_ms` for steps of `cycle_ms` and the trace factor α.
-    pub fn new(delay_ms: f64, cycle_ms: f64, alpha: f64) -> Self {
+    /// The delay `delay_ms` for steps of `cycle_ms`, the trace factor α and the rise–decay
+    /// trace, if the model has one.
+    pub fn new(delay_ms: f64, cycle_ms: f64, alpha: f64, rise: Option<RateTrace>) -> Self {
         let steps = delay_ms / cycle_ms;
         let whole = steps.floor();
         let frac = steps - whole;
-        Self { whole_steps: whole as u64, frac, alpha_frac: alpha.powf(frac), alpha, pending: VecDeque::new() }
+        Self { whole_steps: whole as u64, frac, alpha_frac: alpha.powf(frac), alpha, rise, pending: VecDeque::new() }
+    }
+
+    /// `w += η δ p(x)`, with p(x) the trace x steps on without new pairs, given `alpha_x` = α^x:
+    /// `α^x p`, plus `B (α_rise^x − α^x) e` for the rise–decay trace.
+    #[allow(clippy::too_many_arguments)]
+    fn apply(&self, w: &mut [f64], p: &[f64], e: &[f64], eta: f64, delta: f64, x: f64, alpha_x: f64) {
+        update_weights(w, eta * alpha_x, delta, p);
+        if let Some(t) = self.rise.filter(|_| x > 0.0) {
+            update_weights(w, eta * t.advance(x).1, delta, e);
+        }
     }
 
     /// D in steps, `(k, f)`.
@@ -81,7 +95,7 @@ impl DelayedDopamine {
         while let Some(d) = self.pending.front().copied().filter(|d| d.due_step <= step) {
             self.pending.pop_front();
             // α^f is 1 when f = 0, so D = 0 gives η δ p exactly (η · 1 = η).
-            update_weights(w, eta * self.alpha_frac, d.delta, p);
+            self.apply(w, p, e, eta, d.delta, self.frac, self.alpha_frac);
             if d.clears_trace {
                 p.iter_mut().for_each(|x| *x = 0.0);
                 e.iter_mut().for_each(|x| *x = 0.0);
@@ -90,11 +104,12 @@ impl DelayedDopamine {
     }
 
     /// The rest at the end of a trial whose last step was `step`: every pending δ acts at its
-    /// time on the trace of that step decayed without new pairs, `α^(due − step + f) p`.
+    /// time on the trace of that step carried on without new pairs, x = due − step + f steps:
+    /// `α^x p` (and, rise–decay, what e fed p meanwhile).
     pub fn rest(&mut self, step: u64, w: &mut [f64], p: &mut [f64], e: &mut [f64], eta: f64) {
         while let Some(d) = self.pending.pop_front() {
-            let decay = self.alpha.powf((d.due_step - step) as f64 + self.frac);
-            update_weights(w, eta * decay, d.delta, p);
+            let x = (d.due_step - step) as f64 + self.frac;
+            self.apply(w, p, e, eta, d.delta, x, self.alpha.powf(x));
             if d.clears_trace {
                 p.iter_mut().for_each(|x| *x = 0.0);
                 e.iter_mut().for_each(|x| *x = 0.0);
@@ -109,9 +124,29 @@ mod tests {
 
     #[test]
     fn a_delay_splits_into_whole_and_fractional_steps() {
-        let d = DelayedDopamine::new(250.0, 100.0, 0.8);
+        let d = DelayedDopamine::new(250.0, 100.0, 0.8, None);
         assert_eq!(d.steps(), (2, 0.5));
         assert!((d.alpha_frac - 0.8f64.sqrt()).abs() < 1e-15);
-        assert_eq!(DelayedDopamine::new(0.0, 100.0, 0.8).alpha_frac, 1.0);
+        assert_eq!(DelayedDopamine::new(0.0, 100.0, 0.8, None).alpha_frac, 1.0);
+    }
+
+    /// While the agent rests, the rise–decay trace keeps growing from its precursor: a δ that
+    /// arrives x steps after the last step meets h(n + x), the kernel carried on, not α^x h(n).
+    #[test]
+    fn rest_feeds_the_rise_decay_trace_from_its_precursor() {
+        let t = RateTrace::new(0.8, 0.6, 2.0, -1.9);
+        for (delay_ms, n_steps) in [(300.0, 1usize), (250.0, 1), (500.0, 3)] {
+            let mut d = DelayedDopamine::new(delay_ms, 100.0, 0.8, Some(t));
+            // One unit pair at step 0, then n_steps − 1 steps without pairs: p = h_{n−1}, e = α_rise^{n−1}.
+            let last = n_steps as u64 - 1;
+            let (mut p, mut e) = (vec![t.weight(n_steps - 1)], vec![t.alpha_rise.powi(n_steps as i32 - 1)]);
+            let mut w = vec![0.0];
+            d.push(last, 1.0, false);
+            d.rest(last, &mut w, &mut p, &mut e, 1.0);
+            // The kernel h at (n − 1) + D/T steps after the pair.
+            let x = last as f64 + delay_ms / 100.0;
+            let want = t.decay_weight * 0.8f64.powf(x) + t.rise_weight * 0.6f64.powf(x);
+            assert!((w[0] - want).abs() < 1e-12, "D = {delay_ms}: Δw {} vs h({x}) = {want}", w[0]);
+        }
     }
 }

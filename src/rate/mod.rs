@@ -6,7 +6,7 @@
 //! | 1 | `Q_i = Σ_j w_ij r_j` | [`action_values`] |
 //! | 2 | a^o = population-vector angle of Q | [`ActionRing::population_vector`] |
 //! | 4–5 | `p_ij ← α p_ij + ²r_i r_j` | [`update_trace`] |
-//! | 4–5, `rise_decay` | `p ← α p + k(α − α_rise) e`, `e ← α_rise e + ²r r` (SPEC §8) | [`update_trace_rise_decay`] |
+//! | 4–5, `rise_decay` | `p ← α p + coupling · e + direct · ²r r`, `e ← α_rise e + ²r r` (SPEC §4, §8) | [`update_trace_rise_decay`] |
 //! | 7 | `δ = R + γ Q(s', a^o(s')) − Q(s, a^x)` | [`td_error`] |
 //! | 8 | `w_ij ← w_ij + η δ p_ij` | [`update_weights`] |
 //!
@@ -31,6 +31,7 @@ pub use delay::DelayedDopamine;
 use crate::cells::{ActionRing, PlaceCells};
 use crate::config::ModelConfig;
 use crate::rng::{Purpose, RunId};
+use crate::spiking::calibration::{Calibration, RateTrace};
 use crate::task::{Agent, Outcome, Recorder, WeightsView};
 use nalgebra::{DMatrix, DVector, DVectorView, DVectorViewMut};
 use std::borrow::Cow;
@@ -49,21 +50,18 @@ pub fn update_trace(p: &mut DMatrix<f64>, alpha: f64, profile: &[f64], r: &[f64]
     p.ger(1.0, &DVectorView::from_slice(profile, profile.len()), &DVectorView::from_slice(r, r.len()), alpha);
 }
 
-/// The second-order trace of the `rise_decay` tag kernel (SPEC §8): the input enters a
-/// precursor e, which feeds p, `p ← α p + coupling · e`, `e ← α_rise e + ²r rᵀ`, with
-/// `coupling = k (α − α_rise)` from [`crate::config::SpikingConfig::rise_decay_trace`]
-/// (an axpy and a rank-1 update, in this order: p takes e before e takes this step's input).
-pub fn update_trace_rise_decay(
-    p: &mut DMatrix<f64>,
-    e: &mut DMatrix<f64>,
-    (alpha, alpha_rise, coupling): (f64, f64, f64),
-    profile: &[f64],
-    r: &[f64],
-) {
+/// The second-order trace of the `rise_decay` tag kernel (SPEC §4, §8): the input enters a
+/// precursor e, which feeds p, and p takes this move's pairs directly as well,
+/// `p ← α p + coupling · e + direct · ²r rᵀ`, `e ← α_rise e + ²r rᵀ` (an axpy and two rank-1
+/// updates, in this order: p takes e before e takes this step's input). The coefficients are
+/// the credit calibration's ([`RateTrace`]): the spiking kernel sampled at the pulse times.
+pub fn update_trace_rise_decay(p: &mut DMatrix<f64>, e: &mut DMatrix<f64>, t: &RateTrace, profile: &[f64], r: &[f64]) {
+    let (alpha, coupling) = (t.alpha, t.coupling());
     for (pij, &eij) in p.iter_mut().zip(e.iter()) {
         *pij = alpha * *pij + coupling * eij;
     }
-    update_trace(e, alpha_rise, profile, r);
+    p.ger(t.direct(), &DVectorView::from_slice(profile, profile.len()), &DVectorView::from_slice(r, r.len()), 1.0);
+    update_trace(e, t.alpha_rise, profile, r);
 }
 
 /// TD error `δ = R + γ Q(s', a^o(s')) − Q(s, a^x)`; `q_next = None` at the goal (terminal:
@@ -101,8 +99,9 @@ pub struct RateAgent {
     /// Eligibility trace p, same shape.
     p: DMatrix<f64>,
     /// `rise_decay` kernel (read from `[spiking]`, so shadow mode follows the spiking model):
-    /// (α_rise, coupling) and the precursor e, same shape as p (0 × 0 without the kernel).
-    rise: Option<(f64, f64)>,
+    /// the trace the credit calibration gives it, and the precursor e, same shape as p (0 × 0
+    /// without the kernel).
+    rise: Option<RateTrace>,
     e: DMatrix<f64>,
     /// Place-cell rates ¹r^PC at the current position.
     r: Vec<f64>,
@@ -129,12 +128,12 @@ impl RateAgent {
         let place = PlaceCells::new(&cfg.place_cells, cfg.task.arena_cm, &mut layout);
         let ring = ActionRing::new(cfg.action_cells.n_ac, cfg.action_cells.sigma_ac_deg);
         let (n_ac, n_pc) = (ring.len(), place.len());
-        let rise = cfg.spiking.as_ref().and_then(|s| s.rise_decay_trace(cfg.learning.tau_c_ms, cfg.theta.cycle_ms()));
+        let rise = cfg.spiking.as_ref().and_then(|_| Calibration::from_config(cfg).rate_trace());
         let alpha = cfg.learning.alpha(cfg.theta.cycle_ms());
         Self {
             e: if rise.is_some() { DMatrix::zeros(n_ac, n_pc) } else { DMatrix::zeros(0, 0) },
             rise,
-            delayed: DelayedDopamine::new(cfg.learning.dopamine_delay_ms, cfg.theta.cycle_ms(), alpha),
+            delayed: DelayedDopamine::new(cfg.learning.dopamine_delay_ms, cfg.theta.cycle_ms(), alpha, rise),
             step: 0,
             alpha,
             gamma: cfg.learning.gamma,
@@ -216,10 +215,7 @@ impl Agent for RateAgent {
         self.ring.profile_into(a_x, &mut self.profile);
         match self.rise {
             None => update_trace(&mut self.p, self.alpha, &self.profile, &self.r),
-            Some((alpha_rise, coupling)) => {
-                let a = (self.alpha, alpha_rise, coupling);
-                update_trace_rise_decay(&mut self.p, &mut self.e, a, &self.profile, &self.r)
-            }
+            Some(t) => update_trace_rise_decay(&mut self.p, &mut self.e, &t, &self.profile, &self.r),
         }
     }
 
@@ -355,50 +351,50 @@ mod tests {
         assert!((delta - (0.9 * q_next - q_taken)).abs() < 1e-12 && delta > 0.0);
     }
 
-    /// The rise–decay trace: one unit of input gives p_n = k (α^n − α_rise^n), the spiking
-    /// kernel sampled once per cycle (SPEC §8).
+    /// The rise–decay trace: one unit of input gives p_n = A α^n + B α_rise^n, the weights the
+    /// calibration gives the rate twin (SPEC §4), the current move (n = 0) included.
     #[test]
-    fn rise_decay_trace_samples_the_kernel() {
-        let (tc, tr, cycle) = (1000.0f64, 300.0f64, 100.0f64);
-        let (alpha, alpha_r) = ((-cycle / tc).exp(), (-cycle / tr).exp());
-        let k = tc / (tc - tr);
-        let coupling = k * (alpha - alpha_r);
+    fn rise_decay_trace_gives_the_calibrated_weights() {
+        let t = RateTrace::new(0.9, 0.7, 1.6, -1.2);
         let (mut p, mut e) = (DMatrix::zeros(1, 1), DMatrix::zeros(1, 1));
-        update_trace_rise_decay(&mut p, &mut e, (alpha, alpha_r, coupling), &[1.0], &[1.0]);
-        assert_eq!(p[(0, 0)], 0.0);
+        update_trace_rise_decay(&mut p, &mut e, &t, &[1.0], &[1.0]);
+        assert!((p[(0, 0)] - 0.4).abs() < 1e-15, "h_0 = A + B");
         for n in 1..40 {
-            update_trace_rise_decay(&mut p, &mut e, (alpha, alpha_r, coupling), &[0.0], &[0.0]);
-            let want = k * (alpha.powi(n) - alpha_r.powi(n));
+            update_trace_rise_decay(&mut p, &mut e, &t, &[0.0], &[0.0]);
+            let want = 1.6 * 0.9f64.powi(n) - 1.2 * 0.7f64.powi(n);
             assert!((p[(0, 0)] - want).abs() < 1e-12, "n = {n}: {} vs {want}", p[(0, 0)]);
+            assert!((p[(0, 0)] - t.weight(n as usize)).abs() < 1e-12);
         }
     }
 
     /// A spiking model with the rise–decay kernel gives its rate twin (shadow mode) the
-    /// second-order trace: after one step the input sits in the precursor, p is still 0, and
-    /// one step later p = k (α − α_rise) ²r r.
+    /// calibrated second-order trace: after one step p = h_0 ²r r and e = ²r r; one step later
+    /// p = α h_0 e_1 + coupling e_1 + h_0 ²r r.
     #[test]
     fn shadow_rate_model_follows_the_spiking_kernel() {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/models/spiking.toml");
         let set = ["spiking.tag_kernel=rise_decay".to_string()];
         let cfg = ModelConfig::load(std::path::Path::new(path), &set).unwrap();
         let mut agent = RateAgent::new(&cfg, RunId::new(1, 0));
+        let trace = agent.rise.expect("rise_decay gives the twin a second-order trace");
+        assert_eq!(Some(trace), Calibration::from_config(&cfg).rate_trace());
         let mut rec = crate::task::NullRecorder;
         agent.begin_trial(1, false, &mut rec);
         agent.evaluate([40.0, 40.0], &mut rec);
         agent.act(0.0, &mut rec);
-        assert!(agent.trace().iter().all(|&p| p == 0.0), "rise_decay: the input is in e, not yet in p");
+        for (p, e) in agent.p.iter().zip(agent.e.iter()) {
+            assert!((p - trace.direct() * e).abs() <= 1e-15, "p = h_0 ²r r");
+        }
+        assert!(agent.e.iter().any(|&e| e > 0.0));
         let step = Outcome { position: [45.0, 40.0], reward: 0.0, terminal: false, direct_reward: false };
         agent.learn(&step, &mut rec);
-        let first = agent.e.clone();
+        let (p1, e1) = (agent.p.clone(), agent.e.clone());
         agent.evaluate([45.0, 40.0], &mut rec);
         agent.act(0.0, &mut rec);
-        let (alpha_rise, coupling) =
-            cfg.spiking.as_ref().unwrap().rise_decay_trace(cfg.learning.tau_c_ms, 100.0).unwrap();
-        assert!(alpha_rise > 0.0 && coupling > 0.0);
-        let n = agent.p.iter().filter(|&&p| p > 0.0).count();
-        assert!(n > 0);
-        for (p, e) in agent.p.iter().zip(first.iter()) {
-            assert!((p - coupling * e).abs() <= 1e-15, "{p} vs {}", coupling * e);
+        let fresh = &agent.e - &e1 * trace.alpha_rise;
+        for k in 0..p1.len() {
+            let want = trace.alpha * p1[k] + trace.coupling() * e1[k] + trace.direct() * fresh[k];
+            assert!((agent.p[k] - want).abs() <= 1e-12, "{} vs {want}", agent.p[k]);
         }
     }
 }

@@ -23,6 +23,7 @@
 //! arrived. D = 0 delivers it at once, as before.
 
 use super::build::SpikingParts;
+use super::calibration::Calibration;
 use super::dopamine_delay::PendingDopamine;
 use super::lif::{LifParams, LifPopulation};
 use super::monitor::SynapseMonitor;
@@ -78,6 +79,8 @@ pub struct SpikingAgent {
     gamma: f64,
     eta: f64,
     eta_from_kappa: bool,
+    /// κ and η_s (calibration by credit).
+    calibration: Calibration,
     /// Reward delay D (ms).
     dopamine_delay_ms: f64,
     reset_at_evaluation: bool,
@@ -161,6 +164,7 @@ impl SpikingAgent {
             gamma: cfg.learning.gamma,
             eta: cfg.learning.eta,
             eta_from_kappa: s.eta_from_kappa,
+            calibration: Calibration::from_config(cfg),
             dopamine_delay_ms: cfg.learning.dopamine_delay_ms,
             reset_at_evaluation: s.reset_at_evaluation,
             reset_at_generalisation: s.reset_at_generalisation,
@@ -208,6 +212,13 @@ impl SpikingAgent {
         self.net.syn.tags_at_into(t, &mut self.tag_view);
         &self.tag_view
     }
+    /// The tags carried on to a later time t ≥ now as the engine decays them between events
+    /// (evaluation phases leave them alone), in the buffer of [`Self::tags`]; reads only.
+    pub fn tags_at(&mut self, t_ms: f64) -> &[f64] {
+        assert!(t_ms >= self.net.now_ms, "tags_at looks forward only");
+        self.net.syn.tags_at_into(t_ms, &mut self.tag_view);
+        &self.tag_view
+    }
     /// Q̂ of the last evaluation phase (the agent's own, not a map's).
     pub fn q_hat(&self) -> &[f64] {
         &self.q_hat
@@ -246,17 +257,19 @@ impl SpikingAgent {
     }
     /// κ for a dopamine pulse `delay_ms` after the end of the generalisation phase.
     pub fn kappa(&self, delay_ms: f64) -> f64 {
-        self.net.syn.params().expected_tag_per_unit(self.rho_max_hz, self.bump_rate_hz, self.t_gen_ms, delay_ms)
+        self.calibration.kappa(delay_ms)
     }
-    /// η_s for a dopamine pulse `delay_ms` after the end of the generalisation phase:
-    /// η over the expected weight change per unit (κ; per τ_dc for decaying dopamine, whose
-    /// pulse acts for that long: [`StdpParams::dopamine_per_unit`]), or η.
+    /// η_s for a dopamine pulse `delay_ms` after the end of the generalisation phase: calibrated
+    /// by credit ([`Calibration::eta_s`]; η/κ for the exponential tag), or η.
     pub fn eta_s(&self, delay_ms: f64) -> f64 {
         if !self.eta_from_kappa {
             return self.eta;
         }
-        let p = self.net.syn.params();
-        self.eta / p.dopamine_per_unit(self.rho_max_hz, self.bump_rate_hz, self.t_gen_ms, delay_ms)
+        self.calibration.eta_s(delay_ms)
+    }
+    /// The calibration of this agent's rule (credit profile, κ, η_s).
+    pub fn calibration(&self) -> &Calibration {
+        &self.calibration
     }
 
     fn emit_spikes(&self, rec: &mut dyn Recorder) {

@@ -8,6 +8,7 @@
 //! | [`poisson`] | place-cell Poisson trains, drawn exactly; the action cells' background input |
 //! | [`lateral`] | lateral ring (Mexican hat) and the drive of the generalisation phase: the cue that selects where the ring's bump forms, or the imposed profile |
 //! | [`plasticity`] | PC→AC weights, STDP tags (the trace), dopamine (δ̂), κ |
+//! | [`calibration`] | calibration by credit: the credit profile k_n, η_s, the rate twin's trace |
 //! | [`dopamine_delay`] | dopamine scheduled D after δ̂ (reward delay, SPEC §9) |
 //! | [`readout`] | Q̂ from evaluation-phase counts |
 //! | [`network`] | one phase of the theta cycle, step by step |
@@ -26,8 +27,9 @@
 //!   `reset_at_evaluation` (and `reset_at_generalisation` for the bump phase);
 //! - PC→AC current off in the generalisation phase, pre traces still running:
 //!   `pc_current_in_generalisation`; tags grow only in that phase ([`network::Phase`]);
-//! - η_s = η/κ with κ analytic ([`plasticity::StdpParams::expected_tag_per_unit`]), checked
-//!   against simulated tags in `tests/spiking_kappa.rs`: `eta_from_kappa`;
+//! - η_s from the credit profile ([`calibration`]; η/κ for the exponential tag, with κ analytic,
+//!   [`plasticity::StdpParams::expected_tag_per_unit`]), checked against simulated tags in
+//!   `tests/spiking_kappa.rs` and `tests/credit_profile.rs`: `eta_from_kappa`;
 //! - the bump made by the ring (an attractor; weak broad cue, theta reset): `generalisation`,
 //!   `ring_*`, `cue_*`; the imposed profile as `generalisation = "imposed"` ([`lateral`]);
 //! - background input so counts are noisy rate estimates, not a quantiser: `background_*`
@@ -90,6 +92,7 @@ pub fn avx2_enabled() -> bool {
 
 pub mod agent;
 pub mod build;
+pub mod calibration;
 pub mod dopamine_delay;
 pub mod lateral;
 pub mod lif;

@@ -10,6 +10,7 @@
 //! | tag kernel | how c decays between events | [`TagKernel::components`] |
 //! | dopamine | `w += η_s δ̂ c` (pulse) or `dw/dt = η_s D c` | [`Dopamine`], [`StdpParams::dopamine_integral`] |
 //! | κ | expected tag per unit of ²r_i r_j | [`StdpParams::expected_tag_per_unit`] |
+//! | η_s, credit k_n | from κ, per kernel | [`crate::spiking::calibration`] |
 //!
 //! A tag kernel is a sum of exponential *components*, `c(t) = Σ_m amp_m ĉ_m e^{−(t − t_0)/τ_m}`,
 //! every STDP event adding the same increment to each ĉ_m. The engine knows only components, so
@@ -400,8 +401,9 @@ impl StdpParams {
         self.per_unit(rho_max_hz, f_bump_hz, t_gen_ms, delay_ms, |_| 1.0)
     }
 
-    /// `Σ_m amp_m pair_m · per(c_m)` times the rates: κ with `per = 1` (see above).
-    fn per_unit(
+    /// `Σ_m amp_m pair_m · per(c_m)` times the rates: κ with `per = 1` (see above); the
+    /// credit calibration ([`crate::spiking::calibration`]) weighs the components otherwise.
+    pub(crate) fn per_unit(
         &self,
         rho_max_hz: f64,
         f_bump_hz: f64,
@@ -424,8 +426,8 @@ impl StdpParams {
 
     /// The expected weight change per unit of ²r_i r_j and per unit of η_s δ̂, for dopamine
     /// `delay_ms` after the generalisation phase: κ in pulse mode; in the decaying mode, where
-    /// one unit of D acts on component m for τ_dc,m, `Σ_m amp_m κ_m τ_dc,m`. The agent's
-    /// η_s = η / this.
+    /// one unit of D acts on component m for τ_dc,m, `Σ_m amp_m κ_m τ_dc,m`. η_s is derived
+    /// from it in [`crate::spiking::calibration`].
     pub fn dopamine_per_unit(&self, rho_max_hz: f64, f_bump_hz: f64, t_gen_ms: f64, delay_ms: f64) -> f64 {
         match self.dopamine {
             DopamineMode::Pulse => self.expected_tag_per_unit(rho_max_hz, f_bump_hz, t_gen_ms, delay_ms),
