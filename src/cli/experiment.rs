@@ -2,8 +2,9 @@
 //! whole plan was covered, write `DIR/summary.h5` and print the table.
 
 use crate::experiment::config::CliOverrides;
-use crate::experiment::merge::merge;
+use crate::experiment::merge::{collect, merge, selection_table};
 use crate::experiment::runner::check_budget;
+use crate::experiment::tune::{Stage, REPORT_DIR, SELECTION_DIR};
 use crate::experiment::{run_plan_locked, DirLock, Experiment, Plan, RunOptions, Shard};
 use anyhow::Result;
 use clap::Args;
@@ -54,33 +55,80 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
         Some(s) => Shard::parse(s)?,
         None => Shard::from_env(|k| std::env::var(k).ok())?.unwrap_or(Shard::ALL),
     };
-    let plan = Plan::new(exp)?;
     let jobs = a.jobs.unwrap_or_else(default_jobs);
     anyhow::ensure!(jobs >= 1, "--jobs {jobs} is out of range: allowed ≥ 1");
     let opts = RunOptions { dir: a.out.clone(), jobs, shard, resume: a.resume, progress: true };
-    // Refuse an over-large run before the output folder is created; then lock the folder for
-    // the runs and the summary.
-    let slice: Vec<_> = plan.shard(shard).collect();
-    check_budget(&plan, &slice, jobs.min(slice.len().max(1)))?;
-    let lock = DirLock::acquire(&opts.dir, shard)?;
-    let report = run_plan_locked(&plan, &opts, &lock)?;
-    println!(
-        "{}: shard {}/{}: {} runs in the slice, {} already finished, {} run in {:.1} s with {} jobs",
-        plan.experiment.file.name,
-        shard.index,
-        shard.count,
-        report.slice,
-        report.skipped,
-        report.ran,
-        report.wall_s,
-        opts.jobs
-    );
+    if exp.file.tune.as_ref().is_some_and(|t| t.stage.is_none()) {
+        return run_tuned(&exp, &opts);
+    }
+    let plan = Plan::new(exp)?;
+    run_stage(&plan, &opts)?;
     if shard.is_whole_plan() {
         let summary = merge(&plan, &a.out)?;
         print!("{}", summary.table());
         println!("wrote {}", a.out.join(crate::experiment::summary::SUMMARY_FILE).display());
     } else {
         println!("when every shard is done: spikenav merge {}", a.out.display());
+    }
+    Ok(())
+}
+
+/// Run the slice of one plan into `opts.dir` and say what was done.
+fn run_stage(plan: &Plan, opts: &RunOptions) -> Result<()> {
+    // Refuse an over-large run before the output folder is created; then lock the folder for
+    // the runs and the summary.
+    let slice: Vec<_> = plan.shard(opts.shard).collect();
+    check_budget(plan, &slice, opts.jobs.min(slice.len().max(1)))?;
+    let lock = DirLock::acquire(&opts.dir, opts.shard)?;
+    let report = run_plan_locked(plan, opts, &lock)?;
+    println!(
+        "{} ({}): shard {}/{}: {} runs in the slice, {} already finished, {} run in {:.1} s with {} jobs",
+        plan.experiment.file.name,
+        opts.dir.display(),
+        opts.shard.index,
+        opts.shard.count,
+        report.slice,
+        report.skipped,
+        report.ran,
+        report.wall_s,
+        opts.jobs
+    );
+    Ok(())
+}
+
+/// A tuned experiment ([`crate::experiment::tune`]): the selection stage into DIR/selection,
+/// then, once every selection run is there, the report stage with the chosen factors into
+/// DIR/report. A shard runs its slice of the selection; run the same shard command again
+/// (with --resume) after every shard's selection is done, and it runs its slice of the report.
+fn run_tuned(exp: &Experiment, opts: &RunOptions) -> Result<()> {
+    let sel_opts = RunOptions { dir: opts.dir.join(SELECTION_DIR), ..opts.clone() };
+    let sel_plan = Plan::new(exp.stage(Stage::Selection, vec![]))?;
+    run_stage(&sel_plan, &sel_opts)?;
+    let (_, missing) = collect(&sel_plan, &sel_opts.dir);
+    if !missing.is_empty() {
+        println!(
+            "selection stage: {} of {} runs still missing; when every shard is done, run the same shard \
+             commands again with --resume for the report stage",
+            missing.len(),
+            sel_plan.runs.len()
+        );
+        return Ok(());
+    }
+    let table = selection_table(&sel_opts.dir)?;
+    let rep_plan = Plan::new(exp.stage(Stage::Report, table.chosen_factors()))?;
+    let labels: Vec<String> = (0..exp.models.len())
+        .flat_map(|m| (0..rep_plan.points.len()).map(move |p| (m, p)))
+        .map(|(m, p)| format!("{} {}", exp.models[m].name, rep_plan.point_label(p)))
+        .collect();
+    print!("{}", table.text(&labels));
+    let rep_opts = RunOptions { dir: opts.dir.join(REPORT_DIR), resume: opts.resume, ..opts.clone() };
+    run_stage(&rep_plan, &rep_opts)?;
+    if opts.shard.is_whole_plan() {
+        let summary = merge(&rep_plan, &rep_opts.dir)?;
+        print!("{}", summary.table());
+        println!("wrote {}", rep_opts.dir.join(crate::experiment::summary::SUMMARY_FILE).display());
+    } else {
+        println!("when every shard is done: spikenav merge {}", rep_opts.dir.display());
     }
     Ok(())
 }

@@ -38,6 +38,11 @@
 //! blocks = [[1, 3], [8, 12], [1, 20], [21, 30]]
 //! criterion_window = 5
 //! criterion_factor = 2.0
+//!
+//! [tune]                                   # optional: η chosen per cell (super::tune)
+//! key = "learning.eta"
+//! factors = [0.25, 0.5, 1.0, 2.0, 4.0]
+//! selection_seeds = 6
 //! ```
 //!
 //! [`Experiment::resolve`] reads every model file and embeds its text: the resolved experiment
@@ -45,6 +50,7 @@
 //! and `--resume` know the plan without the original files, and so that a changed experiment
 //! is detected instead of mixed into old results.
 
+use super::tune::TuneOptions;
 use crate::config::{check, ConfigError, ModelConfig};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -91,6 +97,9 @@ pub struct ExperimentFile {
     /// Parameter axes; the points are their Cartesian product (first axis slowest).
     #[serde(default)]
     pub axis: Vec<Axis>,
+    /// A model value chosen per cell on selection seeds ([`super::tune`]); absent: fixed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tune: Option<TuneOptions>,
     /// Models: a path (`"models/rate.toml"`) or a table `{ path, name, set }`; the resolved
     /// form is `{ name, text, set }`.
     pub models: Vec<toml::Value>,
@@ -420,11 +429,25 @@ impl Experiment {
             }
         }
         let mut runs = (f.models.len() as f64) * f.seeds as f64;
+        let mut n_points = 1usize;
         for (i, a) in f.axis.iter().enumerate() {
             if f.axis[..i].iter().any(|b| b.key == a.key) {
                 return Err(ConfigError::out_of_range("axis.key", &a.key, "each key on one axis only"));
             }
-            runs *= a.points().map_err(|e| ConfigError::Parse(format!("axis[{i}]: {e}")))?.len() as f64;
+            let n = a.points().map_err(|e| ConfigError::Parse(format!("axis[{i}]: {e}")))?.len();
+            runs *= n as f64;
+            n_points *= n;
+        }
+        if let Some(t) = &f.tune {
+            t.validate(f.seeds, f.models.len() * n_points)?;
+            if f.axis.iter().any(|a| a.key == t.key) {
+                return Err(ConfigError::out_of_range("tune.key", &t.key, "a key that is not also an axis"));
+            }
+            runs += (f.models.len() * n_points * t.factors.len() * t.selection_seeds) as f64;
+            for m in &self.models {
+                self.model_config_scaled(m, &[], Some(1.0))
+                    .map_err(|e| ConfigError::Parse(format!("tune.key = {:?} on model `{}`: {e}", t.key, m.name)))?;
+            }
         }
         check(
             "seeds",
@@ -494,6 +517,32 @@ impl Experiment {
         Ok(cfg)
     }
 
+    /// [`Self::model_config`] with the tuned key (`[tune] key`) set to `factor` × its value in
+    /// that configuration; `None`: unchanged.
+    pub fn model_config_scaled(
+        &self,
+        m: &ModelEntry,
+        point: &[(String, toml::Value)],
+        factor: Option<f64>,
+    ) -> Result<ModelConfig, ConfigError> {
+        let cfg = self.model_config(m, point)?;
+        let (Some(factor), Some(t)) = (factor, &self.file.tune) else { return Ok(cfg) };
+        let base = tuned_value(&cfg, &t.key)?;
+        let mut point = point.to_vec();
+        point.push((t.key.clone(), toml::Value::Float(base * factor)));
+        self.model_config(m, &point)
+    }
+
+    /// The same experiment as the given stage of its `[tune]` (with the chosen factors for the
+    /// report stage).
+    pub fn stage(&self, stage: super::tune::Stage, chosen_factors: Vec<f64>) -> Self {
+        let mut exp = self.clone();
+        let t = exp.file.tune.as_mut().expect("a tuned experiment");
+        t.stage = Some(stage);
+        t.chosen_factors = chosen_factors;
+        exp
+    }
+
     /// The resolved experiment as TOML text (stored in the output folder).
     pub fn to_toml_string(&self) -> String {
         toml::to_string(&self.file).expect("a resolved experiment serialises")
@@ -509,6 +558,21 @@ fn parse_experiment(text: &str) -> Result<ExperimentFile, ConfigError> {
     // From the document, not the text: serde's errors then end "in `report.blocks`", naming
     // the key (the text parser's errors point at a line and column instead).
     doc.try_into().map_err(|e: toml::de::Error| ConfigError::Parse(e.to_string()))
+}
+
+/// The numeric value of a dotted model key (`learning.eta`) in a configuration.
+pub fn tuned_value(cfg: &ModelConfig, key: &str) -> Result<f64, ConfigError> {
+    let doc: toml::Value = toml::from_str(&cfg.to_toml_string()).map_err(|e| ConfigError::Parse(e.to_string()))?;
+    let v = key.split('.').try_fold(&doc, |v, k| v.get(k));
+    match v {
+        Some(toml::Value::Float(x)) => Ok(*x),
+        Some(toml::Value::Integer(i)) => Ok(*i as f64),
+        other => Err(ConfigError::out_of_range(
+            "tune.key",
+            key,
+            &format!("a numeric model key (found {})", other.map_or("nothing".into(), |v| v.to_string())),
+        )),
+    }
 }
 
 /// The repository root for an experiment file: the parent of the folder that holds it.

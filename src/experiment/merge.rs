@@ -4,7 +4,8 @@
 
 use super::plan::{Plan, PlannedRun};
 use super::runner::{stored_experiment, EXPERIMENT_FILE};
-use super::summary::{read_run, RunResult, Summary};
+use super::summary::{read_run, RunResult, Summary, TuneTable};
+use super::tune::{Stage, SELECTION_DIR};
 use anyhow::{anyhow, Result};
 use std::path::Path;
 
@@ -70,7 +71,24 @@ pub fn merge<'a>(plan: &'a Plan, dir: &Path) -> Result<Summary<'a>> {
         }
         return Err(anyhow!(msg));
     }
-    let summary = Summary::new(plan, results.into_iter().map(|r| r.expect("no run missing")).collect());
+    let mut summary = Summary::new(plan, results.into_iter().map(|r| r.expect("no run missing")).collect());
+    let tune = plan.experiment.file.tune.as_ref();
+    if let Some(t) = tune.filter(|t| t.stage == Some(Stage::Report)) {
+        let table = selection_table(&dir.join("..").join(SELECTION_DIR))?;
+        anyhow::ensure!(
+            table.chosen_factors() == t.chosen_factors,
+            "{}: the selection stage beside it chooses other factors than this report stage ran with",
+            dir.display()
+        );
+        summary.tune = Some(table);
+    }
     summary.write(dir)?;
     Ok(summary)
+}
+
+/// The selection table of a complete selection stage in `dir` (its summary written there too).
+pub fn selection_table(dir: &Path) -> Result<TuneTable> {
+    let plan = load_plan(dir)?;
+    let summary = merge(&plan, dir)?;
+    Ok(TuneTable::from_selection(&summary))
 }

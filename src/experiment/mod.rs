@@ -2,7 +2,7 @@
 //! trials; [`plan`] turns it into an ordered list of runs, [`runner`] runs (a shard of) them in
 //! parallel into one run file each, [`summary`] reduces the run files in plan order, and
 //! [`merge`] does that for the shards of a cluster job. [`compare`] checks two summaries
-//! dataset by dataset.
+//! dataset by dataset. [`tune`] chooses a model value (η) per cell on selection seeds.
 
 pub mod compare;
 pub mod config;
@@ -10,6 +10,7 @@ pub mod merge;
 pub mod plan;
 pub mod runner;
 pub mod summary;
+pub mod tune;
 
 pub use config::Experiment;
 pub use plan::{Plan, PlannedRun, Shard};

@@ -8,8 +8,14 @@
 //! Replicate r of *every* model and point runs with `RunId::new(seed, r)`: the same start
 //! positions (and, for the rate model, the same policy stream) for the same replicate, so
 //! differences between models or parameter points are paired comparisons.
+//!
+//! The selection stage of a tuned experiment ([`super::tune`]) has, per model and point, one
+//! block per candidate factor (in `factors` order) of `selection_seeds` replicates, replicate r
+//! running as `RunId::new(seed, selection_first_run_index + r)`; the report stage is the plain
+//! plan, each (model, point) with its chosen factor.
 
 use super::config::Experiment;
+use super::tune::Stage;
 use crate::config::{ConfigError, ModelConfig};
 use crate::rng::RunId;
 use crate::simulation::Shadow;
@@ -30,8 +36,10 @@ pub struct PlannedRun {
     /// Replicate r (the `run_index` of the run's [`RunId`]).
     pub replicate: usize,
     pub run_id: RunId,
-    /// File stem: `<model>_p<point>_s<replicate>`.
+    /// File stem: `<model>_p<point>_s<replicate>` (selection stage: `<model>_p<point>_t<k>_s<r>`).
     pub name: String,
+    /// Selection stage of a tuned experiment: the index of the candidate factor.
+    pub candidate: Option<usize>,
 }
 
 impl PlannedRun {
@@ -73,17 +81,36 @@ fn points(exp: &Experiment) -> Result<Vec<Point>, ConfigError> {
 impl Plan {
     pub fn new(experiment: Experiment) -> Result<Self, ConfigError> {
         let points = points(&experiment)?;
+        let seed = experiment.file.seed;
+        let selection = experiment.file.tune.as_ref().filter(|t| t.stage == Some(Stage::Selection));
         let mut runs = Vec::new();
         for (m, model) in experiment.models.iter().enumerate() {
             for p in 0..points.len() {
+                if let Some(t) = selection {
+                    for k in 0..t.factors.len() {
+                        for r in 0..t.selection_seeds {
+                            runs.push(PlannedRun {
+                                index: runs.len(),
+                                model: m,
+                                point: p,
+                                replicate: r,
+                                run_id: RunId::new(seed, t.selection_first_run_index + r as u64),
+                                name: format!("{}_p{p:03}_t{k}_s{r:03}", model.name),
+                                candidate: Some(k),
+                            });
+                        }
+                    }
+                    continue;
+                }
                 for r in 0..experiment.file.seeds {
                     runs.push(PlannedRun {
                         index: runs.len(),
                         model: m,
                         point: p,
                         replicate: r,
-                        run_id: RunId::new(experiment.file.seed, r as u64),
+                        run_id: RunId::new(seed, r as u64),
                         name: format!("{}_p{p:03}_s{r:03}", model.name),
+                        candidate: None,
                     });
                 }
             }
@@ -91,9 +118,28 @@ impl Plan {
         Ok(Self { experiment, points, runs })
     }
 
+    /// The factor of the tuned key a run uses: its candidate's (selection stage), its cell's
+    /// chosen one (report stage), or none.
+    pub fn factor(&self, run: &PlannedRun) -> Option<f64> {
+        let t = self.experiment.file.tune.as_ref()?;
+        match t.stage? {
+            Stage::Selection => run.candidate.map(|k| t.factors[k]),
+            Stage::Report => Some(t.chosen_factors[run.model * self.points.len() + run.point]),
+        }
+    }
+
     /// The model configuration of a run.
     pub fn config(&self, run: &PlannedRun) -> Result<ModelConfig, ConfigError> {
-        self.experiment.model_config(&self.experiment.models[run.model], &self.points[run.point])
+        let m = &self.experiment.models[run.model];
+        self.experiment.model_config_scaled(m, &self.points[run.point], self.factor(run))
+    }
+
+    /// The label of a run's cell: the point's, plus `key×factor` in a tuned stage.
+    pub fn cell_label(&self, run: &PlannedRun) -> String {
+        match (self.factor(run), &self.experiment.file.tune) {
+            (Some(f), Some(t)) => format!("{} {}×{f}", self.point_label(run.point), t.key),
+            _ => self.point_label(run.point),
+        }
     }
 
     /// Whether a run's model runs with the rate model in shadow.

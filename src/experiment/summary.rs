@@ -17,8 +17,15 @@
 //! - `/groups/{model, point_index, point_label, n_runs, blocks (b × 2, first/last trial),
 //!   mean_latency, ci95_latency, mean_optimal_latency (groups × b), censored_fraction,
 //!   criterion_mean, criterion_ci95 (not reached counted as trials + 1), criterion_reached,
-//!   final_map_error_mean, final_map_error_ci95}`.
+//!   final_map_error_mean, final_map_error_ci95}`;
+//! - tuned experiments ([`super::tune`]) only: in the selection stage one group per candidate,
+//!   `/groups/tune_factor` and `/groups/tuned_value`; in the report stage `/groups/tuned_value`
+//!   (the chosen value per cell) and `/tune/{key, factors, selection_seeds,
+//!   selection_first_run_index, chosen_index, chosen_factor, chosen_value (groups),
+//!   selection_value, selection_criterion_mean, selection_criterion_ci95, selection_reached
+//!   (groups × candidates)}`: the whole selection table.
 
+use super::config::tuned_value;
 use super::plan::{Plan, PlannedRun};
 use crate::config::ModelConfig;
 use crate::record::h5::{write_attr, write_file, write_matrix, write_str_attr, write_strings, write_vec};
@@ -118,6 +125,8 @@ pub fn blocks(plan: &Plan) -> Vec<[usize; 2]> {
 pub struct GroupStats {
     pub model: String,
     pub point: usize,
+    /// Selection stage of a tuned experiment: the candidate factor's index.
+    pub candidate: Option<usize>,
     pub runs: Vec<usize>,
     pub mean_latency: Vec<f64>,
     pub ci_latency: Vec<f64>,
@@ -139,6 +148,78 @@ pub struct Summary<'a> {
     pub blocks: Vec<[usize; 2]>,
     /// Union of the trials after which maps were recorded, sorted.
     pub map_trials: Vec<usize>,
+    /// Report stage of a tuned experiment: the selection table it was chosen from.
+    pub tune: Option<TuneTable>,
+}
+
+/// The selection table of a tuned experiment, per report group (= cell) and candidate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TuneTable {
+    pub key: String,
+    pub factors: Vec<f64>,
+    pub selection_seeds: usize,
+    pub selection_first_run_index: u64,
+    /// Per cell, per candidate: the value of the key, mean and CI of trials to criterion,
+    /// runs that reached it.
+    pub value: Vec<Vec<f64>>,
+    pub mean: Vec<Vec<f64>>,
+    pub ci: Vec<Vec<f64>>,
+    pub reached: Vec<Vec<usize>>,
+    /// Per cell: the chosen candidate.
+    pub chosen: Vec<usize>,
+}
+
+impl TuneTable {
+    /// The table of a complete selection stage (groups in plan order: cell, then candidate).
+    pub fn from_selection(sel: &Summary) -> Self {
+        let t = sel.plan.experiment.file.tune.as_ref().expect("a tuned experiment");
+        let k = t.factors.len();
+        let cells: Vec<&[GroupStats]> = sel.groups.chunks(k).collect();
+        let per = |f: &dyn Fn(&GroupStats) -> f64| -> Vec<Vec<f64>> {
+            cells.iter().map(|c| c.iter().map(f).collect()).collect()
+        };
+        let mean = per(&|g| g.criterion_mean);
+        TuneTable {
+            key: t.key.clone(),
+            factors: t.factors.clone(),
+            selection_seeds: t.selection_seeds,
+            selection_first_run_index: t.selection_first_run_index,
+            value: per(&|g| sel.tuned_value(g).unwrap_or(f64::NAN)),
+            ci: per(&|g| g.criterion_ci),
+            reached: cells.iter().map(|c| c.iter().map(|g| g.criterion_reached).collect()).collect(),
+            chosen: mean.iter().map(|m| t.choose(m)).collect(),
+            mean,
+        }
+    }
+
+    /// The chosen factor per cell (the report stage's `tune.chosen_factors`).
+    pub fn chosen_factors(&self) -> Vec<f64> {
+        self.chosen.iter().map(|&k| self.factors[k]).collect()
+    }
+
+    /// The printed selection table: one line per cell, mean trials to criterion (reached) per
+    /// candidate, the chosen one marked `*`.
+    pub fn text(&self, labels: &[String]) -> String {
+        let mut s = format!(
+            "selection of {} ({} seeds per candidate, run indices from {}; mean trials to criterion (reached), * = chosen):\n",
+            self.key, self.selection_seeds, self.selection_first_run_index
+        );
+        s.push_str(&format!("{:<44}", "cell"));
+        for f in &self.factors {
+            s.push_str(&format!(" {:>16}", format!("×{f}")));
+        }
+        s.push('\n');
+        for (c, label) in labels.iter().enumerate() {
+            s.push_str(&format!("{label:<44}"));
+            for k in 0..self.factors.len() {
+                let mark = if self.chosen[c] == k { "*" } else { " " };
+                let cell = format!("{:.1} ({}/{}){mark}", self.mean[c][k], self.reached[c][k], self.selection_seeds);
+                s.push_str(&format!(" {cell:>16}"));
+            }
+            s.push('\n');
+        }
+        s
+    }
 }
 
 impl<'a> Summary<'a> {
@@ -162,12 +243,17 @@ impl<'a> Summary<'a> {
         let mut groups: Vec<GroupStats> = Vec::new();
         for run in &plan.runs {
             match groups.last_mut() {
-                Some(g) if g.point == run.point && g.model == plan.experiment.models[run.model].name => {
+                Some(g)
+                    if g.point == run.point
+                        && g.candidate == run.candidate
+                        && g.model == plan.experiment.models[run.model].name =>
+                {
                     g.runs.push(run.index)
                 }
                 _ => groups.push(GroupStats {
                     model: plan.experiment.models[run.model].name.clone(),
                     point: run.point,
+                    candidate: run.candidate,
                     runs: vec![run.index],
                     mean_latency: vec![],
                     ci_latency: vec![],
@@ -205,7 +291,15 @@ impl<'a> Summary<'a> {
             let maps: Vec<f64> = rs.iter().map(|r| r.final_map_error_deg).collect();
             (g.map_error_mean, g.map_error_ci) = mean_ci(&maps);
         }
-        Summary { plan, results, criterion, groups, blocks, map_trials }
+        Summary { plan, results, criterion, groups, blocks, map_trials, tune: None }
+    }
+
+    /// The value of the tuned key a group ran with (tuned stages only).
+    pub fn tuned_value(&self, g: &GroupStats) -> Option<f64> {
+        let run = &self.plan.runs[g.runs[0]];
+        self.plan.factor(run)?;
+        let key = &self.plan.experiment.file.tune.as_ref()?.key;
+        self.plan.config(run).ok().and_then(|c| tuned_value(&c, key).ok())
     }
 
     /// Mean map error (deg) of a group after trial `k`, NaN where not recorded.
@@ -233,7 +327,23 @@ impl<'a> Summary<'a> {
             file.report.criterion_factor,
             criterion_value(None, file.trials)
         );
+        match &file.tune {
+            Some(t) => s.push_str(&format!(
+                "{} tuned per cell: {}\n",
+                t.key,
+                if t.stage == Some(super::tune::Stage::Selection) {
+                    "selection stage, one line per candidate"
+                } else {
+                    "the value chosen on the selection seeds, reported on separate seeds"
+                }
+            )),
+            None => s.push_str("learning rate: the model's, fixed in every cell (no [tune])\n"),
+        }
+        let tuned = file.tune.is_some();
         let mut head = format!("{:<10} {:<34}", "model", "point");
+        if tuned {
+            head.push_str(&format!(" {:>12}", "chosen"));
+        }
         for b in &self.blocks {
             head.push_str(&format!(" {:>17}", format!("lat {}-{}", b[0], b[1])));
         }
@@ -244,7 +354,14 @@ impl<'a> Summary<'a> {
         head.push_str(&format!(" {:>9}\n", "map final"));
         s.push_str(&head);
         for g in &self.groups {
-            let mut line = format!("{:<10} {:<34}", g.model, self.plan.point_label(g.point));
+            let label = match g.candidate {
+                Some(_) => self.plan.cell_label(&self.plan.runs[g.runs[0]]),
+                None => self.plan.point_label(g.point),
+            };
+            let mut line = format!("{:<10} {:<34}", g.model, label);
+            if tuned {
+                line.push_str(&format!(" {:>12}", self.tuned_value(g).map_or("-".into(), |v| format!("{v:.5}"))));
+            }
             for (m, ci) in g.mean_latency.iter().zip(&g.ci_latency) {
                 line.push_str(&format!(" {:>17}", format!("{m:.1} ± {ci:.1}")));
             }
@@ -362,6 +479,31 @@ impl<'a> Summary<'a> {
         write_vec(&groups, "criterion_reached", &gs.iter().map(|g| g.criterion_reached as u32).collect::<Vec<_>>())?;
         write_vec(&groups, "final_map_error_mean", &scalar(&|g| g.map_error_mean))?;
         write_vec(&groups, "final_map_error_ci95", &scalar(&|g| g.map_error_ci))?;
+        if let Some(t) = &file.tune {
+            write_vec(&groups, "tuned_value", &scalar(&|g| self.tuned_value(g).unwrap_or(f64::NAN)))?;
+            if t.stage == Some(super::tune::Stage::Selection) {
+                let factor = |g: &GroupStats| g.candidate.map_or(f64::NAN, |k| t.factors[k]);
+                write_vec(&groups, "tune_factor", &scalar(&factor))?;
+            }
+        }
+        if let Some(t) = &self.tune {
+            let g = f.create_group("tune")?;
+            write_str_attr(&g, "key", &t.key)?;
+            write_vec(&g, "factors", &t.factors)?;
+            write_attr(&g, "selection_seeds", t.selection_seeds as u64)?;
+            write_attr(&g, "selection_first_run_index", t.selection_first_run_index)?;
+            write_vec(&g, "chosen_index", &t.chosen.iter().map(|&k| k as u32).collect::<Vec<_>>())?;
+            write_vec(&g, "chosen_factor", &t.chosen_factors())?;
+            let chosen_value: Vec<f64> = t.chosen.iter().zip(&t.value).map(|(&k, v)| v[k]).collect();
+            write_vec(&g, "chosen_value", &chosen_value)?;
+            let (n, k) = (t.chosen.len(), t.factors.len());
+            let flat = |x: &[Vec<f64>]| x.iter().flatten().copied().collect::<Vec<f64>>();
+            write_matrix(&g, "selection_value", n, k, &flat(&t.value))?;
+            write_matrix(&g, "selection_criterion_mean", n, k, &flat(&t.mean))?;
+            write_matrix(&g, "selection_criterion_ci95", n, k, &flat(&t.ci))?;
+            let reached: Vec<u32> = t.reached.iter().flatten().map(|&r| r as u32).collect();
+            write_matrix(&g, "selection_reached", n, k, &reached)?;
+        }
         Ok(())
     }
 }

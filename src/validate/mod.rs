@@ -145,6 +145,7 @@ fn stage_plan(
         recording,
         report: ReportOptions::default(),
         axis: Vec::new(),
+        tune: None,
         models: entries.collect(),
     };
     Ok(Plan::new(Experiment::resolve(file, std::path::Path::new("."))?)?.with_first_run_index(first_run_index))

@@ -1,0 +1,116 @@
+#!/usr/bin/env python3
+"""The selection table of a tuned experiment (`[tune]`, e.g. the learning rate per cell).
+
+    tune.py DIR/report/summary.h5 -o tune.png [--table]
+
+Expected summary layout (the report stage's summary; `cells` = models × grid points,
+`k` = candidate factors):
+
+/groups/model                       (cells,)     string, the model's name
+/groups/point_label                 (cells,)     string, `key=value …` of the grid point
+/tune@key                                        string attribute, the tuned model key
+/tune/factors                       (k,)         float, candidates as multiples of the model's value
+/tune/selection_value               (cells, k)   float, the key's value of each candidate
+/tune/selection_criterion_mean      (cells, k)   float, mean trials to criterion on the selection
+                                                 seeds (not reached counted as trials + 1)
+/tune/selection_criterion_ci95      (cells, k)   float, its 95 % t interval half-width
+/tune/selection_reached             (cells, k)   integer, selection runs that reached the criterion
+/tune/chosen_index                  (cells,)     integer, the candidate chosen per cell
+/tune@selection_seeds                            integer attribute
+
+Draws one panel per model: mean trials to criterion on the selection seeds against the tuned
+value (log axis), one line per grid point, the chosen value of each cell marked with a ring.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import spikenav_io as sio  # noqa: E402
+
+NEEDED = [
+    "factors",
+    "selection_value",
+    "selection_criterion_mean",
+    "selection_criterion_ci95",
+    "selection_reached",
+    "chosen_index",
+]
+
+
+def load(path: Path) -> dict:
+    with sio.open_h5(path) as f:
+        if "tune" not in f:
+            raise sio.LayoutError(f"{path}: no /tune group (not the report stage of a tuned experiment)")
+        t = f["tune"]
+        missing = [f"/tune/{n}" for n in NEEDED if n not in t]
+        if missing:
+            raise sio.LayoutError(f"{path}: missing " + "; ".join(missing))
+        d = {n: t[n][()] for n in NEEDED}
+        d["key"] = sio.attr_str(sio.require_attr(t, "key"))
+        d["seeds"] = int(sio.require_attr(t, "selection_seeds"))
+        g = sio.require(f, "groups", "group")
+        d["model"] = [sio.attr_str(x) for x in g["model"][()]]
+        d["point"] = [sio.attr_str(x) for x in g["point_label"][()]]
+    return d
+
+
+def table(d: dict) -> str:
+    head = f"| model | point | " + " | ".join(f"×{f:g}" for f in d["factors"]) + " | chosen |"
+    lines = [head, "|" + "---|" * (len(d["factors"]) + 3)]
+    for c, (m, p) in enumerate(zip(d["model"], d["point"])):
+        cells = []
+        for k in range(len(d["factors"])):
+            s = f"{d['selection_criterion_mean'][c, k]:.1f} ({d['selection_reached'][c, k]}/{d['seeds']})"
+            cells.append(f"**{s}**" if k == d["chosen_index"][c] else s)
+        chosen = d["selection_value"][c, d["chosen_index"][c]]
+        lines.append(f"| {m} | {p} | " + " | ".join(cells) + f" | {chosen:.4g} |")
+    return "\n".join(lines)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("summary", type=Path)
+    ap.add_argument("-o", "--out", type=Path, default=Path("tune.png"))
+    ap.add_argument("--table", action="store_true", help="print the selection table as Markdown")
+    a = ap.parse_args()
+    try:
+        d = load(a.summary)
+    except sio.LayoutError as e:
+        sio.die(str(e))
+    if a.table:
+        print(table(d))
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    sio.paper_style()
+    models = list(dict.fromkeys(d["model"]))
+    fig, axes = plt.subplots(1, len(models), figsize=(4.2 * len(models), 3.4), squeeze=False)
+    cmap = plt.get_cmap("viridis")
+    for ax, model in zip(axes[0], models):
+        cells = [c for c, m in enumerate(d["model"]) if m == model]
+        for i, c in enumerate(cells):
+            colour = cmap(i / max(1, len(cells) - 1))
+            x, y, ci = d["selection_value"][c], d["selection_criterion_mean"][c], d["selection_criterion_ci95"][c]
+            ax.errorbar(x, y, yerr=ci, color=colour, marker="o", ms=3, lw=1, capsize=2, label=d["point"][c])
+            k = d["chosen_index"][c]
+            ax.plot([x[k]], [y[k]], "o", ms=10, mfc="none", mec=colour, mew=1.5)
+        ax.set_xscale("log")
+        ax.set_xlabel(d["key"])
+        ax.set_ylabel(f"trials to criterion (selection, {d['seeds']} seeds)")
+        ax.set_title(model)
+        ax.legend(fontsize=6, frameon=False)
+    fig.tight_layout()
+    fig.savefig(a.out, dpi=150)
+    print(f"wrote {a.out}")
+
+
+if __name__ == "__main__":
+    main()

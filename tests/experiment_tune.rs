@@ -1,0 +1,105 @@
+//! `[tune]` (src/experiment/tune.rs): the learning rate chosen per cell on selection seeds and
+//! reported on other seeds, with the chosen value in every report run, the whole selection
+//! table in the summary, and the same summary whether the stages ran at once, in shards or
+//! resumed.
+
+mod common;
+
+use common::{assert_same_summary, rate_model, run_ok, s, scratch};
+use spikenav::experiment::merge::load_plan;
+use spikenav::experiment::summary::{read_run, TuneTable};
+use std::path::{Path, PathBuf};
+
+fn tuned_experiment(dir: &Path) -> PathBuf {
+    let text = format!(
+        r#"name = "tuned"
+models = ["{}"]
+seed = 7
+seeds = 3
+trials = 8
+
+[set]
+task.max_steps = 300
+
+[[axis]]
+key = "learning.tau_c_ms"
+values = [0.0, 448.142]
+
+[tune]
+key = "learning.eta"
+factors = [0.25, 1.0, 4.0]
+selection_seeds = 2
+selection_first_run_index = 500
+"#,
+        rate_model()
+    );
+    let path = dir.join("tuned.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn each_cell_reports_the_eta_its_selection_seeds_chose_on_other_seeds() {
+    let dir = scratch("tune_once");
+    let exp = tuned_experiment(&dir);
+    let out = dir.join("out");
+    let printed = common::stdout(&run_ok(&["experiment", s(&exp), "--out", s(&out), "--jobs", "2"]));
+    assert!(printed.contains("selection of learning.eta") && printed.contains("tuned per cell"), "{printed}");
+
+    let sel = load_plan(&out.join("selection")).unwrap();
+    let rep = load_plan(&out.join("report")).unwrap();
+    // Selection: 2 points × 3 candidates × 2 seeds on run indices 500, 501; report on 0..3.
+    assert_eq!(sel.runs.len(), 12);
+    assert!(sel.runs.iter().all(|r| r.run_id.run_index >= 500));
+    assert!(rep.runs.iter().all(|r| r.run_id.run_index < 3));
+
+    let summary = spikenav::experiment::merge::merge(&sel, &out.join("selection")).unwrap();
+    let table = TuneTable::from_selection(&summary);
+    for (cell, means) in table.mean.iter().enumerate() {
+        let best = means.iter().cloned().fold(f64::INFINITY, f64::min);
+        assert_eq!(means[table.chosen[cell]], best, "cell {cell}: the fewest mean trials to criterion wins");
+    }
+    // Every report run ran with its cell's chosen η (read back from its run file's model).
+    let base = common::rate_model_config(&[]).learning.eta;
+    for r in &rep.runs {
+        let cfg = rep.config(r).unwrap();
+        let want = base * table.chosen_factors()[r.point];
+        assert!((cfg.learning.eta - want).abs() < 1e-15, "{}: η {} vs chosen {want}", r.name, cfg.learning.eta);
+        read_run(&r.path(&out.join("report")), &cfg, r, 8).unwrap();
+    }
+    let f = hdf5::File::open(out.join("report/summary.h5")).unwrap();
+    let chosen: Vec<f64> = f.dataset("tune/chosen_value").unwrap().read_raw().unwrap();
+    let tuned: Vec<f64> = f.dataset("groups/tuned_value").unwrap().read_raw().unwrap();
+    assert_eq!(chosen, tuned);
+    let mean: Vec<f64> = f.dataset("tune/selection_criterion_mean").unwrap().read_raw().unwrap();
+    assert_eq!(mean, table.mean.concat(), "the whole selection table is stored");
+}
+
+#[test]
+fn shards_and_resume_give_the_same_summaries() {
+    let dir = scratch("tune_shards");
+    let exp = tuned_experiment(&dir);
+    let (once, sharded) = (dir.join("once"), dir.join("sharded"));
+    run_ok(&["experiment", s(&exp), "--out", s(&once), "--jobs", "1"]);
+    // First pass: each shard runs its slice of the selection; the second its slice of the report.
+    for resume in [false, true] {
+        for i in ["0/2", "1/2"] {
+            let mut args = vec!["experiment", s(&exp), "--out", s(&sharded), "--jobs", "1", "--shard", i];
+            if resume {
+                args.push("--resume");
+            }
+            run_ok(&args);
+        }
+    }
+    run_ok(&["merge", s(&sharded.join("report"))]);
+    assert_same_summary(&once.join("selection/summary.h5"), &sharded.join("selection/summary.h5"));
+    assert_same_summary(&once.join("report/summary.h5"), &sharded.join("report/summary.h5"));
+    // An experiment without [tune] stays one fixed-η stage and says so.
+    let out = common::stdout(&run_ok(&[
+        "experiment",
+        s(&common::small_experiment(&dir, 1, 2)),
+        "--out",
+        s(&dir.join("plain")),
+    ]));
+    assert!(out.contains("fixed in every cell"), "{out}");
+}
