@@ -19,7 +19,10 @@ Expected summary layout (the report stage's summary; `cells` = models × grid po
 /tune@selection_seeds                            integer attribute
 
 Draws one panel per model: mean trials to criterion on the selection seeds against the tuned
-value (log axis), one line per grid point, the chosen value of each cell marked with a ring.
+value (log axis), one line per grid point, each point labelled with the selection runs that
+reached the criterion, the chosen value of each cell marked with a ring. No interval is drawn:
+with the few selection seeds a t interval spans the whole axis (it is in the summary and in
+the `--table` output's source, `/tune/selection_criterion_ci95`).
 """
 
 from __future__ import annotations
@@ -98,10 +101,13 @@ def main() -> None:
         cells = [c for c, m in enumerate(d["model"]) if m == model]
         for i, c in enumerate(cells):
             colour = cmap(i / max(1, len(cells) - 1))
-            x, y, ci = d["selection_value"][c], d["selection_criterion_mean"][c], d["selection_criterion_ci95"][c]
-            ax.errorbar(x, y, yerr=ci, color=colour, marker="o", ms=3, lw=1, capsize=2, label=d["point"][c])
+            x, y = d["selection_value"][c], d["selection_criterion_mean"][c]
+            ax.plot(x, y, color=colour, marker="o", ms=3, lw=1, label=d["point"][c])
+            for xi, yi, n in zip(x, y, d["selection_reached"][c]):
+                ax.annotate(f"{n}/{d['seeds']}", (xi, yi), textcoords="offset points", xytext=(3, 3), fontsize=6)
             k = d["chosen_index"][c]
             ax.plot([x[k]], [y[k]], "o", ms=10, mfc="none", mec=colour, mew=1.5)
+        ax.set_ylim(0, float(np.nanmax(d["selection_criterion_mean"])) + 2)
         ax.set_xscale("log")
         ax.set_xlabel(d["key"])
         ax.set_ylabel(f"trials to criterion (selection, {d['seeds']} seeds)")

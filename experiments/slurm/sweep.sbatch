@@ -13,6 +13,9 @@
 #   # … wait (squeue), or submit with --wait …
 #   spikenav merge results/tau_sweep      # writes results/tau_sweep/summary.h5; lists missing runs, non-zero exit if any
 #
+# A tuned experiment ([tune]) runs its selection stage in the first array; submit the same
+# array again once it has finished (the report stage), then `spikenav merge OUT/report`.
+#
 # A failed or killed task loses only its unfinished run; resubmit the same array (or just the
 # failed task ids) and it continues (--resume skips the finished runs).
 #

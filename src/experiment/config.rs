@@ -443,7 +443,14 @@ impl Experiment {
             if f.axis.iter().any(|a| a.key == t.key) {
                 return Err(ConfigError::out_of_range("tune.key", &t.key, "a key that is not also an axis"));
             }
-            runs += (f.models.len() * n_points * t.factors.len() * t.selection_seeds) as f64;
+            let selection = (f.models.len() * n_points * t.factors.len()) as f64 * t.selection_seeds as f64;
+            check(
+                "tune.selection_seeds",
+                t.selection_seeds as f64,
+                selection <= MAX_RUNS as f64,
+                &format!("at most {MAX_RUNS} selection runs (models × points × factors × selection_seeds)"),
+            )?;
+            runs += selection;
             for m in &self.models {
                 self.model_config_scaled(m, &[], Some(1.0))
                     .map_err(|e| ConfigError::Parse(format!("tune.key = {:?} on model `{}`: {e}", t.key, m.name)))?;
