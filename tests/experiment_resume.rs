@@ -51,6 +51,10 @@ fn check_no_partial_final(plan: &Plan, out: &Path) -> usize {
             let run = plan.runs.iter().find(|r| r.name == stem).expect("a planned run");
             assert!(is_finished(plan, run, out), "{name} has a final name but is not a complete run");
             finished += 1;
+        } else if name.ends_with(".h5.lock") {
+            // The killed writer's lock file: no longer held (the kernel released the lock).
+            let lock = std::fs::File::open(out.join("runs").join(&name)).unwrap();
+            assert!(lock.try_lock().is_ok(), "{name} is still held after the kill");
         } else {
             assert!(name.ends_with(".h5.tmp"), "unexpected file {name}");
             assert!(!out.join("runs").join(name.trim_end_matches(".tmp")).exists());
@@ -93,5 +97,6 @@ fn killed_sweep_resumes_to_the_same_summary() {
         stdout(&done)
     );
     assert_eq!(count(&out, ".h5.tmp"), 0, "every left-over temporary file was redone");
+    assert_eq!(count(&out, ".h5.lock"), 0, "every left-over lock file was taken over and removed");
     assert_same_summary(&reference.join("summary.h5"), &out.join("summary.h5"));
 }

@@ -3,7 +3,7 @@
 
 use crate::experiment::config::CliOverrides;
 use crate::experiment::merge::merge;
-use crate::experiment::runner::check_budget;
+use crate::experiment::runner::{check_budget, pool_size};
 use crate::experiment::{run_plan_locked, DirLock, Experiment, Plan, RunOptions, Shard};
 use anyhow::Result;
 use clap::Args;
@@ -19,7 +19,8 @@ pub struct ExperimentArgs {
     /// Output folder: run files in DIR/runs, DIR/experiment.toml, DIR/summary.h5.
     #[arg(long)]
     pub out: PathBuf,
-    /// Runs in parallel (default: $SLURM_CPUS_PER_TASK, else the number of CPUs).
+    /// Runs in parallel (default: $SLURM_CPUS_PER_TASK, else the number of CPUs); capped at the
+    /// runs of the slice and at the CPUs this process may use.
     #[arg(long, allow_negative_numbers = true, value_parser = super::args::count)]
     pub jobs: Option<usize>,
     /// Run only slice I of N (0-based, round robin over the plan). Default: from
@@ -40,11 +41,15 @@ pub struct ExperimentArgs {
     pub models: Vec<String>,
 }
 
-fn default_jobs() -> usize {
-    std::env::var(SLURM_CPUS_PER_TASK)
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+/// `$SLURM_CPUS_PER_TASK` when set (an error naming the variable when it is not a count ≥ 1),
+/// else the CPUs.
+fn default_jobs() -> Result<usize> {
+    match std::env::var(SLURM_CPUS_PER_TASK) {
+        Ok(s) => super::args::count(&s).map_err(|e| {
+            anyhow::anyhow!("{SLURM_CPUS_PER_TASK}={s} (the default of --jobs): {e}; unset it or pass --jobs N")
+        }),
+        Err(_) => Ok(std::thread::available_parallelism().map_or(1, |n| n.get())),
+    }
 }
 
 pub fn run(a: ExperimentArgs) -> Result<()> {
@@ -55,13 +60,18 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
         None => Shard::from_env(|k| std::env::var(k).ok())?.unwrap_or(Shard::ALL),
     };
     let plan = Plan::new(exp)?;
-    let jobs = a.jobs.unwrap_or_else(default_jobs);
-    anyhow::ensure!(jobs >= 1, "--jobs {jobs} is out of range: allowed ≥ 1");
+    let slice: Vec<_> = plan.shard(shard).collect();
+    let jobs = pool_size(
+        match a.jobs {
+            Some(j) => j,
+            None => default_jobs()?,
+        },
+        slice.len(),
+    );
     let opts = RunOptions { dir: a.out.clone(), jobs, shard, resume: a.resume, progress: true };
     // Refuse an over-large run before the output folder is created; then lock the folder for
     // the runs and the summary.
-    let slice: Vec<_> = plan.shard(shard).collect();
-    check_budget(&plan, &slice, jobs.min(slice.len().max(1)))?;
+    check_budget(&plan, &slice, jobs).map_err(|e| e.context(format!("experiment {}", a.experiment.display())))?;
     let lock = DirLock::acquire(&opts.dir, shard)?;
     let report = run_plan_locked(&plan, &opts, &lock)?;
     println!(

@@ -3,9 +3,10 @@
 //! byte-identical even with identical content (object headers hold times), so the
 //! reproducibility tests and the SLURM check compare this way.
 
+use crate::record::reader::open_checked;
 use anyhow::Result;
 use hdf5::types::{FloatSize, IntSize, TypeDescriptor, VarLenUnicode};
-use hdf5::{Container, File, Group};
+use hdf5::{Container, Group};
 use std::path::Path;
 
 /// The values of a dataset or attribute in a comparable form.
@@ -107,7 +108,7 @@ fn compare_group(path: &str, a: &Group, b: &Group, diffs: &mut Vec<String>) -> R
 
 /// The differences between two HDF5 files (empty when they hold the same data).
 pub fn compare_files(a: &Path, b: &Path) -> Result<Vec<String>> {
-    let (fa, fb) = (File::open(a)?, File::open(b)?);
+    let (fa, fb) = (open_checked(a)?, open_checked(b)?);
     let mut diffs = Vec::new();
     compare_group("/", &fa, &fb, &mut diffs)?;
     Ok(diffs)

@@ -21,10 +21,12 @@
 //! and, exclusively, `DIR/.spikenav.shard-I-of-N.lock`. A second command that would collide
 //! (the same sweep started twice, `--resume` while it runs, the same shard twice, `merge` while
 //! a shard runs) refuses at once with a message; distinct shards of one array run side by side.
-//! The locks are `flock`s, released by the kernel when a process ends however it ends, so a
-//! killed sweep leaves no stale lock. Shards of *different* layouts (`--shard 0/2` beside
-//! `--shard 0/3`) are not kept apart; if they meet on a run, HDF5's own file lock makes the
-//! second writer fail rather than corrupt the file.
+//! Shards of *different* layouts (`--shard 0/2` beside `--shard 0/4`) would share run files, so
+//! a shard also holds `DIR/.spikenav.layout-N.lock` shared and checks, after taking it, that no
+//! other layout's lock is held: the second layout refuses at once (if two start at the same
+//! instant both may refuse; neither writes). The locks are `flock`s, released by the kernel
+//! when a process ends however it ends, so a killed sweep leaves no stale lock. Each run file
+//! also has its own writer lock ([`crate::record::lock`]), so no two processes ever write one.
 
 use super::config::Experiment;
 use super::plan::{Plan, PlannedRun, Shard, RUNS_DIR};
@@ -47,7 +49,7 @@ pub const EXPERIMENT_FILE: &str = "experiment.toml";
 #[derive(Debug, Clone)]
 pub struct RunOptions {
     pub dir: PathBuf,
-    /// Size of the rayon pool (runs in parallel).
+    /// Runs in parallel as asked for; the pool has [`pool_size`] threads.
     pub jobs: usize,
     pub shard: Shard,
     pub resume: bool,
@@ -133,8 +135,56 @@ impl DirLock {
             .map_err(|_| busy("a spikenav command on the whole plan (an experiment or a merge)"))?;
         let own = open(&format!("{LOCK_PREFIX}shard-{}-of-{}.lock", shard.index, shard.count))?;
         own.try_lock().map_err(|_| busy(&format!("shard {}/{} (started twice?)", shard.index, shard.count)))?;
-        Ok(Self { _files: vec![folder, own] })
+        let layout = open(&layout_lock_name(shard.count))?;
+        layout.try_lock_shared().map_err(|_| busy("a layout check of another shard"))?;
+        if let Some(other) = other_layout_running(dir, shard.count)? {
+            bail!(
+                "{} is in use by shards of another layout (--shard I/{other}); this is --shard {}/{}: shards of \
+                 two layouts would write the same run files. Use the same N for every shard of a folder, or \
+                 another --out",
+                dir.display(),
+                shard.index,
+                shard.count
+            );
+        }
+        Ok(Self { _files: vec![folder, own, layout] })
     }
+}
+
+/// Threads of a pool for `runs` runs when `requested` were asked for (`--jobs`,
+/// `$SLURM_CPUS_PER_TASK`): never more than the runs there are, nor more than the CPUs this
+/// process may use (`available_parallelism`, which honours affinity masks and cgroup quotas),
+/// so `--jobs 10000` starts as fast as `--jobs 2`. More threads than CPUs would only queue.
+pub fn pool_size(requested: usize, runs: usize) -> usize {
+    let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+    requested.clamp(1, runs.max(1)).min(cpus)
+}
+
+/// The layout lock of shards `I/count` (module docs).
+fn layout_lock_name(count: usize) -> String {
+    format!("{LOCK_PREFIX}layout-{count}.lock")
+}
+
+/// A layout other than `count` whose shards are running in `dir` (its layout lock is held):
+/// probed by taking that lock exclusively for an instant.
+fn other_layout_running(dir: &Path, count: usize) -> Result<Option<usize>> {
+    for entry in std::fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))? {
+        let name = entry?.file_name();
+        let Some(n) = name.to_str().and_then(|n| n.strip_prefix(&format!("{LOCK_PREFIX}layout-"))) else {
+            continue;
+        };
+        let Some(other) = n.strip_suffix(".lock").and_then(|n| n.parse::<usize>().ok()) else { continue };
+        if other == count {
+            continue;
+        }
+        let f =
+            std::fs::File::open(dir.join(&name)).with_context(|| format!("opening {}", dir.join(&name).display()))?;
+        match f.try_lock() {
+            Ok(()) => f.unlock()?,
+            Err(_) => return Ok(Some(other)),
+        }
+    }
+    Ok(None)
 }
 
 /// Refuse the slice before anything is written when one of its runs would not fit in memory
@@ -251,8 +301,9 @@ pub fn run_in_memory<T: Send>(
     reduce: impl Fn(&PlannedRun, MemoryRun) -> Result<T> + Sync,
 ) -> Result<Vec<T>> {
     let runs: Vec<&PlannedRun> = plan.runs.iter().collect();
-    check_budget(plan, &runs, jobs.max(1).min(runs.len().max(1)))?;
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs.max(1)).build()?;
+    let jobs = pool_size(jobs, runs.len());
+    check_budget(plan, &runs, jobs)?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
     pool.install(|| {
         runs.par_iter()
             .map(|r| {
@@ -282,7 +333,7 @@ fn run_one(plan: &Plan, run: &PlannedRun, dir: &Path, bar: &ProgressBar) -> Resu
 /// folder's locks meanwhile.
 pub fn run_plan(plan: &Plan, opts: &RunOptions) -> Result<RunReport> {
     let slice: Vec<&PlannedRun> = plan.shard(opts.shard).collect();
-    check_budget(plan, &slice, opts.jobs.max(1).min(slice.len().max(1)))?;
+    check_budget(plan, &slice, pool_size(opts.jobs, slice.len()))?;
     let lock = DirLock::acquire(&opts.dir, opts.shard)?;
     run_plan_locked(plan, opts, &lock)
 }
@@ -299,7 +350,7 @@ pub fn run_plan_locked(plan: &Plan, opts: &RunOptions, _lock: &DirLock) -> Resul
     let bar = progress_bar(todo.len() as u64 * trials, opts.progress);
     let done = std::sync::atomic::AtomicUsize::new(0);
     bar.set_message(format!("0/{} runs", todo.len()));
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(opts.jobs.max(1)).build()?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(pool_size(opts.jobs, todo.len())).build()?;
     pool.install(|| {
         todo.par_iter().try_for_each(|r| {
             run_one(plan, r, &opts.dir, &bar)?;

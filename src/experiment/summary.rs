@@ -75,9 +75,9 @@ pub fn read_run(path: &Path, cfg: &ModelConfig, run: &PlannedRun, trials: usize)
     })
 }
 
-/// Consistency of the trial table with the model: HDF5 keeps no checksum of contiguous data,
-/// so a run file damaged inside a dataset still opens; these checks make such damage an error
-/// naming the file instead of a wrong summary. Every latency is in 1..=max_steps, a censored
+/// Consistency of the trial table with the model: the checksums ([`RunFileReader::open`])
+/// catch damaged bytes; these checks catch a file that is whole but does not describe a run of
+/// this model (an error naming the file instead of a wrong summary). Every latency is in 1..=max_steps, a censored
 /// trial took exactly max_steps, and each optimal latency is the one of its start position.
 fn check_trials(path: &Path, cfg: &ModelConfig, arena: &Arena, table: &[TrialRecord]) -> Result<()> {
     let max = cfg.task.max_steps;

@@ -23,7 +23,7 @@ fn put2(g: &Group, name: &str, v: &[f64], cols: usize) -> Result<()> {
 
 fn put3(g: &Group, name: &str, v: &[f64], n_post: usize, n_pre: usize) -> Result<()> {
     let a = Array3::from_shape_vec((v.len() / (n_post * n_pre), n_post, n_pre), v.to_vec())?;
-    g.new_dataset_builder().with_data(&a).create(name).with_context(|| format!("dataset {name}"))?;
+    crate::record::h5::checked(g).with_data(&a).create(name).with_context(|| format!("dataset {name}"))?;
     Ok(())
 }
 
@@ -90,7 +90,7 @@ fn write_to(
         }
     }
     let a = Array4::from_shape_vec((results.len(), values.len(), n_post, n_pre), dw)?;
-    f.new_dataset_builder().with_data(&a).create("delta_w")?;
+    crate::record::h5::checked(f).with_data(&a).create("delta_w")?;
     let runs = f.create_group("runs")?;
     for v in results {
         let gv = runs.create_group(&v.name)?;

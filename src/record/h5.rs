@@ -1,6 +1,7 @@
 //! The HDF5 writing every output file shares: scalar and string attributes, vectors, n×2
-//! pairs, matrices, string lists, navigation maps, nested groups, and writing to a temporary
-//! name that is renamed only when the file is complete and reads back. Run files
+//! pairs, matrices, string lists, navigation maps, nested groups, every dataset checksummed
+//! ([`checked`]), and writing to a temporary name that is renamed only when the file is
+//! complete and every dataset reads back. Run files
 //! ([`super::RunFile`]), experiment summaries, validation output and the trace lab all write
 //! through these.
 
@@ -19,47 +20,96 @@ pub fn temp_path(path: &Path) -> PathBuf {
     PathBuf::from(s)
 }
 
-/// Reopen a file just written and read the u32 dataset `probe` if its group is there: HDF5
-/// refuses a file shorter than its superblock says (a write lost to a full disk or a file-size
-/// limit), so a file that passes is whole.
-pub fn verify_readable(path: &Path, probe: Option<&str>) -> Result<()> {
-    let check = || -> hdf5::Result<()> {
-        let f = File::open(path)?;
-        if let Some(name) = probe.filter(|n| f.link_exists(split_path(n).0)) {
-            f.dataset(name)?.read_raw::<u32>()?;
-        }
-        Ok(())
-    };
-    check().with_context(|| {
+/// Reopen a file just written and read every dataset back: HDF5 refuses a file shorter than
+/// its superblock says (a write lost to a full disk or a file-size limit) and a chunk whose
+/// fletcher32 checksum does not match, so a file that passes is whole.
+pub fn verify_readable(path: &Path) -> Result<()> {
+    let f = File::open(path).with_context(|| {
         format!(
             "{} does not read back after writing (disk full or a file-size limit?); it keeps its temporary name",
             path.display()
         )
-    })
+    })?;
+    verify_datasets(&f)
+        .with_context(|| format!("{} does not read back after writing; it keeps its temporary name", path.display()))
 }
 
-/// Check the complete temporary file `tmp` and give it its final name `path`.
-pub fn commit(tmp: &Path, path: &Path, probe: Option<&str>) -> Result<()> {
-    verify_readable(tmp, probe)?;
+/// Read every dataset of `f` (checking its checksum, [`checked`], or the content hash of a
+/// string dataset, [`write_strings`]); an error naming the first
+/// dataset that does not read back.
+pub fn verify_datasets(f: &File) -> Result<()> {
+    fn walk(g: &Group) -> Result<()> {
+        for d in g.datasets()? {
+            read_through(&d).with_context(|| {
+                format!("dataset {} is damaged (it fails its checksum or does not read back)", d.name())
+            })?;
+        }
+        for sub in g.groups()? {
+            walk(&sub)?;
+        }
+        Ok(())
+    }
+    walk(f)
+}
+
+/// Read all of `d` (in slices, so a large spike dataset needs no more memory than one slice).
+fn read_through(d: &hdf5::Dataset) -> Result<()> {
+    use hdf5::types::{FloatSize, IntSize, TypeDescriptor as T};
+    fn all<X: hdf5::H5Type>(d: &hdf5::Dataset) -> Result<()> {
+        /// Elements read at once.
+        const SLICE: usize = 1 << 20;
+        let shape = d.shape();
+        if shape.len() == 1 {
+            for a in (0..shape[0]).step_by(SLICE) {
+                d.read_slice_1d::<X, _>(a..(a + SLICE).min(shape[0]))?;
+            }
+        } else {
+            d.read_raw::<X>()?;
+        }
+        Ok(())
+    }
+    match d.dtype()?.to_descriptor()? {
+        T::Float(FloatSize::U8) => all::<f64>(d),
+        T::Float(FloatSize::U4) => all::<f32>(d),
+        T::Unsigned(IntSize::U1) => all::<u8>(d),
+        T::Unsigned(IntSize::U2) => all::<u16>(d),
+        T::Unsigned(IntSize::U4) => all::<u32>(d),
+        T::Unsigned(IntSize::U8) => all::<u64>(d),
+        T::Integer(IntSize::U1) => all::<i8>(d),
+        T::Integer(IntSize::U2) => all::<i16>(d),
+        T::Integer(IntSize::U4) => all::<i32>(d),
+        T::Integer(IntSize::U8) => all::<i64>(d),
+        T::Boolean => all::<bool>(d),
+        T::VarLenUnicode => check_strings(d),
+        other => Err(anyhow!("type {other:?} is not one spikenav writes")),
+    }
+}
+
+/// Check the complete temporary file `tmp` and give it its final name `path` (its
+/// [`WriteLock`](super::lock::WriteLock) held by the caller).
+pub fn commit(tmp: &Path, path: &Path) -> Result<()> {
+    verify_readable(tmp)?;
     std::fs::rename(tmp, path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
 }
 
 /// Write a whole file at once: `write` fills `path.tmp`, which is closed, checked and renamed
-/// to `path`; on any error the temporary file is removed and nothing is left under either
-/// name. (A run file, written as the run goes, uses [`commit`] itself.)
+/// to `path`, all under `path`'s [`WriteLock`](super::lock::WriteLock); on any error the
+/// temporary file is removed and nothing is left under either name. (A run file, written as
+/// the run goes, uses [`commit`] itself.)
 pub fn write_file(path: &Path, write: impl FnOnce(&File) -> Result<()>) -> Result<()> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
+    let lock = super::lock::WriteLock::acquire(path)?;
     let tmp = temp_path(path);
     let written = (|| -> Result<()> {
-        let f = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+        let f = super::lock::create_temp_h5(&tmp, &lock)?;
         write(&f)?;
         f.flush()?;
         f.close()?;
         Ok(())
     })();
-    let r = written.with_context(|| format!("writing {}", tmp.display())).and_then(|()| commit(&tmp, path, None));
+    let r = written.with_context(|| format!("writing {}", tmp.display())).and_then(|()| commit(&tmp, path));
     if r.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
@@ -84,9 +134,17 @@ pub fn write_attr<T: hdf5::H5Type>(loc: &Location, name: &str, value: T) -> Resu
     Ok(())
 }
 
+/// A dataset builder with HDF5's fletcher32 checksum on every chunk (chunked layout, chosen
+/// by hdf5-rust): every reader of the file (HDF5 checks it on each read, h5py too) then
+/// detects a damaged chunk instead of returning its bytes. Every dataset spikenav writes is
+/// built here but the string datasets ([`write_strings`]).
+pub fn checked(g: &Group) -> hdf5::DatasetBuilder {
+    g.new_dataset_builder().fletcher32()
+}
+
 /// Write a 1-D dataset.
 pub fn write_vec<T: hdf5::H5Type>(g: &Group, name: &str, data: &[T]) -> Result<()> {
-    g.new_dataset_builder().with_data(data).create(name).with_context(|| format!("dataset {name}"))?;
+    checked(g).with_data(data).create(name).with_context(|| format!("dataset {name}"))?;
     Ok(())
 }
 
@@ -99,7 +157,7 @@ pub fn write_matrix<T: hdf5::H5Type + Clone>(
     data: &[T],
 ) -> Result<()> {
     let arr = Array2::from_shape_vec((rows, cols), data.to_vec()).with_context(|| format!("dataset {name}"))?;
-    g.new_dataset_builder().with_data(&arr).create(name).with_context(|| format!("dataset {name}"))?;
+    checked(g).with_data(&arr).create(name).with_context(|| format!("dataset {name}"))?;
     Ok(())
 }
 
@@ -109,15 +167,39 @@ pub fn write_pairs<T: hdf5::H5Type + Copy>(g: &Group, name: &str, data: &[[T; 2]
     write_matrix(g, name, data.len(), 2, &flat)
 }
 
-/// Write a 1-D dataset of strings (an empty one when `xs` is empty).
+/// Attribute of a string dataset holding [`content_hash`] of its strings: HDF5 cannot filter
+/// variable-length data, so string datasets carry this instead of fletcher32.
+pub const CONTENT_HASH: &str = "content_hash_fnv1a64";
+
+/// FNV-1a (64 bit) of the strings, each followed by a NUL byte.
+pub fn content_hash<S: AsRef<str>>(xs: &[S]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in xs.iter().flat_map(|s| s.as_ref().bytes().chain([0])) {
+        h = (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// Write a 1-D dataset of strings (an empty one when `xs` is empty) with its
+/// [`CONTENT_HASH`] attribute.
 pub fn write_strings(g: &Group, name: &str, xs: &[String]) -> Result<()> {
     let v: Vec<VarLenUnicode> =
         xs.iter().map(|s| s.parse::<VarLenUnicode>().map_err(|e| anyhow!("{name}: {e:?}"))).collect::<Result<_>>()?;
-    if v.is_empty() {
-        g.new_dataset::<VarLenUnicode>().shape(0).create(name)?;
+    let d = if v.is_empty() {
+        g.new_dataset::<VarLenUnicode>().shape(0).create(name)?
     } else {
-        write_vec(g, name, &v)?;
-    }
+        g.new_dataset_builder().with_data(&v).create(name).with_context(|| format!("dataset {name}"))?
+    };
+    d.new_attr::<u64>().shape(()).create(CONTENT_HASH)?.write_scalar(&content_hash(xs))?;
+    Ok(())
+}
+
+/// Read a string dataset and check its [`CONTENT_HASH`].
+fn check_strings(d: &hdf5::Dataset) -> Result<()> {
+    let v: Vec<VarLenUnicode> = d.read_raw()?;
+    let stored: u64 = d.attr(CONTENT_HASH).with_context(|| format!("no attribute {CONTENT_HASH}"))?.read_scalar()?;
+    let strs: Vec<&str> = v.iter().map(|s| s.as_str()).collect();
+    anyhow::ensure!(content_hash(&strs) == stored, "its strings do not match their {CONTENT_HASH}");
     Ok(())
 }
 

@@ -3,6 +3,7 @@
 //! recorder), [`RunFileReader`] reads it back, [`h5`] is the writing all output files share.
 
 pub mod h5;
+pub mod lock;
 pub mod reader;
 pub mod runfile;
 pub mod schema;

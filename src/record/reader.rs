@@ -3,7 +3,7 @@
 //! [`MemoryRecorder`] an in-memory run gives (spikes excepted), which is how the schema's
 //! writer and reader are checked against each other (`tests/runfile_schema.rs`).
 
-use super::h5::{has_path, read_map, read_str_attr};
+use super::h5::{has_path, read_map, read_str_attr, verify_datasets};
 use super::schema::{self, root, steps, trials};
 use crate::task::memory::{Matrix, ShadowFinal};
 use crate::task::record::{StepRecord, TrialRecord};
@@ -11,6 +11,20 @@ use crate::task::{MemoryRecorder, NavigationMap};
 use anyhow::{ensure, Context, Result};
 use hdf5::{File, Group};
 use std::path::{Path, PathBuf};
+
+/// Open any HDF5 file spikenav wrote (a run file, a summary) for reading, after checking it
+/// is a regular file and that every dataset reads back with its checksum; errors name the file.
+pub fn open_checked(path: &Path) -> Result<File> {
+    let meta = std::fs::metadata(path).with_context(|| format!("opening {}", path.display()))?;
+    ensure!(
+        meta.is_file(),
+        "{} is not a regular file (a FIFO, a device or a folder): not a spikenav file",
+        path.display()
+    );
+    let file = File::open(path).with_context(|| format!("opening {}: not a readable HDF5 file", path.display()))?;
+    verify_datasets(&file).with_context(|| format!("{} is damaged", path.display()))?;
+    Ok(file)
+}
 
 /// A run file opened for reading.
 pub struct RunFileReader {
@@ -49,8 +63,11 @@ fn read_columns<R: Copy + Default>(f: &File, columns: &[schema::Column<R>], n: u
 }
 
 impl RunFileReader {
+    /// Open a run file and check it whole: a regular file (a FIFO would block the reader)
+    /// whose every dataset passes its checksum ([`verify_datasets`]), so damage anywhere in
+    /// it is an error naming the file and the dataset, whatever the caller reads next.
     pub fn open(path: &Path) -> Result<Self> {
-        let file = File::open(path).with_context(|| format!("opening {}", path.display()))?;
+        let file = open_checked(path)?;
         Ok(Self { file, path: path.to_path_buf() })
     }
 

@@ -2,13 +2,15 @@
 //! to the file as they come and keeps every other record in a [`MemoryRecorder`], written as
 //! tables when the run is finished.
 //!
-//! The file is written as `NAME.tmp` and renamed to `NAME` only when complete, so a file with
-//! the final name is always a finished run.
+//! The file is written as `NAME.tmp` and renamed to `NAME` only when complete and every dataset
+//! reads back with its checksum, so a file with the final name is always a finished run; one
+//! writer per name ([`super::lock`]).
 
 use super::h5::{
     commit, ensure_group, split_path, temp_path, write_attr, write_map, write_matrix, write_pairs, write_str_attr,
     write_task_attrs, write_vec,
 };
+use super::lock::{create_temp_h5, WriteLock};
 use super::schema::{self, root, steps, trials};
 use super::sonata::{SpikeWriter, SONATA_MAGIC, SONATA_VERSION};
 use crate::config::ModelConfig;
@@ -32,6 +34,8 @@ pub struct RunFile {
     tables: MemoryRecorder,
     spikes: BTreeMap<Population, SpikeWriter>,
     error: Option<anyhow::Error>,
+    /// Held from before the temporary file exists until it has its final name.
+    lock: WriteLock,
 }
 
 impl RunFile {
@@ -40,8 +44,9 @@ impl RunFile {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         }
+        let lock = WriteLock::acquire(path)?;
         let tmp = temp_path(path);
-        let file = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+        let file = create_temp_h5(&tmp, &lock)?;
         write_str_attr(&file, root::SPIKENAV_VERSION, env!("CARGO_PKG_VERSION"))?;
         write_str_attr(&file, root::MODEL, &cfg.to_toml_string())?;
         write_attr(&file, root::SEED, seed)?;
@@ -57,7 +62,7 @@ impl RunFile {
             }
         }
         file.flush()?;
-        Ok(Self { file, tmp, path: path.to_path_buf(), tables: MemoryRecorder::new(), spikes, error: None })
+        Ok(Self { file, tmp, path: path.to_path_buf(), tables: MemoryRecorder::new(), spikes, error: None, lock })
     }
 
     fn keep_error(&mut self, r: Result<()>) {
@@ -78,10 +83,11 @@ impl RunFile {
         // The spike datasets' handles go first: HDF5 closes a file only when its last object
         // is closed, so with them open `close` would return before the last chunks are written
         // and their write errors (a full disk) would surface after the rename, or never.
-        let RunFile { file, tmp, path, spikes, .. } = self;
+        let RunFile { file, tmp, path, spikes, lock, .. } = self;
         drop(spikes);
         file.close().with_context(|| format!("closing {} (the file keeps its temporary name)", tmp.display()))?;
-        commit(&tmp, &path, Some(trials::LATENCY_PATH))?;
+        commit(&tmp, &path)?;
+        drop(lock);
         Ok(path)
     }
 
@@ -91,8 +97,9 @@ impl RunFile {
     /// the temporary path.
     pub fn abandon(mut self) -> PathBuf {
         let _ = self.write_tables().and_then(|()| Ok(self.file.flush()?));
-        let RunFile { file, tmp, .. } = self;
+        let RunFile { file, tmp, lock, .. } = self;
         let _ = file.close();
+        drop(lock);
         tmp
     }
 

@@ -41,10 +41,10 @@ impl SpikeWriter {
     pub fn create(spikes: &Group, population: &str) -> Result<Self> {
         let g = spikes.create_group(population).with_context(|| format!("creating /spikes/{population}"))?;
         g.new_attr::<Sorting>().shape(()).create("sorting")?.write_scalar(&Sorting::by_time)?;
-        let timestamps = g.new_dataset::<f64>().chunk(BATCH).shape(0..).create("timestamps")?;
+        let timestamps = super::h5::checked(&g).empty::<f64>().chunk(BATCH).shape(0..).create("timestamps")?;
         let units: VarLenUnicode = "ms".parse().expect("ascii");
         timestamps.new_attr::<VarLenUnicode>().shape(()).create("units")?.write_scalar(&units)?;
-        let node_ids = g.new_dataset::<u64>().chunk(BATCH).shape(0..).create("node_ids")?;
+        let node_ids = super::h5::checked(&g).empty::<u64>().chunk(BATCH).shape(0..).create("node_ids")?;
         Ok(Self {
             timestamps,
             node_ids,
