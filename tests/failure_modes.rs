@@ -107,7 +107,9 @@ fn damaged_run_files_are_named_by_merge_and_redone_by_resume() {
     for k in 0..6 {
         assert!(e.contains(s(&run(k))), "merge names {}: {e}", run(k).display());
     }
-    assert!(!out.join("summary.h5").exists(), "the stale summary must not survive a failed merge");
+    // The earlier summary is never deleted: kept unchanged, and the error says it is older.
+    assert!(e.contains("is kept unchanged from an earlier merge"), "{e}");
+    assert_same_summary(&out.join("summary.h5"), &reference.join("summary.h5"));
 
     // --resume redoes exactly the damaged runs, and the summary is the uninterrupted one.
     let o = run_ok(&["experiment", s(&exp), "--out", s(&out), "--jobs", "1", "--resume"]);

@@ -36,17 +36,32 @@ pub fn run(a: BenchArgs) -> Result<()> {
         None => ModelConfig::from_toml_str(bench::DEFAULT_MODEL, &[])?,
     };
     let cfg = BenchConfig { seconds: a.seconds, scale: a.scale, seed: a.seed, ..BenchConfig::default() };
-    // The sizes bench::run derives from --scale, checked before it allocates them.
+    // bench::run would round a smaller network up to its floor (3 action cells, 1 place cell)
+    // and a shorter time up to one segment: refused instead of silently measuring another size.
+    let min_scale = (3.0 / cfg.n_ac as f64).max(1.0 / (cfg.n_pc_per_side as f64).powi(2));
+    anyhow::ensure!(
+        (cfg.n_ac as f64 * a.scale).round() >= 3.0 && (cfg.n_pc_per_side as f64 * a.scale.sqrt()).round() >= 1.0,
+        "--scale {} is out of range: allowed ≥ {min_scale:.4} (at least 3 action cells and 1 place cell)",
+        a.scale
+    );
+    let min_s = cfg.segment_ms / 1000.0 / 2.0;
+    anyhow::ensure!(
+        a.seconds >= min_s,
+        "--seconds {} is out of range: allowed ≥ {min_s} (half a {} ms segment of the workload)",
+        a.seconds,
+        cfg.segment_ms
+    );
+    // The sizes bench::run derives from --scale, checked before it allocates them; the work of
+    // every repeat counts against the ceiling.
     let side = cfg.pc_per_side() as f64;
     let n_ac = cfg.n_ac_scaled() as f64;
     let dt_ms = model.spiking.as_ref().map_or(0.1, |s| s.dt_ms);
     crate::config::budget::check_network(
         side * side,
         n_ac,
-        cfg.seconds * 1000.0 / dt_ms,
-        &format!("--scale {} and --seconds {}", a.scale, a.seconds),
+        a.repeat as f64 * cfg.seconds * 1000.0 / dt_ms,
+        &format!("--scale {} and --seconds {} × --repeat {}", a.scale, a.seconds, a.repeat),
     )?;
-    anyhow::ensure!(a.repeat >= 1, "--repeat {} is out of range: allowed ≥ 1", a.repeat);
     let mut reports = (0..a.repeat).map(|_| bench::run(&cfg, &model)).collect::<Result<Vec<_>>>()?;
     reports.sort_by(|x, y| x.wall_s.total_cmp(&y.wall_s));
     let (fastest, slowest) = (reports[0].realtime_factor, reports[reports.len() - 1].realtime_factor);

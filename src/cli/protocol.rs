@@ -19,6 +19,9 @@ pub struct ProtocolArgs {
 }
 
 pub fn run(a: ProtocolArgs) -> Result<()> {
+    if let Some(out) = &a.out {
+        crate::record::lock::check_output_path(out, "--out")?;
+    }
     let (p, doc) = Protocol::load(&a.protocol, &a.set)?;
     let results = lab::run_all(&p)?;
     let key = p.sweep.as_ref().map(|s| s.key.as_str());

@@ -130,6 +130,37 @@ pub fn check_network(n_pc: f64, n_ac: f64, dt_steps: f64, drivers: &str) -> Resu
     Ok(())
 }
 
+/// Ceiling on the trace lab's synapse samples (synapses × record grid points × variants ×
+/// swept values, `spikenav protocol`), about ten minutes of one core.
+pub const MAX_LAB_SAMPLES: f64 = 1e10;
+
+/// Refuse a protocol run (`spikenav protocol`) whose traces would not fit in memory or whose
+/// samples exceed [`MAX_LAB_SAMPLES`]: `runs` resolved protocols (variants × swept values),
+/// each recording `grid` points of 2 + n_pre + n_post + 3·n_pre·n_post values (t, D, x, y, e, c,
+/// w), held once by the results and once more while the output file is written.
+pub fn check_protocol(runs: usize, grid: f64, n_pre: usize, n_post: usize, drivers: &str) -> Result<f64, ConfigError> {
+    let synapses = (n_pre * n_post) as f64;
+    let values = runs as f64 * grid * (2.0 + (n_pre + n_post) as f64 + 3.0 * synapses);
+    let bytes = BYTES_FIXED + 2.0 * 8.0 * values;
+    let memory = available_memory_bytes();
+    if bytes > memory {
+        return Err(ConfigError::out_of_range(
+            "estimated memory",
+            &gib(bytes),
+            &format!("≤ the {} this machine has available (/proc/meminfo); driven by {drivers}", gib(memory)),
+        ));
+    }
+    let samples = runs as f64 * grid * synapses;
+    if samples > MAX_LAB_SAMPLES {
+        return Err(ConfigError::out_of_range(
+            "estimated synapse samples",
+            &format!("{samples:.3e}"),
+            &format!("≤ {MAX_LAB_SAMPLES:.0e} (about ten minutes of one core); driven by {drivers}"),
+        ));
+    }
+    Ok(bytes)
+}
+
 /// Refuse `cfg` when `concurrent` runs of it at once (an experiment's parallel jobs) would
 /// exceed the machine's available memory, or one run would exceed a work ceiling. The error
 /// gives the estimate and the parameters that drive it.

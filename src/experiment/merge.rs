@@ -48,7 +48,7 @@ pub fn collect(plan: &Plan, dir: &Path) -> (Vec<Option<RunResult>>, Vec<MissingR
 
 /// Write `dir/summary.h5` from all run files; an error listing the missing runs if any is
 /// (a missing, truncated or corrupted file, each named with what is wrong with it), and then
-/// no summary is left in `dir`.
+/// a summary already in `dir` is left as it was (the error says so).
 pub fn merge<'a>(plan: &'a Plan, dir: &Path) -> Result<Summary<'a>> {
     let (results, missing) = collect(plan, dir);
     if !missing.is_empty() {
@@ -62,11 +62,14 @@ pub fn merge<'a>(plan: &'a Plan, dir: &Path) -> Result<Summary<'a>> {
             msg.push_str(&format!("  … and {} more\n", missing.len() - LISTED));
         }
         msg.push_str("run the missing shards again (with --resume) before merging");
-        // A summary left from an earlier merge no longer describes these run files: remove
-        // it rather than leave a summary that looks current.
-        let stale = dir.join(super::summary::SUMMARY_FILE);
-        if stale.exists() && std::fs::remove_file(&stale).is_ok() {
-            msg.push_str(&format!("\n(removed the stale {})", stale.display()));
+        // A summary left from an earlier merge is kept (never deleted), and said to be older.
+        let old = dir.join(super::summary::SUMMARY_FILE);
+        if old.exists() {
+            msg.push_str(&format!(
+                "\n(no new summary written; {} is kept unchanged from an earlier merge and does not reflect these \
+                 run files)",
+                old.display()
+            ));
         }
         return Err(anyhow!(msg));
     }

@@ -188,12 +188,15 @@ impl Protocol {
         // NaN/±inf refused anywhere in the file, as in model and experiment files.
         crate::config::reject_non_finite(&doc)?;
         let p = Self::from_value(doc.clone())?;
+        p.check_budget()?;
         // Every variant × sweep value must be a valid protocol too.
         let values: Vec<Option<f64>> = match &p.sweep {
             Some(s) => s.values.iter().map(|&x| Some(x)).collect(),
             None => vec![None],
         };
         for v in &p.variant_list() {
+            // The variant alone first, so that an error of its `set` is not blamed on a value.
+            p.resolve(v, None)?;
             for (j, &x) in values.iter().enumerate() {
                 p.resolve(v, x).map_err(|e| match x {
                     Some(x) => ConfigError::Parse(format!("sweep.values[{j}] = {}: {e}", crate::config::fmt_num(x))),
@@ -202,6 +205,24 @@ impl Protocol {
             }
         }
         Ok((p, doc))
+    }
+
+    /// The memory and work of every variant × swept value, refused before any is resolved
+    /// or run ([`crate::config::budget::check_protocol`]).
+    fn check_budget(&self) -> Result<(), ConfigError> {
+        let n_values = self.sweep.as_ref().map_or(1, |s| s.values.len());
+        let n_variants = self.variant_list().len();
+        let grid = (self.duration_ms / self.record_dt_ms).floor() + 1.0;
+        let drivers = format!(
+            "{n_variants} variant(s) × {n_values} sweep value(s) × {grid} record points (duration_ms = {} / \
+             record_dt_ms = {}) × n_pre = {} × n_post = {}",
+            crate::config::fmt_num(self.duration_ms),
+            crate::config::fmt_num(self.record_dt_ms),
+            self.n_pre,
+            self.n_post
+        );
+        crate::config::budget::check_protocol(n_variants * n_values, grid, self.n_pre, self.n_post, &drivers)?;
+        Ok(())
     }
 
     fn from_value(doc: toml::Value) -> Result<Self, ConfigError> {
