@@ -241,3 +241,61 @@ fn a_protocol_beyond_the_machine_is_refused_up_front_with_the_estimate() {
     assert!(e.contains("10000 sweep value(s) × 1000001 record points"), "names what drives it: {e}");
     assert!(!out.exists() && !dir.join("window.h5.tmp").exists());
 }
+
+#[test]
+fn saturating_values_spaced_axis_keys_and_unclear_inputs_are_refused_naming_the_cause() {
+    let dir = scratch("fault_refusals");
+    let out = dir.join("x.h5");
+    let spiking = format!("{}/models/spiking.toml", env!("CARGO_MANIFEST_DIR"));
+    let big = dir.join("big.toml");
+    let text = std::fs::read_to_string(rate_model()).unwrap();
+    std::fs::write(&big, format!("{text}\n# {}\n", "x".repeat(2 << 20))).unwrap();
+    for (args, needle) in [
+        (vec!["run", &rate_model(), "--set", "task.arena_cm=1e300"], "task.arena_cm / task.step_cm = 1e300 / 5"),
+        (vec!["run", &rate_model(), "--set", "task.step_cm=1e-300"], "task.arena_cm / task.step_cm = 80 / 1e-300"),
+        (vec!["run", &rate_model(), "--set", "learning.eta=1e400"], "the value 1e400 overflows a 64-bit float"),
+        (vec!["run", &rate_model(), "--record-spikes", "1"], "is a rate model, which has no spikes"),
+        (vec!["run", &spiking, "--trials", "3", "--record-spikes", "99999"], "trial 99999 is out of range"),
+        (vec!["run", s(&big)], "too large for a model, experiment or protocol file"),
+        (vec!["bench", "--scale", "0.001"], "--scale 0.001 is out of range"),
+        (vec!["bench", "--seconds", "1e-300"], "--seconds 0.000"),
+    ] {
+        let mut cmd = spikenav();
+        cmd.args(&args);
+        if args[0] == "run" {
+            cmd.args(["--out", s(&out)]);
+        }
+        let o = prompt(cmd);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(needle), "{args:?}: `{needle}` not in {}", stderr(&o));
+        assert!(!out.exists());
+    }
+    // An --out that is a folder or ends in `/`: refused before the run.
+    for bad in [s(&dir).to_string(), format!("{}/", dir.display())] {
+        let o = prompt({
+            let mut c = spikenav();
+            c.args(["run", &rate_model(), "--out", &bad]);
+            c
+        });
+        assert_eq!(o.status.code(), Some(2));
+        assert!(stderr(&o).contains(&format!("--out {bad}")), "{}", stderr(&o));
+    }
+    // " learning.eta" and "learning.eta" are one key.
+    let exp = dir.join("ax.toml");
+    std::fs::write(
+        &exp,
+        format!(
+            "name = \"ax\"\nmodels = [\"{}\"]\nseed = 1\nseeds = 1\ntrials = 1\n[[axis]]\nkey = \" learning.eta\"\n\
+             values = [0.01]\n[[axis]]\nkey = \"learning.eta\"\nvalues = [0.02]\n",
+            rate_model()
+        ),
+    )
+    .unwrap();
+    let o = prompt({
+        let mut c = spikenav();
+        c.args(["experiment", s(&exp), "--out", s(&dir.join("ax"))]);
+        c
+    });
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("axis.key = learning.eta is out of range: allowed each key on one axis only"));
+}

@@ -98,9 +98,29 @@ pub fn apply_record_synapses(cfg: &mut ModelConfig, spec: &str, trials: Option<&
 }
 
 pub fn run(a: RunArgs) -> Result<()> {
+    crate::record::lock::check_output_path(&a.out, "--out")?;
     let mut cfg = ModelConfig::load(&a.model, &a.set)?;
     if let Some(spec) = &a.record_spikes {
+        anyhow::ensure!(
+            cfg.spiking.is_some(),
+            "--record-spikes {spec}: {} is a {} model, which has no spikes",
+            a.model.display(),
+            cfg.kind_name()
+        );
         apply_record_spikes(&mut cfg, spec)?;
+        if let Some(&k) = cfg.recording.spike_trials.iter().find(|&&k| k > a.trials) {
+            anyhow::bail!("--record-spikes {spec}: trial {k} is out of range: allowed 1..={} (--trials)", a.trials);
+        }
+    }
+    let beyond: Vec<String> =
+        cfg.recording.map_trials.iter().filter(|&&k| k > a.trials).map(|k| k.to_string()).collect();
+    if !beyond.is_empty() {
+        eprintln!(
+            "note: recording.map_trials {} of {} are beyond --trials {}: those maps are not stored",
+            beyond.join(", "),
+            a.model.display(),
+            a.trials
+        );
     }
     if let Some(spec) = &a.record_synapses {
         apply_record_synapses(&mut cfg, spec, a.synapse_trials.as_deref())?;

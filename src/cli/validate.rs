@@ -48,6 +48,9 @@ fn preflight(cfg: &ModelConfig, trials: usize) -> Result<()> {
 
 /// Returns whether every figure passed.
 pub fn run(a: ValidateArgs) -> Result<bool> {
+    if let Some(out) = &a.out {
+        crate::record::lock::check_output_path(out, "--out")?;
+    }
     let cfg = ModelConfig::load(&a.model, &a.set)?;
     anyhow::ensure!(
         cfg.model.kind == ModelKind::Spiking,

@@ -1,6 +1,6 @@
 //! What a run will cost, estimated before anything is allocated or simulated: memory (cells,
 //! synapses with their weights and tags or traces, the per-step tables the run file buffers,
-//! navigation maps) and simulated work (action steps, integration steps). A run whose worst
+//! navigation maps, synapse monitors) and simulated work (action steps, integration steps). A run whose worst
 //! case (every trial censored at `task.max_steps`) needs more memory than the machine has
 //! available, or more work than the ceilings below, is refused with the estimate and the
 //! parameters that drive it — instead of an allocation abort, a panic on overflow, or a run
@@ -24,6 +24,10 @@ pub const BYTES_PER_AC_PAIR: f64 = 16.0;
 pub const BYTES_PER_STEP: f64 = 288.0;
 /// Bytes per navigation-map point (x, y, angle), per stored map.
 pub const BYTES_PER_MAP_POINT: f64 = 24.0;
+/// Bytes per synapse-monitor sample besides its values: time, boundary code, trial, step.
+pub const BYTES_PER_MONITOR_SAMPLE: f64 = 32.0;
+/// Samples per monitored action step: the three phase boundaries.
+pub const MONITOR_SAMPLES_PER_STEP: f64 = 3.0;
 /// Fixed cost of a process: code, HDF5, spike batches (64 k spikes × 2 populations).
 pub const BYTES_FIXED: f64 = 32.0 * 1024.0 * 1024.0;
 /// Memory assumed when `/proc/meminfo` cannot be read.
@@ -71,6 +75,16 @@ pub fn estimate(cfg: &ModelConfig, trials: usize, shadow: bool) -> Estimate {
         + max_steps * BYTES_PER_STEP
         + maps * map_points * BYTES_PER_MAP_POINT * if shadow { 2.0 } else { 1.0 }
         + (n_pc + n_ac) * 64.0;
+    if let Some(m) = &cfg.recording.synapses {
+        // Every monitored trial censored: 3 samples per step of tag and weight per pair (and
+        // the tag field's N_PC values), held by the recorder and copied once more while the run
+        // file writes them.
+        let trials_monitored =
+            if m.trials.is_empty() { trials as f64 } else { m.trials.iter().filter(|&&k| k <= trials).count() as f64 };
+        let pairs = (m.pairs.len() + m.strongest) as f64;
+        let per_sample = BYTES_PER_MONITOR_SAMPLE + 16.0 * pairs + if m.tag_field { 8.0 * n_pc } else { 0.0 };
+        bytes += 2.0 * trials_monitored * cfg.task.max_steps as f64 * MONITOR_SAMPLES_PER_STEP * per_sample;
+    }
     let action_steps = max_steps + maps * map_points;
     let mut dt_steps = 0.0;
     if let Some(s) = &cfg.spiking {
@@ -192,6 +206,16 @@ pub fn check_against(
         cfg.navigation_map.n_per_side,
         cfg.recording.map_trials.iter().filter(|&&k| k <= trials).count() + 1
     );
+    let steps = match &cfg.recording.synapses {
+        Some(m) => format!(
+            "{steps}; synapse monitors ({} pairs + strongest:{}{}, {} trials)",
+            m.pairs.len(),
+            m.strongest,
+            if m.tag_field { " + field" } else { "" },
+            if m.trials.is_empty() { "all".to_string() } else { format!("{:?}", m.trials) }
+        ),
+        None => steps,
+    };
     let total = e.bytes * concurrent.max(1) as f64;
     if total > memory_bytes {
         let jobs = if concurrent > 1 { format!(" × {concurrent} runs at once (--jobs)") } else { String::new() };
@@ -259,7 +283,7 @@ mod tests {
         for (file, set, trials, needles) in [
             ("rate.toml", "action_cells.n_ac=1000000000", 1, &["memory", "action_cells.n_ac = 1000000000"][..]),
             ("rate.toml", "place_cells.n_per_side=1000000000000", 1, &["memory", "place_cells.n_per_side"][..]),
-            ("rate.toml", "task.max_steps=1000000000000", 1, &["memory", "task.max_steps"][..]),
+            ("rate.toml", "task.max_steps=4000000000", 1, &["memory", "task.max_steps"][..]),
             ("rate.toml", "navigation_map.n_per_side=100000000", 1, &["memory", "navigation_map.n_per_side"][..]),
             (
                 "rate.toml",
@@ -276,6 +300,22 @@ mod tests {
                 assert!(e.contains(n), "{set}: `{n}` not in {e}");
             }
         }
+    }
+
+    #[test]
+    fn synapse_monitors_count_in_the_memory() {
+        let mut cfg = model("spiking.toml", &[]);
+        let without = estimate(&cfg, 50, false).bytes;
+        let m =
+            crate::config::synapses::SynapseMonitorConfig { strongest: 28800, tag_field: true, ..Default::default() };
+        cfg.recording.synapses = Some(m);
+        let with = estimate(&cfg, 50, false).bytes;
+        // 50 trials × max_steps × 3 boundaries × (tag + weight of 28800 pairs + 400 field values).
+        let per_sample = BYTES_PER_MONITOR_SAMPLE + 16.0 * 28800.0 + 8.0 * 400.0;
+        let expected = 2.0 * 50.0 * cfg.task.max_steps as f64 * 3.0 * per_sample;
+        assert!(((with - without) / expected - 1.0).abs() < 1e-12, "{with} - {without} vs {expected}");
+        let e = check_against(&cfg, 50, false, 1, 16.0 * 1024.0 * 1024.0 * 1024.0).unwrap_err().to_string();
+        assert!(e.contains("synapse monitors (0 pairs + strongest:28800 + field, all trials)"), "{e}");
     }
 
     #[test]

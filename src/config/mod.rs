@@ -12,6 +12,30 @@ pub mod spiking;
 pub mod synapses;
 
 pub use error::{check, check_allowing_inf, fmt_num, reject_non_finite, ConfigError, INFINITE_ALLOWED};
+
+/// Largest model, experiment or protocol file read (bytes): the shipped ones are under 20 KiB,
+/// a resolved `experiment.toml` embeds its model texts; a larger file is refused before it is
+/// parsed (a 100 MB array would take gigabytes and minutes to parse before any range check).
+pub const MAX_INPUT_BYTES: u64 = 1 << 20;
+
+/// The text of an input file: a regular file (a FIFO would block) of at most
+/// [`MAX_INPUT_BYTES`], refused with its name, size and the limit otherwise.
+pub fn read_input(path: &std::path::Path) -> Result<String, ConfigError> {
+    let io = |e: std::io::Error| ConfigError::Io(format!("{}: {e}", path.display()));
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if !meta.is_file() {
+        return Err(ConfigError::Io(format!("{}: not a regular file (a folder, a FIFO or a device)", path.display())));
+    }
+    if meta.len() > MAX_INPUT_BYTES {
+        return Err(ConfigError::Io(format!(
+            "{}: {} bytes is too large for a model, experiment or protocol file: allowed ≤ {MAX_INPUT_BYTES} bytes \
+             (1 MiB)",
+            path.display(),
+            meta.len()
+        )));
+    }
+    std::fs::read_to_string(path).map_err(io)
+}
 pub use overrides::apply_override;
 pub use spiking::SpikingConfig;
 pub use synapses::SynapseMonitorConfig;
@@ -205,7 +229,7 @@ impl ModelConfig {
 
     /// Read a model file and apply overrides.
     pub fn load(path: &Path, overrides: &[String]) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Io(format!("{}: {e}", path.display())))?;
+        let text = read_input(path)?;
         Self::from_toml_str(&text, overrides).map_err(|e| e.in_file(path))
     }
 
@@ -246,6 +270,24 @@ impl ModelConfig {
             "inside the arena [0, arena_cm]",
         )?;
         check("task.step_cm", t.step_cm, t.step_cm > 0.0 && t.step_cm < t.arena_cm, "in (0, arena_cm)")?;
+        // Latencies and step counts are stored as 32-bit counts (`/trials/*`): the longest
+        // straight path, the arena's diagonal in steps, must be one.
+        let diagonal_steps = t.arena_cm * std::f64::consts::SQRT_2 / t.step_cm;
+        if diagonal_steps > u32::MAX as f64 {
+            return Err(ConfigError::out_of_range(
+                "task.arena_cm / task.step_cm",
+                &format!(
+                    "{} / {} ({diagonal_steps:.3e} steps across the diagonal)",
+                    fmt_num(t.arena_cm),
+                    fmt_num(t.step_cm)
+                ),
+                &format!(
+                    "at most {} steps across the arena's diagonal (the optimal latency is a 32-bit count): a smaller \
+                     task.arena_cm or a larger task.step_cm",
+                    u32::MAX
+                ),
+            ));
+        }
         check("task.reward_goal", t.reward_goal, t.reward_goal.is_finite(), "a finite number")?;
         check(
             "task.reward_wall",
@@ -253,7 +295,12 @@ impl ModelConfig {
             t.reward_wall.is_finite() && t.reward_wall <= 0.0,
             "≤ 0 (a punishment)",
         )?;
-        check("task.max_steps", t.max_steps as f64, t.max_steps >= 1, "≥ 1")?;
+        check(
+            "task.max_steps",
+            t.max_steps as f64,
+            t.max_steps >= 1 && t.max_steps <= u32::MAX as usize,
+            &format!("in [1, {}] (latencies are 32-bit counts)", u32::MAX),
+        )?;
         let p = &self.place_cells;
         check("place_cells.n_per_side", p.n_per_side as f64, p.n_per_side >= 1, "≥ 1")?;
         check("place_cells.spacing_cm", p.spacing_cm, p.spacing_cm > 0.0, "> 0")?;

@@ -9,7 +9,7 @@ pub fn apply_override(doc: &mut toml::Value, assignment: &str) -> Result<(), Con
         .split_once('=')
         .ok_or_else(|| ConfigError::Override(assignment.into(), "expected key.path=value".into()))?;
     let path = path.trim();
-    let value = parse_value(raw.trim());
+    let value = parse_value(raw.trim()).map_err(|e| ConfigError::Override(path.trim().into(), e))?;
     let keys: Vec<&str> = path.split('.').collect();
     let mut node = doc;
     for (i, key) in keys.iter().enumerate() {
@@ -32,11 +32,18 @@ pub fn apply_override(doc: &mut toml::Value, assignment: &str) -> Result<(), Con
     Err(ConfigError::Override(path.into(), "empty key".into()))
 }
 
-fn parse_value(raw: &str) -> toml::Value {
-    toml::from_str::<toml::Table>(&format!("v = {raw}"))
-        .ok()
-        .and_then(|mut t| t.remove("v"))
-        .unwrap_or_else(|| toml::Value::String(raw.to_string()))
+/// A TOML value, or a bare word as a string; a number too large for a 64-bit float
+/// (`1e400`, which TOML refuses) is an error saying so rather than a string.
+fn parse_value(raw: &str) -> Result<toml::Value, String> {
+    if let Some(v) = toml::from_str::<toml::Table>(&format!("v = {raw}")).ok().and_then(|mut t| t.remove("v")) {
+        return Ok(v);
+    }
+    match raw.parse::<f64>() {
+        Ok(x) if !x.is_finite() => {
+            Err(format!("the value {raw} overflows a 64-bit float: allowed finite numbers, |x| ≤ {:e}", f64::MAX))
+        }
+        _ => Ok(toml::Value::String(raw.to_string())),
+    }
 }
 
 /// An integer given for a float field (`--set learning.eta=1`) is taken as that float.

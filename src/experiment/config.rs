@@ -215,6 +215,13 @@ impl Axis {
                         "> 0 (with scale = \"log\", both ends)",
                     )?;
                 }
+                if scale == Scale::Linear && !(to - from).is_finite() {
+                    return Err(ConfigError::out_of_range(
+                        &format!("{field}.to − {field}.from"),
+                        &format!("{} − {}", crate::config::fmt_num(to), crate::config::fmt_num(from)),
+                        &format!("a finite width (|to − from| ≤ {:e}); the points between would overflow", f64::MAX),
+                    ));
+                }
                 let last = (steps - 1) as f64;
                 Ok((0..steps)
                     .map(|i| {
@@ -287,6 +294,17 @@ pub struct Experiment {
     pub models: Vec<ModelEntry>,
 }
 
+/// An axis key as the dotted path it names: each part trimmed (and unquoted), so
+/// `" learning.eta"`, `"learning . eta"` and `learning.eta` are one key (the duplicate check
+/// and the summary see the same name); an empty part is an error.
+fn normalise_key(key: &str) -> Result<String, String> {
+    let parts: Vec<&str> = key.split('.').map(|p| p.trim().trim_matches('"').trim()).collect();
+    if parts.iter().any(|p| p.is_empty()) {
+        return Err(format!("{key:?} is not a dotted key path such as \"learning.eta\""));
+    }
+    Ok(parts.join("."))
+}
+
 /// Flatten a (possibly nested) table of overrides into `key.path=value` assignments.
 pub fn flatten_overrides(table: &toml::Table) -> Vec<String> {
     fn walk(prefix: &str, t: &toml::Table, out: &mut Vec<String>) {
@@ -307,7 +325,7 @@ impl Experiment {
     /// Read an experiment file, resolve and embed its models, apply `--seeds` / `--trials`.
     /// `only` keeps just the named models (all when empty), before their files are read.
     pub fn load(path: &Path, cli: &CliOverrides) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Io(format!("{}: {e}", path.display())))?;
+        let text = crate::config::read_input(path)?;
         let mut file = parse_experiment(&text).map_err(|e| e.in_file(path))?;
         if file.name.is_empty() {
             file.name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
@@ -338,6 +356,9 @@ impl Experiment {
 
     /// Resolve model entries (reading model files relative to `root`) and validate.
     pub fn resolve(mut file: ExperimentFile, root: &Path) -> Result<Self, ConfigError> {
+        for (i, a) in file.axis.iter_mut().enumerate() {
+            a.key = normalise_key(&a.key).map_err(|e| ConfigError::Parse(format!("axis[{i}].key: {e}")))?;
+        }
         let mut models = Vec::with_capacity(file.models.len());
         for (i, v) in file.models.iter().enumerate() {
             let field = format!("models[{i}]");
@@ -363,8 +384,8 @@ impl Experiment {
             match (&entry.path, &entry.text) {
                 (Some(p), None) => {
                     let full = root.join(p);
-                    let text = std::fs::read_to_string(&full)
-                        .map_err(|e| ConfigError::Io(format!("{field} = {p:?}: reading {}: {e}", full.display())))?;
+                    let text = crate::config::read_input(&full)
+                        .map_err(|e| ConfigError::Io(format!("{field} = {p:?}: reading {e}")))?;
                     if entry.name.is_empty() {
                         entry.name =
                             Path::new(p).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();

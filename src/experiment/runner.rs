@@ -75,7 +75,7 @@ pub fn stored_experiment(dir: &Path) -> Result<Option<Experiment>> {
     if !path.exists() {
         return Ok(None);
     }
-    let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let text = crate::config::read_input(&path).map_err(|e| anyhow!("reading {e}"))?;
     Ok(Some(Experiment::from_resolved_str(&text).map_err(|e| e.in_file(&path))?))
 }
 

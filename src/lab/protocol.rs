@@ -232,7 +232,7 @@ impl Protocol {
     }
 
     pub fn load(path: &Path, overrides: &[String]) -> Result<(Self, toml::Value), ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Io(format!("{}: {e}", path.display())))?;
+        let text = crate::config::read_input(path)?;
         Self::from_toml_str(&text, overrides).map_err(|e| e.in_file(path))
     }
 
