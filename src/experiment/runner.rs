@@ -6,8 +6,8 @@
 //!   experiment, or it stops instead of mixing results;
 //! - `DIR/runs/<model>_p<point>_s<replicate>.h5`: one run file per run, written as `*.h5.tmp`
 //!   and renamed when complete ([`RunFile`]): a file with the final name is always a finished
-//!   run, whenever the process was killed. Left-over `*.h5.tmp` files are overwritten when
-//!   their run is redone;
+//!   run, whenever the process was killed. A left-over `*.h5.tmp` is removed and created anew
+//!   by the writer that holds the run's lock when the run is redone ([`crate::record::lock`]);
 //! - `DIR/summary.h5`: written only by a command that covers the whole plan, and by `merge`.
 //!
 //! Without `--resume` a non-empty `DIR` is an error, except for shards (SLURM array tasks
