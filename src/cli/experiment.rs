@@ -3,7 +3,7 @@
 
 use crate::experiment::config::CliOverrides;
 use crate::experiment::merge::{collect, merge, selection_table};
-use crate::experiment::runner::check_budget;
+use crate::experiment::runner::{check_budget, pool_size};
 use crate::experiment::tune::{Stage, REPORT_DIR, SELECTION_DIR};
 use crate::experiment::{run_plan_locked, DirLock, Experiment, Plan, RunOptions, Shard};
 use anyhow::Result;
@@ -20,7 +20,8 @@ pub struct ExperimentArgs {
     /// Output folder: run files in DIR/runs, DIR/experiment.toml, DIR/summary.h5.
     #[arg(long)]
     pub out: PathBuf,
-    /// Runs in parallel (default: $SLURM_CPUS_PER_TASK, else the number of CPUs).
+    /// Runs in parallel (default: $SLURM_CPUS_PER_TASK, else the number of CPUs); capped at the
+    /// runs of the slice and at the CPUs this process may use.
     #[arg(long, allow_negative_numbers = true, value_parser = super::args::count)]
     pub jobs: Option<usize>,
     /// Run only slice I of N (0-based, round robin over the plan). Default: from
@@ -41,11 +42,15 @@ pub struct ExperimentArgs {
     pub models: Vec<String>,
 }
 
-fn default_jobs() -> usize {
-    std::env::var(SLURM_CPUS_PER_TASK)
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+/// `$SLURM_CPUS_PER_TASK` when set (an error naming the variable when it is not a count ≥ 1),
+/// else the CPUs.
+fn default_jobs() -> Result<usize> {
+    match std::env::var(SLURM_CPUS_PER_TASK) {
+        Ok(s) => super::args::count(&s).map_err(|e| {
+            anyhow::anyhow!("{SLURM_CPUS_PER_TASK}={s} (the default of --jobs): {e}; unset it or pass --jobs N")
+        }),
+        Err(_) => Ok(std::thread::available_parallelism().map_or(1, |n| n.get())),
+    }
 }
 
 pub fn run(a: ExperimentArgs) -> Result<()> {
@@ -55,14 +60,17 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
         Some(s) => Shard::parse(s)?,
         None => Shard::from_env(|k| std::env::var(k).ok())?.unwrap_or(Shard::ALL),
     };
-    let jobs = a.jobs.unwrap_or_else(default_jobs);
-    anyhow::ensure!(jobs >= 1, "--jobs {jobs} is out of range: allowed ≥ 1");
-    let opts = RunOptions { dir: a.out.clone(), jobs, shard, resume: a.resume, progress: true };
+    // The pool asked for; each stage caps it at its slice and the CPUs (`pool_size`).
+    let requested = match a.jobs {
+        Some(j) => j,
+        None => default_jobs()?,
+    };
+    let opts = RunOptions { dir: a.out.clone(), jobs: requested, shard, resume: a.resume, progress: true };
     if exp.file.tune.as_ref().is_some_and(|t| t.stage.is_none()) {
-        return run_tuned(&exp, &opts);
+        return run_tuned(&exp, &opts, &a.experiment);
     }
     let plan = Plan::new(exp)?;
-    run_stage(&plan, &opts)?;
+    run_stage(&plan, &opts, &a.experiment)?;
     if shard.is_whole_plan() {
         let summary = merge(&plan, &a.out)?;
         print!("{}", summary.table());
@@ -74,11 +82,12 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
 }
 
 /// Run the slice of one plan into `opts.dir` and say what was done.
-fn run_stage(plan: &Plan, opts: &RunOptions) -> Result<()> {
+fn run_stage(plan: &Plan, opts: &RunOptions, file: &std::path::Path) -> Result<()> {
     // Refuse an over-large run before the output folder is created; then lock the folder for
     // the runs and the summary.
     let slice: Vec<_> = plan.shard(opts.shard).collect();
-    check_budget(plan, &slice, opts.jobs.min(slice.len().max(1)))?;
+    let opts = &RunOptions { jobs: pool_size(opts.jobs, slice.len()), ..opts.clone() };
+    check_budget(plan, &slice, opts.jobs).map_err(|e| e.context(format!("experiment {}", file.display())))?;
     let lock = DirLock::acquire(&opts.dir, opts.shard)?;
     let report = run_plan_locked(plan, opts, &lock)?;
     println!(
@@ -100,10 +109,10 @@ fn run_stage(plan: &Plan, opts: &RunOptions) -> Result<()> {
 /// then, once every selection run is there, the report stage with the chosen factors into
 /// DIR/report. A shard runs its slice of the selection; run the same shard command again
 /// (with --resume) after every shard's selection is done, and it runs its slice of the report.
-fn run_tuned(exp: &Experiment, opts: &RunOptions) -> Result<()> {
+fn run_tuned(exp: &Experiment, opts: &RunOptions, file: &std::path::Path) -> Result<()> {
     let sel_opts = RunOptions { dir: opts.dir.join(SELECTION_DIR), ..opts.clone() };
     let sel_plan = Plan::new(exp.stage(Stage::Selection, vec![]))?;
-    run_stage(&sel_plan, &sel_opts)?;
+    run_stage(&sel_plan, &sel_opts, file)?;
     let (_, missing) = collect(&sel_plan, &sel_opts.dir);
     if !missing.is_empty() {
         println!(
@@ -122,7 +131,7 @@ fn run_tuned(exp: &Experiment, opts: &RunOptions) -> Result<()> {
         .collect();
     print!("{}", table.text(&labels));
     let rep_opts = RunOptions { dir: opts.dir.join(REPORT_DIR), resume: opts.resume, ..opts.clone() };
-    run_stage(&rep_plan, &rep_opts)?;
+    run_stage(&rep_plan, &rep_opts, file)?;
     if opts.shard.is_whole_plan() {
         let summary = merge(&rep_plan, &rep_opts.dir)?;
         print!("{}", summary.table());
