@@ -5,7 +5,11 @@
 //! of either model; `rate` and `spiking` implement [`task::Agent`] and report typed records to a
 //! [`task::Recorder`]; `record` stores them in HDF5; `experiment` and `validate` reach the
 //! models only through config, the trait and the recorder.
+//!
+//! Front ends (the command line, the Python package, your programs) enter through [`api`]:
+//! load a model, run an agent, an experiment, a protocol, validate — typed results in memory.
 
+pub mod api;
 pub mod bench;
 pub mod cells;
 pub mod cli;

@@ -9,7 +9,7 @@ use crate::rng::RunId;
 use crate::shadow::ShadowAgent;
 use crate::spiking::build::SpikingParts;
 use crate::spiking::SpikingAgent;
-use crate::task::{run_trials, Agent, Recorder, TrialSummary};
+use crate::task::{run_trials_until, Agent, Recorder, TrialSummary};
 
 /// What to build from a model: the agent alone, or (spiking models only) the agent with the
 /// rate model running alongside on its experience ([`ShadowAgent`], SPEC §4).
@@ -83,7 +83,21 @@ pub fn run_agent(
     rec: &mut dyn Recorder,
     progress: impl FnMut(usize),
 ) -> anyhow::Result<TrialSummary> {
-    run_trials(cfg, run, n_trials, agent, rec, progress).into_result()
+    run_agent_until(agent, cfg, run, n_trials, rec, progress, || false)
+}
+
+/// [`run_agent`] that asks `stop` before every step whether to give up; a stopped run is the
+/// error [`crate::task::Stopped`].
+pub fn run_agent_until(
+    agent: &mut dyn Agent,
+    cfg: &ModelConfig,
+    run: RunId,
+    n_trials: usize,
+    rec: &mut dyn Recorder,
+    progress: impl FnMut(usize),
+    stop: impl FnMut() -> bool,
+) -> anyhow::Result<TrialSummary> {
+    run_trials_until(cfg, run, n_trials, agent, rec, progress, stop).into_result()
 }
 
 /// Build the agent of `cfg` and run it for `n_trials` trials, reporting to `rec`.

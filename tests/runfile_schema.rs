@@ -41,7 +41,8 @@ fn round_trip(name: &str, cfg: &ModelConfig, shadow: bool) -> MemoryRecorder {
 #[test]
 fn a_spiking_shadow_run_reads_back_as_it_was_reported() {
     let mut cfg = common::spiking_model(&["recording.map_trials=[1, 2]"]);
-    spikenav::cli::run::apply_record_synapses(&mut cfg, "strongest:3,field", None).unwrap();
+    let monitors = spikenav::api::run::parse_synapse_monitors(None, "strongest:3,field", None).unwrap();
+    cfg.recording.synapses = Some(monitors);
     let back = round_trip("schema-spiking-shadow", &cfg, true);
     // Every record type is there (a reader that skipped one would pass the comparison above
     // only if the writer skipped it too).

@@ -1,12 +1,12 @@
 //! `spikenav experiment EXP.toml --out DIR`: run (a shard of) an experiment, then, when the
 //! whole plan was covered, write `DIR/summary.h5` and print the table.
 
-use crate::experiment::config::CliOverrides;
-use crate::experiment::merge::merge;
-use crate::experiment::runner::check_budget;
-use crate::experiment::{run_plan_locked, DirLock, Experiment, Plan, RunOptions, Shard};
+use crate::api::{self, Control, ExperimentOptions, ExperimentOutcome, ExperimentProgress};
+use crate::experiment::Shard;
 use anyhow::Result;
 use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
 use std::path::PathBuf;
 
 /// SLURM's CPUs per task, the default pool size inside a job.
@@ -48,22 +48,30 @@ fn default_jobs() -> usize {
 }
 
 pub fn run(a: ExperimentArgs) -> Result<()> {
-    let cli = CliOverrides { seeds: a.seeds, trials: a.trials, models: a.models.clone() };
-    let exp = Experiment::load(&a.experiment, &cli)?;
     let shard = match &a.shard {
         Some(s) => Shard::parse(s)?,
         None => Shard::from_env(|k| std::env::var(k).ok())?.unwrap_or(Shard::ALL),
     };
-    let plan = Plan::new(exp)?;
     let jobs = a.jobs.unwrap_or_else(default_jobs);
-    anyhow::ensure!(jobs >= 1, "--jobs {jobs} is out of range: allowed ≥ 1");
-    let opts = RunOptions { dir: a.out.clone(), jobs, shard, resume: a.resume, progress: true };
-    // Refuse an over-large run before the output folder is created; then lock the folder for
-    // the runs and the summary.
-    let slice: Vec<_> = plan.shard(shard).collect();
-    check_budget(&plan, &slice, jobs.min(slice.len().max(1)))?;
-    let lock = DirLock::acquire(&opts.dir, shard)?;
-    let report = run_plan_locked(&plan, &opts, &lock)?;
+    let opts = ExperimentOptions {
+        out: a.out.clone(),
+        jobs,
+        shard,
+        resume: a.resume,
+        seeds: a.seeds,
+        trials: a.trials,
+        models: a.models.clone(),
+    };
+    let bar = progress_bar();
+    let progress = |p: ExperimentProgress| {
+        bar.set_length(p.trials as u64);
+        bar.set_position(p.trials_done as u64);
+        bar.set_message(format!("{}/{} runs", p.runs_done, p.runs));
+        Control::Continue
+    };
+    let outcome = api::experiment(&a.experiment, &opts, progress);
+    bar.finish_and_clear();
+    let ExperimentOutcome { plan, report, summary } = outcome?;
     println!(
         "{}: shard {}/{}: {} runs in the slice, {} already finished, {} run in {:.1} s with {} jobs",
         plan.experiment.file.name,
@@ -73,14 +81,26 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
         report.skipped,
         report.ran,
         report.wall_s,
-        opts.jobs
+        jobs
     );
-    if shard.is_whole_plan() {
-        let summary = merge(&plan, &a.out)?;
-        print!("{}", summary.table());
-        println!("wrote {}", a.out.join(crate::experiment::summary::SUMMARY_FILE).display());
-    } else {
-        println!("when every shard is done: spikenav merge {}", a.out.display());
+    match summary {
+        Some(s) => {
+            print!("{}", s.table);
+            println!("wrote {}", s.path.display());
+        }
+        None => println!("when every shard is done: spikenav merge {}", a.out.display()),
     }
     Ok(())
+}
+
+/// The experiment's progress bar (hidden when stderr is not a terminal).
+fn progress_bar() -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(0);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} trials, {msg} [{elapsed} < {eta}]").expect("valid template"),
+    );
+    bar
 }

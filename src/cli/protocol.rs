@@ -1,7 +1,7 @@
 //! `spikenav protocol PROTOCOL.toml [--out FILE.h5] [--set key=value]…`: the trace lab
 //! ([`crate::lab`]) — one or a few synapses, the network's plasticity code, a protocol file.
 
-use crate::lab::{self, Protocol};
+use crate::api;
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
@@ -19,8 +19,8 @@ pub struct ProtocolArgs {
 }
 
 pub fn run(a: ProtocolArgs) -> Result<()> {
-    let (p, doc) = Protocol::load(&a.protocol, &a.set)?;
-    let results = lab::run_all(&p)?;
+    let result = api::protocol(&a.protocol, &a.set)?;
+    let (p, results) = (&result.protocol, &result.variants);
     let key = p.sweep.as_ref().map(|s| s.key.as_str());
     let values: Vec<Option<f64>> = match &p.sweep {
         Some(s) => s.values.iter().map(|&x| Some(x)).collect(),
@@ -34,7 +34,7 @@ pub fn run(a: ProtocolArgs) -> Result<()> {
         values.len()
     );
     let mut head = format!("{:>16}", key.unwrap_or("run"));
-    for v in &results {
+    for v in results {
         head += &format!(" {:>14} {:>8}", format!("Δw {}", v.name), "rel");
     }
     println!("{head}");
@@ -43,7 +43,7 @@ pub fn run(a: ProtocolArgs) -> Result<()> {
             Some(x) => format!("{x:>16}"),
             None => format!("{:>16}", "-"),
         };
-        for v in &results {
+        for v in results {
             let dw = v.traces[k].delta_w[0];
             let max = v.traces.iter().map(|t| t.delta_w[0].abs()).fold(0.0, f64::max);
             line += &format!(" {dw:>14.6e} {:>8.4}", if max > 0.0 { dw / max } else { 0.0 });
@@ -52,14 +52,7 @@ pub fn run(a: ProtocolArgs) -> Result<()> {
     }
     println!("(Δw of synapse (0, 0); rel = Δw / max |Δw| over the sweep)");
     if let Some(out) = &a.out {
-        let text = toml::to_string(&doc)?;
-        lab::output::write(
-            out,
-            &p.name,
-            &text,
-            p.sweep.as_ref().map(|s| (s.key.as_str(), s.values.as_slice())),
-            &results,
-        )?;
+        result.save(out)?;
         println!("wrote {}", out.display());
     }
     Ok(())

@@ -1,9 +1,7 @@
 //! `spikenav run MODEL.toml`: one agent, one run file.
 
-use crate::config::{ModelConfig, ModelKind};
-use crate::record::RunFile;
-use crate::rng::RunId;
-use crate::simulation::{run_model, Shadow};
+use crate::api::run::parse_synapse_monitors;
+use crate::api::{self, Control, Model, Progress, RunOptions, SpikeTrials};
 use crate::task::Arena;
 use anyhow::Result;
 use clap::Args;
@@ -47,96 +45,42 @@ pub struct RunArgs {
     pub synapse_trials: Option<String>,
 }
 
-/// Apply `--record-spikes 1,10,50` / `all` to the model's recording section (model files may
-/// leave `recording.spike_*` out, so this is not a `--set` override, which needs the key).
-pub fn apply_record_spikes(cfg: &mut ModelConfig, spec: &str) -> Result<()> {
-    if spec.trim() == "all" {
-        cfg.recording.spike_all_trials = true;
-        return Ok(());
-    }
-    let trials: Vec<usize> = spec
-        .split(',')
-        .map(|s| s.trim().parse::<usize>())
-        .collect::<Result<_, _>>()
-        .map_err(|_| anyhow::anyhow!("--record-spikes {spec}: expected trial numbers like 1,10,50 or `all`"))?;
-    anyhow::ensure!(trials.iter().all(|&k| k >= 1), "--record-spikes {spec}: trials count from 1");
-    cfg.recording.spike_trials = trials;
-    Ok(())
-}
-
-/// Apply `--record-synapses SPEC` (and `--synapse-trials LIST|all`) to `[recording.synapses]`,
-/// then validate the model again (pair indices against the network's size).
-pub fn apply_record_synapses(cfg: &mut ModelConfig, spec: &str, trials: Option<&str>) -> Result<()> {
-    let bad = |item: &str| {
-        anyhow::anyhow!(
-            "--record-synapses {spec}: `{item}` is not I:J (action cell I, place cell J), strongest:K or field"
-        )
-    };
-    let mut m = cfg.recording.synapses.clone().unwrap_or_default();
-    for item in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-        match item.split_once(':') {
-            _ if item == "field" => m.tag_field = true,
-            Some(("strongest", k)) => m.strongest = k.trim().parse().map_err(|_| bad(item))?,
-            Some((i, j)) => {
-                m.pairs.push([i.trim().parse().map_err(|_| bad(item))?, j.trim().parse().map_err(|_| bad(item))?])
-            }
-            None => return Err(bad(item)),
-        }
-    }
-    match trials.map(str::trim) {
-        None | Some("all") => {}
-        Some(list) => {
-            m.trials =
-                list.split(',').map(|s| s.trim().parse::<usize>()).collect::<Result<_, _>>().map_err(|_| {
-                    anyhow::anyhow!("--synapse-trials {list}: expected trial numbers like 1,10 or `all`")
-                })?;
-        }
-    }
-    cfg.recording.synapses = Some(m);
-    cfg.validate()?;
-    Ok(())
-}
-
 pub fn run(a: RunArgs) -> Result<()> {
-    let mut cfg = ModelConfig::load(&a.model, &a.set)?;
-    if let Some(spec) = &a.record_spikes {
-        apply_record_spikes(&mut cfg, spec)?;
-    }
-    if let Some(spec) = &a.record_synapses {
-        apply_record_synapses(&mut cfg, spec, a.synapse_trials.as_deref())?;
-    }
-    anyhow::ensure!(a.trials >= 1, "--trials {} is out of range: allowed ≥ 1", a.trials);
-    anyhow::ensure!(
-        !(a.shadow && cfg.model.kind != ModelKind::Spiking),
-        "--shadow runs the rate model alongside a spiking model; {} is a {} model",
-        a.model.display(),
-        cfg.kind_name()
-    );
-    crate::config::budget::check(&cfg, a.trials, a.shadow, 1).map_err(|e| e.in_file(&a.model))?;
-    let mut file = RunFile::create(&a.out, &cfg, a.seed, a.run_index)?;
+    let model = Model::load(&a.model, &a.set)?;
+    let record_spikes = a.record_spikes.as_deref().map(SpikeTrials::parse).transpose()?;
+    let record_synapses = match &a.record_synapses {
+        Some(spec) => {
+            Some(parse_synapse_monitors(model.config().recording.synapses.as_ref(), spec, a.synapse_trials.as_deref())?)
+        }
+        None => None,
+    };
+    let opts = RunOptions {
+        seed: a.seed,
+        run_index: a.run_index,
+        trials: a.trials,
+        shadow: a.shadow,
+        record_spikes,
+        record_synapses,
+    };
     let bar = ProgressBar::new(a.trials as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} trial {pos}/{len} [{elapsed} < {eta}]").expect("valid template"),
     );
     let t0 = Instant::now();
-    let run_id = RunId::new(a.seed, a.run_index);
-    let progress = |k: usize| bar.set_position(k as u64);
-    let summary = run_model(&cfg, run_id, a.trials, Shadow::from_flag(a.shadow), &mut file, progress);
-    bar.finish_and_clear();
-    let summary = match summary {
-        Ok(s) => s,
-        Err(e) => {
-            let tmp = file.abandon();
-            return Err(e.context(format!(
-                "{}: no run file written; what was recorded is in {}",
-                a.out.display(),
-                tmp.display()
-            )));
+    // Asked before every step; the bar moves once per trial.
+    let shown = std::cell::Cell::new(0);
+    let progress = |p: Progress| {
+        if p.trials_done != shown.replace(p.trials_done) {
+            bar.set_position(p.trials_done as u64);
         }
+        Control::Continue
     };
+    let run = api::run_to_file(&model, &opts, &a.out, progress);
+    bar.finish_and_clear();
+    let (summary, path) = run?;
+    let cfg = model.config();
     let wall = t0.elapsed().as_secs_f64();
-    let path = file.finish()?;
-    println!("{} model, seed {}, {} trials in {:.2} s", cfg.kind_name(), a.seed, a.trials, wall);
+    println!("{} model, seed {}, {} trials in {:.2} s", model.kind(), a.seed, a.trials, wall);
     print!("{}", super::table::latency_table(&summary.trials));
     for (k, e) in &summary.map_errors_deg {
         println!("map error after trial {k}: {e:.1}°");

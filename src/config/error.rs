@@ -23,6 +23,40 @@ impl ConfigError {
         ConfigError::OutOfRange { field: field.into(), value: value.into(), allowed: allowed.into() }
     }
 
+    /// The error without the file it came from.
+    pub fn innermost(&self) -> &ConfigError {
+        match self {
+            ConfigError::InFile { inner, .. } => inner.innermost(),
+            e => e,
+        }
+    }
+
+    /// The field (dotted key) the error names, where it names one: the key of an out-of-range
+    /// value or of a `--set` override that could not be applied.
+    pub fn field(&self) -> Option<&str> {
+        match self.innermost() {
+            ConfigError::OutOfRange { field, .. } | ConfigError::Override(field, _) => Some(field),
+            _ => None,
+        }
+    }
+
+    /// The refused value, as the message shows it (out-of-range errors).
+    pub fn value(&self) -> Option<&str> {
+        match self.innermost() {
+            ConfigError::OutOfRange { value, .. } => Some(value),
+            _ => None,
+        }
+    }
+
+    /// What the field allows (out-of-range errors), or why an override failed.
+    pub fn allowed(&self) -> Option<&str> {
+        match self.innermost() {
+            ConfigError::OutOfRange { allowed, .. } => Some(allowed),
+            ConfigError::Override(_, why) => Some(why),
+            _ => None,
+        }
+    }
+
     /// Prefix the error with the file it came from.
     pub fn in_file(self, path: &Path) -> Self {
         ConfigError::InFile { file: path.display().to_string(), inner: Box::new(self) }

@@ -13,4 +13,6 @@ pub mod summary;
 
 pub use config::Experiment;
 pub use plan::{Plan, PlannedRun, Shard};
-pub use runner::{run_in_memory, run_plan, run_plan_locked, simulate, DirLock, MemoryRun, RunOptions, RunReport};
+pub use runner::{
+    run_in_memory, run_plan, run_plan_locked, simulate, DirLock, MemoryRun, PlanProgress, RunOptions, RunReport,
+};

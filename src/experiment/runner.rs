@@ -30,14 +30,13 @@ use super::config::Experiment;
 use super::plan::{Plan, PlannedRun, Shard, RUNS_DIR};
 use super::summary::read_run;
 use crate::record::RunFile;
-use crate::simulation::{build_agent, run_agent};
-use crate::task::TrialSummary;
+use crate::simulation::{build_agent, run_agent, run_agent_until};
 use crate::task::{Agent, MemoryRecorder, Recorder};
+use crate::task::{Control, TrialSummary};
 use anyhow::{anyhow, bail, Context, Result};
-use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
 /// File name of the stored resolved experiment inside `DIR`.
@@ -51,8 +50,19 @@ pub struct RunOptions {
     pub jobs: usize,
     pub shard: Shard,
     pub resume: bool,
-    /// Draw a progress bar (only on a terminal).
-    pub progress: bool,
+}
+
+/// Where a plan is, for a progress callback (called from the worker threads before every
+/// simulated step and after every trial: keep it cheap).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PlanProgress {
+    /// Trials simulated so far, over all runs of this call.
+    pub trials_done: usize,
+    /// Trials this call simulates (runs to do × trials per run).
+    pub trials: usize,
+    pub runs_done: usize,
+    /// Runs this call simulates (the slice less the runs `resume` skips).
+    pub runs: usize,
 }
 
 /// What a call of [`run_plan`] did.
@@ -207,17 +217,6 @@ pub fn is_finished(plan: &Plan, run: &PlannedRun, dir: &Path) -> bool {
     path.exists() && plan.config(run).is_ok_and(|cfg| read_run(&path, &cfg, run, plan.experiment.file.trials).is_ok())
 }
 
-fn progress_bar(total: u64, show: bool) -> ProgressBar {
-    if !show || !std::io::stderr().is_terminal() {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::new(total);
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} trials, {msg} [{elapsed} < {eta}]").expect("valid template"),
-    );
-    bar
-}
-
 /// Simulate one run of the plan into `rec`: its model at its point, built by
 /// [`crate::simulation::build_agent`] (with the shadow if the model entry asks), for the plan's
 /// trials. Returns the summary and the agent as the last trial left it; an error if the run
@@ -265,12 +264,22 @@ pub fn run_in_memory<T: Send>(
     })
 }
 
-/// Simulate one run and write its file (temporary name, renamed when complete).
-fn run_one(plan: &Plan, run: &PlannedRun, dir: &Path, bar: &ProgressBar) -> Result<()> {
+/// Simulate one run and write its file (temporary name, renamed when complete); `trial_done`
+/// after each trial, `stop` before each step.
+fn run_one(
+    plan: &Plan,
+    run: &PlannedRun,
+    dir: &Path,
+    trial_done: impl FnMut(usize),
+    stop: impl FnMut() -> bool,
+) -> Result<()> {
     let cfg = plan.config(run)?;
     let path = run.path(dir);
     let mut file = RunFile::create(&path, &cfg, run.run_id.seed, run.run_id.run_index)?;
-    if let Err(e) = simulate(plan, run, &mut file, |_| bar.inc(1)) {
+    let simulated = build_agent(&cfg, run.run_id, plan.shadow(run)).and_then(|mut agent| {
+        run_agent_until(agent.as_mut(), &cfg, run.run_id, plan.experiment.file.trials, &mut file, trial_done, stop)
+    });
+    if let Err(e) = simulated {
         let tmp = file.abandon();
         return Err(e.context(format!("run {} ({} left unfinished)", run.name, tmp.display())));
     }
@@ -279,36 +288,59 @@ fn run_one(plan: &Plan, run: &PlannedRun, dir: &Path, bar: &ProgressBar) -> Resu
 }
 
 /// Run the slice `opts.shard` of the plan into `opts.dir` (after [`prepare_dir`]), holding the
-/// folder's locks meanwhile.
-pub fn run_plan(plan: &Plan, opts: &RunOptions) -> Result<RunReport> {
+/// folder's locks meanwhile. `progress` may answer [`Control::Stop`]: the runs in flight stop
+/// before their next step (their files keep the temporary name) and the call returns
+/// [`crate::task::Stopped`].
+pub fn run_plan(
+    plan: &Plan,
+    opts: &RunOptions,
+    progress: &(dyn Fn(PlanProgress) -> Control + Sync),
+) -> Result<RunReport> {
     let slice: Vec<&PlannedRun> = plan.shard(opts.shard).collect();
     check_budget(plan, &slice, opts.jobs.max(1).min(slice.len().max(1)))?;
     let lock = DirLock::acquire(&opts.dir, opts.shard)?;
-    run_plan_locked(plan, opts, &lock)
+    run_plan_locked(plan, opts, &lock, progress)
 }
 
 /// [`run_plan`] for a caller that already holds the folder's locks (e.g. to merge afterwards
 /// without letting another command in between) and has called [`check_budget`].
-pub fn run_plan_locked(plan: &Plan, opts: &RunOptions, _lock: &DirLock) -> Result<RunReport> {
+pub fn run_plan_locked(
+    plan: &Plan,
+    opts: &RunOptions,
+    _lock: &DirLock,
+    progress: &(dyn Fn(PlanProgress) -> Control + Sync),
+) -> Result<RunReport> {
     let slice: Vec<&PlannedRun> = plan.shard(opts.shard).collect();
     prepare_dir(plan, opts)?;
     let t0 = Instant::now();
     let todo: Vec<&PlannedRun> =
         slice.iter().copied().filter(|r| !(opts.resume && is_finished(plan, r, &opts.dir))).collect();
-    let trials = plan.experiment.file.trials as u64;
-    let bar = progress_bar(todo.len() as u64 * trials, opts.progress);
-    let done = std::sync::atomic::AtomicUsize::new(0);
-    bar.set_message(format!("0/{} runs", todo.len()));
+    let (trials_done, runs_done, stopped) = (AtomicUsize::new(0), AtomicUsize::new(0), AtomicBool::new(false));
+    let now = || PlanProgress {
+        trials_done: trials_done.load(Ordering::Relaxed),
+        trials: todo.len() * plan.experiment.file.trials,
+        runs_done: runs_done.load(Ordering::Relaxed),
+        runs: todo.len(),
+    };
+    let ask = || {
+        if !stopped.load(Ordering::Relaxed) && progress(now()).is_stop() {
+            stopped.store(true, Ordering::Relaxed);
+        }
+        stopped.load(Ordering::Relaxed)
+    };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(opts.jobs.max(1)).build()?;
     pool.install(|| {
         todo.par_iter().try_for_each(|r| {
-            run_one(plan, r, &opts.dir, &bar)?;
-            let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-            bar.set_message(format!("{k}/{} runs", todo.len()));
+            let trial_done = |_| {
+                trials_done.fetch_add(1, Ordering::Relaxed);
+                ask();
+            };
+            run_one(plan, r, &opts.dir, trial_done, ask)?;
+            runs_done.fetch_add(1, Ordering::Relaxed);
+            ask();
             anyhow::Ok(())
         })
     })?;
-    bar.finish_and_clear();
     Ok(RunReport {
         slice: slice.len(),
         skipped: slice.len() - todo.len(),

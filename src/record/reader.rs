@@ -158,3 +158,19 @@ impl RunFileReader {
         Ok(m)
     }
 }
+
+impl RunFileReader {
+    /// The SONATA spikes of `population` (`/spikes/<population>/{timestamps, node_ids}`), or
+    /// `None` when the run recorded none (a rate model's file has no `/spikes/<population>`).
+    pub fn spikes(&self, population: crate::task::record::Population) -> Result<Option<(Vec<f64>, Vec<u64>)>> {
+        let group = format!("{}/{}", schema::SPIKES, schema::population(population));
+        if !has_path(&self.file, &group) {
+            return Ok(None);
+        }
+        let g = self.file.group(&group)?;
+        let times: Vec<f64> = g.dataset("timestamps")?.read_raw()?;
+        let ids: Vec<u64> = g.dataset("node_ids")?.read_raw()?;
+        ensure!(times.len() == ids.len(), "{}: /{group} timestamps and node_ids differ in length", self.path.display());
+        Ok(Some((times, ids)))
+    }
+}

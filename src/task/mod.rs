@@ -15,4 +15,4 @@ pub use arena::{Arena, MoveOutcome};
 pub use map::NavigationMap;
 pub use memory::MemoryRecorder;
 pub use record::{NullRecorder, Recorder};
-pub use trial::{run_trials, TrialSummary};
+pub use trial::{run_trials, run_trials_until, Control, Stopped, TrialSummary};

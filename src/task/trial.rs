@@ -30,11 +30,39 @@ pub struct TrialSummary {
     pub map_errors_deg: Vec<(usize, f64)>,
     /// Set when the run stopped early because a learned quantity became non-finite.
     pub diverged: Option<Divergence>,
+    /// Set when the caller asked the run to stop (the `stop` of [`run_trials_until`]): the run
+    /// ended before the step of that trial, its final map and weights were not reported.
+    pub stopped_in_trial: Option<usize>,
+}
+
+/// What a progress callback answers: go on, or stop the run before its next step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Control {
+    #[default]
+    Continue,
+    Stop,
+}
+
+impl Control {
+    pub fn is_stop(self) -> bool {
+        self == Control::Stop
+    }
+}
+
+/// The error of a run its caller stopped (Ctrl-C in Python, a progress callback that answered
+/// stop): no run file is finished for it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("the run was stopped by its caller in trial {trial}")]
+pub struct Stopped {
+    pub trial: usize,
 }
 
 impl TrialSummary {
-    /// The summary, or the divergence as an error.
+    /// The summary, or the divergence (or [`Stopped`]) as an error.
     pub fn into_result(self) -> anyhow::Result<Self> {
+        if let Some(trial) = self.stopped_in_trial {
+            return Err(Stopped { trial }.into());
+        }
         match self.diverged {
             Some(d) => Err(anyhow::anyhow!("{d}")),
             None => Ok(self),
@@ -96,7 +124,23 @@ pub fn run_trials(
     n_trials: usize,
     agent: &mut dyn Agent,
     rec: &mut dyn Recorder,
+    progress: impl FnMut(usize),
+) -> TrialSummary {
+    run_trials_until(cfg, run, n_trials, agent, rec, progress, || false)
+}
+
+/// [`run_trials`] that asks `stop` before every step whether to give up (a caller's Ctrl-C or
+/// cancel button): on `true` the run ends there with [`TrialSummary::stopped_in_trial`] set,
+/// without the final map and weights. Asking does not touch any random stream, so a run that
+/// is never stopped is bit-identical to [`run_trials`].
+pub fn run_trials_until(
+    cfg: &ModelConfig,
+    run: RunId,
+    n_trials: usize,
+    agent: &mut dyn Agent,
+    rec: &mut dyn Recorder,
     mut progress: impl FnMut(usize),
+    mut stop: impl FnMut() -> bool,
 ) -> TrialSummary {
     let arena = Arena::new(&cfg.task);
     let mut starts = run.stream(Purpose::Starts);
@@ -113,6 +157,15 @@ pub fn run_trials(
         schedule.reset();
         let (mut pos, mut steps, mut wall_hits, mut reached) = (start, 0usize, 0u32, false);
         while steps < max_steps {
+            if stop() {
+                return TrialSummary {
+                    trials,
+                    final_map_error_deg: f64::NAN,
+                    map_errors_deg: map_errors,
+                    diverged,
+                    stopped_in_trial: Some(trial),
+                };
+            }
             let greedy = agent.evaluate(pos, rec);
             let a_o = greedy.unwrap_or_else(|| policy.gen::<f64>() * TAU);
             let epsilon = schedule.epsilon();
@@ -184,5 +237,11 @@ pub fn run_trials(
     rec.navigation_map(None, &map);
     let w = agent.weights();
     rec.final_weights(&w);
-    TrialSummary { trials, final_map_error_deg: map.error_deg(&arena), map_errors_deg: map_errors, diverged }
+    TrialSummary {
+        trials,
+        final_map_error_deg: map.error_deg(&arena),
+        map_errors_deg: map_errors,
+        diverged,
+        stopped_in_trial: None,
+    }
 }

@@ -1,0 +1,72 @@
+//! Validating the spiking model against the rate model (V1–V5, SPEC §4): figures with their
+//! tolerances.
+
+use crate::config::{ModelConfig, ModelKind};
+use crate::rng::RunId;
+use crate::simulation::{run_model, Shadow};
+use crate::task::NullRecorder;
+use crate::validate::{output, ValidationPlan, ValidationReport, ValidationSeries};
+use anyhow::Result;
+use std::path::Path;
+
+/// Trials of the pre-flight runs of [`preflight`].
+const PREFLIGHT_TRIALS: usize = 5;
+
+/// What a validation gave.
+#[derive(Debug, Clone)]
+pub struct ValidationOutcome {
+    pub model: ModelConfig,
+    pub quick: bool,
+    /// Every figure with its value and tolerance (`report.table()` prints them).
+    pub report: ValidationReport,
+    /// The series the figures were computed from.
+    pub series: ValidationSeries,
+}
+
+impl ValidationOutcome {
+    /// Every figure within its tolerance.
+    pub fn passed(&self) -> bool {
+        self.report.all_pass()
+    }
+
+    /// Write the figures and series to the HDF5 file `out`.
+    pub fn save(&self, out: &Path) -> Result<()> {
+        output::write(out, &self.report, &self.series, &self.model, self.quick)
+    }
+}
+
+/// One short run of each model (replicate 0) before the plan: a parameter set that makes the
+/// models diverge usually does so within a few trials, and then gets the divergence error
+/// (step, trial, the usual parameters) instead of figures computed from stopped runs.
+fn preflight(cfg: &ModelConfig, trials: usize) -> Result<()> {
+    let mut rate = cfg.clone();
+    rate.model.kind = ModelKind::Rate;
+    for c in [cfg, &rate] {
+        run_model(c, RunId::new(2003, 0), trials, Shadow::Off, &mut NullRecorder, |_| {})?;
+    }
+    Ok(())
+}
+
+/// Validate the spiking model file `path` (with `key=value` overrides): the quick plan (about a
+/// minute) or the full one. `stage` is told each stage as it starts; `threads` is the pool
+/// size the memory budget is checked for.
+pub fn validate(
+    path: &Path,
+    overrides: &[String],
+    quick: bool,
+    threads: usize,
+    stage: impl FnMut(&str),
+) -> Result<ValidationOutcome> {
+    let cfg = ModelConfig::load(path, overrides)?;
+    anyhow::ensure!(
+        cfg.model.kind == ModelKind::Spiking,
+        "{}: validate needs a spiking model (model.kind = \"spiking\")",
+        path.display()
+    );
+    let plan = if quick { ValidationPlan::quick() } else { ValidationPlan::full() };
+    let trials = plan.v1_trials.max(plan.v2_training_trials).max(plan.v4_trials);
+    crate::config::budget::check(&cfg, trials, true, threads).map_err(|e| e.in_file(path))?;
+    preflight(&cfg, trials.min(PREFLIGHT_TRIALS)).map_err(|e| e.context(path.display().to_string()))?;
+    let (report, series) = crate::validate::validate(&cfg, &plan, stage)?;
+    Ok(ValidationOutcome { model: cfg, quick, report, series })
+}
