@@ -1,4 +1,4 @@
-"""Check that spikenav_io.neo_spiketrains returns the run file's spikes: for each population,
+"""Check that spikenav.io.neo_spiketrains returns the run file's spikes: for each population,
 over the whole run and over each given trial, the Neo SpikeTrains (one per node id) hold
 exactly the spikes of /spikes/<population> in that window, in ms, inside [t_start, t_stop].
 
@@ -13,8 +13,7 @@ from pathlib import Path
 import numpy as np
 import quantities as pq
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import spikenav_io as io  # noqa: E402
+from spikenav import io  # noqa: E402  (the package: scripts/ensure-venv.sh installs it)
 
 
 def check(run, pop, trial, bad):

@@ -12,8 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import spikenav_io as io  # noqa: E402
+from spikenav import io  # noqa: E402  (the package: scripts/ensure-venv.sh installs it)
 
 
 def main(run_path: str, nwb_path: str) -> int:

@@ -35,8 +35,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from spikenav_io import LayoutError, attr_str, open_h5  # noqa: E402
+from spikenav.io import LayoutError, attr_str, open_h5  # noqa: E402
 
 SONATA_SORTING = {"none": 0, "by_id": 1, "by_time": 2}
 TRIAL_NAMES = ["trial", "latency", "censored", "start_cm", "optimal_latency", "wall_hits"]

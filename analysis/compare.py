@@ -39,8 +39,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import spikenav_io as sio  # noqa: E402
+from spikenav import io as sio  # noqa: E402  (the package: scripts/ensure-venv.sh installs it)
 
 ATTRS = [
     ("v1_corr_mean", "V1 corr(c, p), mean", "{:.3f}"),

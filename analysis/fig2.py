@@ -23,8 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import spikenav_io as sio  # noqa: E402
+from spikenav import io as sio  # noqa: E402  (the package: scripts/ensure-venv.sh installs it)
 
 
 def main(argv=None) -> int:

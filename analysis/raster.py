@@ -26,8 +26,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import spikenav_io as sio  # noqa: E402
+from spikenav import io as sio  # noqa: E402  (the package: scripts/ensure-venv.sh installs it)
 
 
 def bisect(ds: h5py.Dataset, value: float, lo: int = 0) -> int:

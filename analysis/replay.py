@@ -27,8 +27,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import spikenav_io as io  # noqa: E402
+from spikenav import io  # noqa: E402  (the package: scripts/ensure-venv.sh installs it)
 
 
 class Trial:

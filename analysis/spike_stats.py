@@ -1,4 +1,4 @@
-"""Spike-train statistics of a recorded trial with Elephant, on Neo trains from spikenav_io.
+"""Spike-train statistics of a recorded trial with Elephant, on Neo trains from spikenav.io.
 
     python analysis/spike_stats.py RUN.h5 --trial K -o stats.png [--phase evaluation|generalisation|all]
 
@@ -19,8 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import spikenav_io as io  # noqa: E402
+from spikenav import io  # noqa: E402  (the package: scripts/ensure-venv.sh installs it)
 
 
 def stats(trains):

@@ -37,8 +37,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import spikenav_io as sio  # noqa: E402
+from spikenav import io as sio  # noqa: E402  (the package: scripts/ensure-venv.sh installs it)
 
 REQUIRED = ["model_kind", "seed", "run_index", "latency", "optimal_latency", "trials_to_criterion"]
 

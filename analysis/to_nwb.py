@@ -29,8 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import spikenav_io as io  # noqa: E402
+from spikenav import io  # noqa: E402  (the package: scripts/ensure-venv.sh installs it)
 
 SESSION_START = datetime(2000, 1, 1, tzinfo=timezone.utc)
 STEP_SERIES_UNITS = {"action_rad": "rad", "greedy_rad": "rad", "epsilon": "1", "reward": "1", "delta": "1",

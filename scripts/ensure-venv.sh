@@ -1,6 +1,12 @@
 #!/usr/bin/env bash
 # Create .venv (python3 -m venv) and install analysis/requirements.txt into it when the venv is
-# missing or the requirements changed since the last install (stamp file .venv/.requirements).
+# missing or the requirements changed since the last install (stamp file .venv/.requirements);
+# then build the Python package `spikenav` (pyproject.toml, bindings/python) with maturin into
+# target/wheels (the release profile of target/, so the core's release build is reused) and
+# install it when it is missing or older than its sources (stamp file .venv/.package).
+# Inside `cargo test` (CARGO_MANIFEST_DIR set) the package is never built, because cargo holds
+# target/ while tests run: a stale package is used as it is, a missing one is an error that
+# says to run this script (or scripts/test.sh, which runs it first).
 # Prints the venv's python path on stdout; everything else goes to stderr, only on failure.
 # PYTHON overrides the interpreter used to create the venv (default python3).
 # `ensure-venv.sh bench` does the same for the peer simulators: .venv-bench from
@@ -16,9 +22,18 @@ else
     req="$root/analysis/requirements.txt"
 fi
 stamp="$venv/.requirements"
+pkg_stamp="$venv/.package"
 py="$venv/bin/python"
 
-if [ -x "$py" ] && [ -f "$stamp" ] && cmp -s "$req" "$stamp"; then
+requirements_ok() { [ -x "$py" ] && [ -f "$stamp" ] && cmp -s "$req" "$stamp"; }
+# The package's sources: the core crate, the bindings, the Python layer and the build files.
+package_ok() {
+    [ "${1:-}" = bench ] && return 0
+    [ -f "$pkg_stamp" ] || return 1
+    [ -z "$(cd "$root" && find src bindings python pyproject.toml Cargo.toml Cargo.lock -newer "$pkg_stamp" \
+        -type f -not -path '*/__pycache__/*' -print -quit)" ]
+}
+if requirements_ok && package_ok "${1:-}"; then
     echo "$py"
     exit 0
 fi
@@ -26,7 +41,7 @@ fi
 # Serialise concurrent callers (e.g. parallel cargo tests).
 exec 9>"$venv.lock"
 flock 9
-if [ -x "$py" ] && [ -f "$stamp" ] && cmp -s "$req" "$stamp"; then
+if requirements_ok && package_ok "${1:-}"; then
     echo "$py"
     exit 0
 fi
@@ -34,9 +49,26 @@ fi
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
 fail() { cat "$log" >&2; echo "ensure-venv: $1" >&2; exit 1; }
-if [ ! -x "$py" ]; then
-    "${PYTHON:-python3}" -m venv "$venv" >"$log" 2>&1 || fail "creating $venv failed"
+if ! requirements_ok; then
+    if [ ! -x "$py" ]; then
+        "${PYTHON:-python3}" -m venv "$venv" >"$log" 2>&1 || fail "creating $venv failed"
+    fi
+    "$py" -m pip install -q --disable-pip-version-check -r "$req" >"$log" 2>&1 || fail "installing $req failed"
+    cp "$req" "$stamp"
 fi
-"$py" -m pip install -q --disable-pip-version-check -r "$req" >"$log" 2>&1 || fail "installing $req failed"
-cp "$req" "$stamp"
+if ! package_ok "${1:-}"; then
+    if [ -n "${CARGO_MANIFEST_DIR:-}" ]; then
+        # Under cargo test: building would wait for target/, which cargo holds until the tests end.
+        [ -f "$pkg_stamp" ] || { echo "ensure-venv: the Python package spikenav is not installed in $venv;" \
+            "run scripts/ensure-venv.sh (or scripts/test.sh) before cargo test" >&2; exit 1; }
+    else
+        touch "$pkg_stamp.new"  # sources edited during the build make the next call build again
+        (cd "$root" && "$py" -m maturin build --release -o target/wheels) >"$log" 2>&1 \
+            || fail "building the Python package (maturin build) failed"
+        wheel=$(ls -t "$root"/target/wheels/spikenav-*.whl | head -n 1)
+        "$py" -m pip install -q --disable-pip-version-check --no-deps --force-reinstall "$wheel" >"$log" 2>&1 \
+            || fail "installing $wheel failed"
+        mv "$pkg_stamp.new" "$pkg_stamp"
+    fi
+fi
 echo "$py"
