@@ -55,10 +55,10 @@ def test_shadow_of_a_rate_model_is_refused(root):
 def test_ctrl_c_interrupts_a_long_run_within_a_second(root):
     code = (
         "import spikenav, sys\n"
-        "m = spikenav.load_model('models/rate.toml')\n"
+        "m = spikenav.load_model('models/spiking.toml')\n"
         "print('ready', flush=True)\n"
         "try:\n"
-        "    spikenav.run(m, trials=3000, progress=False)\n"
+        "    spikenav.run(m, trials=10000, progress=False)\n"
         "except KeyboardInterrupt:\n"
         "    print('interrupted', flush=True)\n"
     )

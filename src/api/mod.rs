@@ -39,6 +39,7 @@ pub mod protocol;
 pub mod run;
 pub mod validate;
 
+pub use crate::task::record::Population;
 pub use crate::task::{Control, Stopped, TrialSummary};
 pub use datasets::{Dataset, Values};
 pub use experiment::{experiment, ExperimentOptions, ExperimentOutcome, ExperimentProgress};
