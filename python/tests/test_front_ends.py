@@ -1,0 +1,54 @@
+"""experiment, protocol and validate from Python give what the command line gives."""
+
+import subprocess
+
+import h5py
+import numpy as np
+import pytest
+
+import spikenav
+
+
+def _datasets(path) -> dict:
+    out = {}
+    with h5py.File(path, "r") as f:
+        f.visititems(lambda k, v: out.__setitem__(k, v[()]) if isinstance(v, h5py.Dataset) else None)
+    return out
+
+
+def _bits(x):
+    """Values as bytes; strings (object arrays) as their list."""
+    x = np.asarray(x)
+    return (x.dtype.str, x.shape, x.tolist() if x.dtype.kind == "O" else x.tobytes())
+
+
+def _same(a: dict, b: dict) -> list:
+    """The datasets whose dtype, shape or bits differ."""
+    assert sorted(a) == sorted(b)
+    return [k for k in a if _bits(a[k]) != _bits(b[k])]
+
+
+def test_experiment_summary_equals_the_cli(root, cli, tmp_path, monkeypatch):
+    monkeypatch.chdir(root)  # the experiment names its models relative to the repository root
+    args = dict(seeds=2, trials=3, models=["rate"])
+    s = spikenav.experiment("experiments/tau_sweep.toml", out=tmp_path / "py", jobs=2, progress=False, **args)
+    subprocess.run([str(cli), "experiment", "experiments/tau_sweep.toml", "--out", str(tmp_path / "cli"),
+                    "--jobs", "1", "--seeds", "2", "--trials", "3", "--model", "rate"], check=True, capture_output=True)
+    assert not _same(_datasets(tmp_path / "py/summary.h5"), _datasets(tmp_path / "cli/summary.h5"))
+    assert s.runs["latency"].shape == (8 * 2, 3)
+    assert list(s.groups["n_runs"]) == [2] * 8
+    frame = s.groups_frame()
+    assert len(frame) == 8 and "criterion_mean" in frame
+
+
+def test_protocol_equals_the_cli(root, cli, tmp_path):
+    p = spikenav.protocol(root / "protocols/window.toml", out=tmp_path / "py.h5")
+    subprocess.run([str(cli), "protocol", "protocols/window.toml", "--out", str(tmp_path / "cli.h5")], cwd=root,
+                   check=True, capture_output=True)
+    assert not _same(_datasets(tmp_path / "py.h5"), _datasets(tmp_path / "cli.h5"))
+    assert len(p["variants"]) >= 1 and len(p["variants"][0]["traces"]) == len(p["sweep_values"])
+
+
+def test_validate_refuses_a_rate_model(root):
+    with pytest.raises(RuntimeError, match="validate needs a spiking model"):
+        spikenav.validate(model=root / "models/rate.toml", verbose=False)
