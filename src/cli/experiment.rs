@@ -1,13 +1,13 @@
 //! `spikenav experiment EXP.toml --out DIR`: run (a shard of) an experiment, then, when the
 //! whole plan was covered, write `DIR/summary.h5` and print the table.
 
-use crate::experiment::config::CliOverrides;
-use crate::experiment::merge::{collect, merge, selection_table};
-use crate::experiment::runner::{check_budget, pool_size};
-use crate::experiment::tune::{Stage, REPORT_DIR, SELECTION_DIR};
-use crate::experiment::{run_plan_locked, DirLock, Experiment, Plan, RunOptions, Shard};
+use crate::api::{self, Control, ExperimentOptions, ExperimentOutcome, ExperimentProgress};
+use crate::experiment::runner::RunReport;
+use crate::experiment::Shard;
 use anyhow::Result;
 use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
 use std::path::PathBuf;
 
 /// SLURM's CPUs per task, the default pool size inside a job.
@@ -54,90 +54,84 @@ fn default_jobs() -> Result<usize> {
 }
 
 pub fn run(a: ExperimentArgs) -> Result<()> {
-    let cli = CliOverrides { seeds: a.seeds, trials: a.trials, models: a.models.clone() };
-    let exp = Experiment::load(&a.experiment, &cli)?;
     let shard = match &a.shard {
         Some(s) => Shard::parse(s)?,
         None => Shard::from_env(|k| std::env::var(k).ok())?.unwrap_or(Shard::ALL),
     };
-    // The pool asked for; each stage caps it at its slice and the CPUs (`pool_size`).
-    let requested = match a.jobs {
+    let jobs = match a.jobs {
         Some(j) => j,
         None => default_jobs()?,
     };
-    let opts = RunOptions { dir: a.out.clone(), jobs: requested, shard, resume: a.resume, progress: true };
-    if exp.file.tune.as_ref().is_some_and(|t| t.stage.is_none()) {
-        return run_tuned(&exp, &opts, &a.experiment);
+    let opts = ExperimentOptions {
+        out: a.out.clone(),
+        jobs,
+        shard,
+        resume: a.resume,
+        seeds: a.seeds,
+        trials: a.trials,
+        models: a.models.clone(),
+    };
+    let bar = progress_bar();
+    let progress = |p: ExperimentProgress| {
+        bar.set_length(p.trials as u64);
+        bar.set_position(p.trials_done as u64);
+        bar.set_message(format!("{}/{} runs", p.runs_done, p.runs));
+        Control::Continue
+    };
+    let outcome = api::experiment(&a.experiment, &opts, progress);
+    bar.finish_and_clear();
+    let ExperimentOutcome { plan, report, summary, tuning } = outcome?;
+    let name = &plan.experiment.file.name;
+    if let Some(t) = &tuning {
+        print_stage(name, &t.dir, shard, &t.report);
+        if t.missing > 0 {
+            println!(
+                "selection stage: {} of {} runs still missing; when every shard is done, run the same shard \
+                 commands again with --resume for the report stage",
+                t.missing,
+                plan.runs.len()
+            );
+            return Ok(());
+        }
+        if let Some(table) = &t.table {
+            print!("{table}");
+        }
     }
-    let plan = Plan::new(exp)?;
-    run_stage(&plan, &opts, &a.experiment)?;
-    if shard.is_whole_plan() {
-        let summary = merge(&plan, &a.out)?;
-        print!("{}", summary.table());
-        println!("wrote {}", a.out.join(crate::experiment::summary::SUMMARY_FILE).display());
-    } else {
-        println!("when every shard is done: spikenav merge {}", a.out.display());
+    let dir = if tuning.is_some() { a.out.join(crate::experiment::tune::REPORT_DIR) } else { a.out.clone() };
+    print_stage(name, &dir, shard, &report);
+    match summary {
+        Some(s) => {
+            print!("{}", s.table);
+            println!("wrote {}", s.path.display());
+        }
+        None => println!("when every shard is done: spikenav merge {}", dir.display()),
     }
     Ok(())
 }
 
-/// Run the slice of one plan into `opts.dir` and say what was done.
-fn run_stage(plan: &Plan, opts: &RunOptions, file: &std::path::Path) -> Result<()> {
-    // Refuse an over-large run before the output folder is created; then lock the folder for
-    // the runs and the summary.
-    let slice: Vec<_> = plan.shard(opts.shard).collect();
-    let opts = &RunOptions { jobs: pool_size(opts.jobs, slice.len()), ..opts.clone() };
-    check_budget(plan, &slice, opts.jobs).map_err(|e| e.context(format!("experiment {}", file.display())))?;
-    let lock = DirLock::acquire(&opts.dir, opts.shard)?;
-    let report = run_plan_locked(plan, opts, &lock)?;
+/// What one stage did, in one line.
+fn print_stage(name: &str, dir: &std::path::Path, shard: Shard, r: &RunReport) {
     println!(
-        "{} ({}): shard {}/{}: {} runs in the slice, {} already finished, {} run in {:.1} s with {} jobs",
-        plan.experiment.file.name,
-        opts.dir.display(),
-        opts.shard.index,
-        opts.shard.count,
-        report.slice,
-        report.skipped,
-        report.ran,
-        report.wall_s,
-        opts.jobs
+        "{name} ({}): shard {}/{}: {} runs in the slice, {} already finished, {} run in {:.1} s with {} jobs",
+        dir.display(),
+        shard.index,
+        shard.count,
+        r.slice,
+        r.skipped,
+        r.ran,
+        r.wall_s,
+        r.jobs
     );
-    Ok(())
 }
 
-/// A tuned experiment ([`crate::experiment::tune`]): the selection stage into DIR/selection,
-/// then, once every selection run is there, the report stage with the chosen factors into
-/// DIR/report. A shard runs its slice of the selection; run the same shard command again
-/// (with --resume) after every shard's selection is done, and it runs its slice of the report.
-fn run_tuned(exp: &Experiment, opts: &RunOptions, file: &std::path::Path) -> Result<()> {
-    let sel_opts = RunOptions { dir: opts.dir.join(SELECTION_DIR), ..opts.clone() };
-    let sel_plan = Plan::new(exp.stage(Stage::Selection, vec![]))?;
-    run_stage(&sel_plan, &sel_opts, file)?;
-    let (_, missing) = collect(&sel_plan, &sel_opts.dir);
-    if !missing.is_empty() {
-        println!(
-            "selection stage: {} of {} runs still missing; when every shard is done, run the same shard \
-             commands again with --resume for the report stage",
-            missing.len(),
-            sel_plan.runs.len()
-        );
-        return Ok(());
+/// The experiment's progress bar (hidden when stderr is not a terminal).
+fn progress_bar() -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
     }
-    let table = selection_table(&sel_opts.dir)?;
-    let rep_plan = Plan::new(exp.stage(Stage::Report, table.chosen_factors()))?;
-    let labels: Vec<String> = (0..exp.models.len())
-        .flat_map(|m| (0..rep_plan.points.len()).map(move |p| (m, p)))
-        .map(|(m, p)| format!("{} {}", exp.models[m].name, rep_plan.point_label(p)))
-        .collect();
-    print!("{}", table.text(&labels));
-    let rep_opts = RunOptions { dir: opts.dir.join(REPORT_DIR), resume: opts.resume, ..opts.clone() };
-    run_stage(&rep_plan, &rep_opts, file)?;
-    if opts.shard.is_whole_plan() {
-        let summary = merge(&rep_plan, &rep_opts.dir)?;
-        print!("{}", summary.table());
-        println!("wrote {}", rep_opts.dir.join(crate::experiment::summary::SUMMARY_FILE).display());
-    } else {
-        println!("when every shard is done: spikenav merge {}", rep_opts.dir.display());
-    }
-    Ok(())
+    let bar = ProgressBar::new(0);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} trials, {msg} [{elapsed} < {eta}]").expect("valid template"),
+    );
+    bar
 }
