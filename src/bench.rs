@@ -15,6 +15,7 @@ use crate::rng::{stream, Purpose, RunId};
 use crate::simulation;
 use crate::spiking::build::SpikingParts;
 use crate::spiking::network::Phase;
+use crate::spiking::plasticity::Pairing;
 use rand::Rng;
 use serde::Serialize;
 use std::time::Instant;
@@ -187,7 +188,13 @@ pub fn run(cfg: &BenchConfig, model: &ModelConfig) -> anyhow::Result<BenchReport
     let n_ac = net.lif.len();
     // κ at the workload's rates, SPEC's formula with tags that are never cleared (an unbounded
     // accumulation window, no delay): a pulse moves a pair by about η δ ²r r, as in the agent.
-    let kappa = net.syn.params().expected_tag_per_unit(cfg.rho_max_hz, cfg.ac_rate_hz, f64::INFINITY, 0.0);
+    let kappa = net.syn.params().expected_tag_per_unit(
+        Pairing::Independent,
+        cfg.rho_max_hz,
+        cfg.ac_rate_hz,
+        f64::INFINITY,
+        0.0,
+    );
     net.syn.eta_s = cfg.eta / (kappa * cfg.scale);
 
     // Every cell at the wanted rate with the lateral ring on (its mean input compensated).
@@ -199,8 +206,13 @@ pub fn run(cfg: &BenchConfig, model: &ModelConfig) -> anyhow::Result<BenchReport
     net.lif.reset_phases(mu, &mut rng);
     net.lif.set_drive(&drive);
 
-    let phase =
-        Phase { steps: (cfg.segment_ms / lif.dt_ms).round() as usize, pc_current: true, lateral: true, plastic: true };
+    let phase = Phase {
+        steps: (cfg.segment_ms / lif.dt_ms).round() as usize,
+        pc_spikes: true,
+        pc_current: true,
+        lateral: true,
+        plastic: true,
+    };
     let segments = (cfg.seconds * 1000.0 / cfg.segment_ms).round().max(1.0) as usize;
     let centre = cfg.arena_cm / 2.0;
     let dtheta = cfg.path_step_cm / cfg.path_radius_cm;

@@ -236,7 +236,7 @@ fn a_pulse_inside_a_phase_acts_on_the_tags_at_its_time() {
     // every step, so that some follow the pulse within its step.
     net.pcs.set_rates(0.0, rates.iter().map(|r| 5000.0 * r), &mut rng);
     net.lif.set_uniform_drive(lif.drive_for_rate_mv(80.0));
-    let phase = |steps| Phase { steps, pc_current: true, lateral: false, plastic: true };
+    let phase = |steps| Phase { steps, pc_spikes: true, pc_current: true, lateral: false, plastic: true };
     // Tags from an earlier phase, so that a pulse anywhere moves weights.
     net.run_phase(&phase(300), &mut rng);
     let t0 = net.now_ms;

@@ -1,28 +1,49 @@
 //! κ, the expected tag per unit of ²r_i · r_j, is computed analytically from the parameters
 //! (`StdpParams::expected_tag_per_unit`); here it is checked against the tags one
-//! generalisation phase of the agent actually leaves. η_s = η/κ rests on it.
+//! generalisation phase of the agent actually leaves, for each place-cell mode of the bump
+//! phase (`spiking.place_cells_in_generalisation`). η_s = η/κ rests on it.
 //!
 //! The test's κ is its own, from the configured parameters (τ_c, A_+, τ_+, ρ_max, the bump
-//! rate, T_gen) by the formula of SPEC §4, not the agent's copy: a wrong η_s, a wrong τ_c or a
-//! wrong κ in the agent fails here.
+//! rate, T_eval, T_gen) by the formulas below, not the agent's copy: a wrong η_s, a wrong τ_c
+//! or a wrong κ in the agent fails here.
 
 mod common;
 
+use spikenav::config::spiking::PlaceCellsInGeneralisation;
 use spikenav::rng::RunId;
 use spikenav::spiking::SpikingAgent;
 use spikenav::task::Agent;
 use spikenav::task::NullRecorder;
 
-/// κ for LTP-only tags from the model file: `ρ_max f_bump A_+ τ_+ τ_c (1 − e^{−T_gen/τ_c})
-/// e^{−delay/τ_c}` (per ms², as the tags count spikes × trace).
-fn kappa_from_config(cfg: &spikenav::config::ModelConfig, delay_ms: f64) -> f64 {
+/// κ for LTP-only tags from the model file, per ms² (the tags count spikes × trace):
+///
+/// - place cells spiking in the bump phase (independent of the bump: no current, or zero
+///   weights): `ρ_max f_bump A_+ τ_+ τ_c (1 − e^{−T_gen/τ_c}) e^{−delay/τ_c}`;
+/// - place cells silent: the pre trace the evaluation left, `ρ_max τ_+ (1 − e^{−T_eval/τ_+})`
+///   per unit r_j, decays with τ_+ while the post cell fires at `f_bump ²r_i`:
+///   `ρ_max f_bump A_+ τ_+ (1 − e^{−T_eval/τ_+}) e^{−(T_gen + delay)/τ_c} (1 − e^{−q T_gen})/q`,
+///   `q = 1/τ_+ − 1/τ_c`.
+fn kappa_from_config(cfg: &spikenav::config::ModelConfig, silent: bool, delay_ms: f64) -> f64 {
     let s = cfg.spiking.as_ref().unwrap();
-    let (tau_c, t_gen) = (cfg.learning.tau_c_ms, cfg.theta.generalisation_ms);
-    let window = tau_c * (1.0 - (-t_gen / tau_c).exp()) * (-delay_ms / tau_c).exp();
-    cfg.place_cells.rho_max_hz / 1000.0 * s.bump_rate_hz / 1000.0 * s.a_plus * s.tau_plus_ms * window
+    let (tau_c, t_gen, t_eval, tau_p) =
+        (cfg.learning.tau_c_ms, cfg.theta.generalisation_ms, cfg.theta.evaluation_ms, s.tau_plus_ms);
+    let rates = cfg.place_cells.rho_max_hz / 1000.0 * s.bump_rate_hz / 1000.0 * s.a_plus;
+    if silent {
+        let q = 1.0 / tau_p - 1.0 / tau_c;
+        let x0 = tau_p * (1.0 - (-t_eval / tau_p).exp());
+        rates * x0 * (-(t_gen + delay_ms) / tau_c).exp() * (1.0 - (-q * t_gen).exp()) / q
+    } else {
+        rates * tau_p * tau_c * (1.0 - (-t_gen / tau_c).exp()) * (-delay_ms / tau_c).exp()
+    }
 }
 
-fn measured_over_analytic(overrides: &[&str]) -> f64 {
+fn is_silent(cfg: &spikenav::config::ModelConfig) -> bool {
+    cfg.spiking.as_ref().unwrap().place_cells_in_generalisation == PlaceCellsInGeneralisation::Silent
+}
+
+/// Σ tags / Σ κ ²r r over 60 bump phases at one position, with κ the test's own for the model's
+/// mode (LTP only) or the agent's (with LTD), or the independent-trains κ when `independent_kappa`.
+fn measured_over(overrides: &[&str], independent_kappa: bool) -> f64 {
     let cfg = common::spiking_model(overrides);
     let mut agent = SpikingAgent::new(&cfg, RunId::new(11, 0));
     agent.set_learning_frozen(true);
@@ -30,7 +51,11 @@ fn measured_over_analytic(overrides: &[&str]) -> f64 {
     let pos = [33.0, 47.0];
     let r = agent.place_cells().rates(pos);
     let ltp_only = cfg.spiking.as_ref().unwrap().a_minus == 0.0;
-    let kappa = if ltp_only { kappa_from_config(&cfg, 0.0) } else { agent.kappa(0.0) };
+    let kappa = match (independent_kappa, ltp_only) {
+        (true, _) => kappa_from_config(&cfg, false, 0.0),
+        (false, true) => kappa_from_config(&cfg, is_silent(&cfg), 0.0),
+        (false, false) => agent.kappa(0.0),
+    };
     let (mut got, mut want) = (0.0, 0.0);
     for k in 0..60 {
         let a_x = k as f64 * 0.61 % std::f64::consts::TAU;
@@ -50,31 +75,71 @@ fn measured_over_analytic(overrides: &[&str]) -> f64 {
     got / want
 }
 
+const MODES: [&str; 3] = [
+    "spiking.place_cells_in_generalisation=silent",
+    "spiking.place_cells_in_generalisation=spikes_without_current",
+    "spiking.place_cells_in_generalisation=current",
+];
+
+/// How far the tags may be from κ in each mode. Spiking place cells: the bump's profile against
+/// `f_bump ²r` (measured 1.036). Silent place cells: also when in the phase the post spikes
+/// come, since the pre trace decays with τ_+ = 20 ms while κ assumes the bump rate from the
+/// phase start; the ring's bump ignites a few ms after the cue (measured 0.93).
+fn tolerance(mode: &str) -> f64 {
+    if mode == MODES[0] {
+        0.1
+    } else {
+        0.05
+    }
+}
+
 #[test]
-fn analytic_kappa_matches_the_tags_of_a_generalisation_phase() {
-    let ratio = measured_over_analytic(&[]);
-    eprintln!("measured / analytic tag: {ratio:.3}");
-    assert!((ratio - 1.0).abs() < 0.05, "measured tags / κ·²r·r = {ratio:.3}");
+fn analytic_kappa_matches_the_tags_of_a_generalisation_phase_in_every_mode() {
+    let ratios: Vec<(&str, f64)> = MODES.iter().map(|m| (*m, measured_over(&[m], false))).collect();
+    eprintln!("measured / analytic tag: {ratios:.3?}");
+    for (mode, ratio) in ratios {
+        assert!((ratio - 1.0).abs() < tolerance(mode), "{mode}: measured tags / κ·²r·r = {ratio:.3}");
+    }
+}
+
+/// The silent mode's κ is a different integral: the independent-trains κ is ≈ 3× too large for
+/// it (the pre trace decays through the bump phase instead of being held by pre spikes).
+#[test]
+fn silent_place_cells_need_their_own_kappa() {
+    let ratio = measured_over(&[MODES[0]], true);
+    eprintln!("silent, measured / independent-trains κ: {ratio:.3}");
+    assert!(ratio < 0.5, "silent tags / independent κ = {ratio:.3}: the pre trace did not decay through the phase");
+}
+
+#[test]
+fn analytic_kappa_holds_with_another_tau_c() {
+    for mode in &MODES[..2] {
+        let ratio = measured_over(&[mode, "learning.tau_c_ms=1000.0"], false);
+        eprintln!("{mode}, τ_c 1000 ms: measured / analytic tag {ratio:.3}");
+        assert!((ratio - 1.0).abs() < tolerance(mode), "{mode}: measured tags / κ·²r·r = {ratio:.3}");
+    }
 }
 
 #[test]
 fn analytic_kappa_holds_with_the_ltd_term_and_another_tau_c() {
-    let ratio = measured_over_analytic(&["spiking.a_minus=0.3", "learning.tau_c_ms=1000.0"]);
+    let ratio = measured_over(&[MODES[1], "spiking.a_minus=0.3", "learning.tau_c_ms=1000.0"], false);
     eprintln!("measured / analytic tag with LTD: {ratio:.3}");
     assert!((ratio - 1.0).abs() < 0.1, "measured tags / κ·²r·r = {ratio:.3}");
 }
 
 /// η_s = η/κ with the test's own κ, for a pulse right after the bump phase (goal) and one
-/// T_eval later (every other move).
+/// T_eval later (every other move), in the silent and the spiking modes.
 #[test]
 fn eta_s_is_eta_over_kappa_of_the_configured_parameters() {
-    for set in [&[][..], &["learning.tau_c_ms=1000.0"][..]] {
-        let cfg = common::spiking_model(set);
-        let agent = SpikingAgent::new(&cfg, RunId::new(11, 0));
-        for delay in [0.0, cfg.theta.evaluation_ms] {
-            let want = cfg.learning.eta / kappa_from_config(&cfg, delay);
-            let got = agent.eta_s(delay);
-            assert!((got / want - 1.0).abs() < 1e-9, "{set:?}, delay {delay} ms: η_s {got} vs η/κ {want}");
+    for mode in &MODES[..2] {
+        for set in [&[*mode][..], &[*mode, "learning.tau_c_ms=1000.0"][..]] {
+            let cfg = common::spiking_model(set);
+            let agent = SpikingAgent::new(&cfg, RunId::new(11, 0));
+            for delay in [0.0, cfg.theta.evaluation_ms] {
+                let want = cfg.learning.eta / kappa_from_config(&cfg, is_silent(&cfg), delay);
+                let got = agent.eta_s(delay);
+                assert!((got / want - 1.0).abs() < 1e-9, "{set:?}, delay {delay} ms: η_s {got} vs η/κ {want}");
+            }
         }
     }
 }

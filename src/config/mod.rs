@@ -190,6 +190,29 @@ impl RecordingConfig {
     }
 }
 
+/// Keys that were replaced, with what replaced them: a model file (or `--set`) that still
+/// names one is refused with this sentence rather than serde's bare "unknown field".
+const RENAMED_KEYS: &[(&str, &str)] = &[(
+    "spiking.pc_current_in_generalisation",
+    "replaced by spiking.place_cells_in_generalisation = \"silent\" | \"spikes_without_current\" (was false) | \"current\" (was true)",
+)];
+
+/// What replaced the dotted key `key`, if it was renamed.
+pub(crate) fn renamed_key(key: &str) -> Option<&'static str> {
+    RENAMED_KEYS.iter().find(|(old, _)| *old == key).map(|(_, new)| *new)
+}
+
+/// Refuse a document that still uses a key of [`RENAMED_KEYS`], naming its replacement.
+fn reject_renamed(doc: &toml::Value) -> Result<(), ConfigError> {
+    for (old, new) in RENAMED_KEYS {
+        let (section, key) = old.split_once('.').expect("dotted");
+        if doc.get(section).and_then(|t| t.get(key)).is_some() {
+            return Err(ConfigError::Parse(format!("{old}: {new}")));
+        }
+    }
+    Ok(())
+}
+
 impl ModelConfig {
     /// Parse TOML text, apply `key.path=value` overrides, validate.
     pub fn from_toml_str(text: &str, overrides: &[String]) -> Result<Self, ConfigError> {
@@ -198,6 +221,7 @@ impl ModelConfig {
             apply_override(&mut value, o)?;
         }
         reject_non_finite(&value)?;
+        reject_renamed(&value)?;
         let cfg: ModelConfig = value.try_into().map_err(|e: toml::de::Error| ConfigError::Parse(e.to_string()))?;
         cfg.validate()?;
         Ok(cfg)

@@ -22,7 +22,10 @@ pub fn apply_override(doc: &mut toml::Value, assignment: &str) -> Result<(), Con
                     *slot = coerce(slot, value);
                     return Ok(());
                 }
-                None => return Err(ConfigError::Override(path.into(), format!("no such key `{path}` in the model"))),
+                None => {
+                    let hint = super::renamed_key(path).map_or(String::new(), |new| format!(" ({new})"));
+                    return Err(ConfigError::Override(path.into(), format!("no such key `{path}` in the model{hint}")));
+                }
             }
         }
         node = table

@@ -45,6 +45,22 @@ pub enum Generalisation {
     Imposed,
 }
 
+/// What the place cells do in the generalisation (bump) phase (`[spiking]
+/// place_cells_in_generalisation`); the engine's side is `spiking::theta`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlaceCellsInGeneralisation {
+    /// The paper's theta gating (section II): no place-cell spikes in the bump phase. The pre
+    /// traces the evaluation phase left decay through it; tags grow where post spikes of the bump
+    /// meet them (causal pairing across the phase boundary).
+    Silent,
+    /// A device: place cells keep spiking into the pre traces but deliver no current, so pre and
+    /// post trains are independent and timing plays no role in the tags.
+    SpikesWithoutCurrent,
+    /// Place cells spike and their current flows: the learned weights drive the bump too.
+    Current,
+}
+
 /// Where Q̂ comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -91,8 +107,9 @@ pub struct SpikingConfig {
     /// Zero synaptic currents and redraw each membrane at a random phase of its own bump-rate
     /// firing at the start of each generalisation phase.
     pub reset_at_generalisation: bool,
-    /// Whether PC→AC current flows during the generalisation phase (pre traces always run).
-    pub pc_current_in_generalisation: bool,
+    /// What the place cells do in the generalisation phase: silent, spikes without current, or
+    /// spikes with current.
+    pub place_cells_in_generalisation: PlaceCellsInGeneralisation,
     /// What makes the generalisation bump: the ring (attractor) or an imposed profile.
     pub generalisation: Generalisation,
     /// Ring mode: uniform drive of every action cell in the bump phase (mV), below rheobase so
@@ -257,6 +274,15 @@ impl SpikingConfig {
             self.a_minus * self.tau_minus_ms < self.a_plus * self.tau_plus_ms,
             "< a_plus·tau_plus_ms/tau_minus_ms (the mean tag must grow: κ > 0)",
         )?;
+        if self.place_cells_in_generalisation == PlaceCellsInGeneralisation::Silent && self.eta_from_kappa {
+            check(
+                "spiking.a_plus",
+                self.a_plus,
+                self.a_plus > 0.0,
+                "> 0 with place_cells_in_generalisation = \"silent\" and eta_from_kappa = true (no place-cell \
+                 spike in the plastic phase, so only A_+ makes tags: κ > 0)",
+            )?;
+        }
         let ceiling = th.evaluation_ms / (self.t_ref_ms + self.dt_ms);
         check(
             "spiking.readout_floor_spikes",

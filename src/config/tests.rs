@@ -59,3 +59,19 @@ fn unknown_keys_and_wrong_types_are_refused() {
         .to_string();
     assert!(e.contains("[spiking]"), "{e}");
 }
+
+#[test]
+fn a_renamed_key_is_refused_naming_its_replacement() {
+    let spiking = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/models/spiking.toml")).unwrap();
+    let old = spiking.replace("[spiking]\n", "[spiking]\npc_current_in_generalisation = false\n");
+    let e = ModelConfig::from_toml_str(&old, &[]).unwrap_err().to_string();
+    assert!(e.contains("pc_current_in_generalisation") && e.contains("place_cells_in_generalisation"), "{e}");
+    let e = ModelConfig::from_toml_str(&spiking, &["spiking.pc_current_in_generalisation=true".into()])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("place_cells_in_generalisation = \"silent\""), "{e}");
+    let e = ModelConfig::from_toml_str(&spiking, &["spiking.place_cells_in_generalisation=quiet".into()])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("quiet") && e.contains("silent"), "{e}");
+}

@@ -27,9 +27,11 @@ use super::dopamine_delay::PendingDopamine;
 use super::lif::{LifParams, LifPopulation};
 use super::monitor::SynapseMonitor;
 use super::network::{frozen_evaluation, Network, Phase};
+use super::plasticity::Pairing;
 use super::plasticity::StdpParams;
 use super::poisson::{Background, PoissonPopulation};
 use super::readout::Readout;
+use super::theta::PlaceCellGating;
 use crate::cells::{ActionRing, PlaceCells};
 use crate::config::spiking::{Generalisation, ReadoutMode};
 use crate::config::{ModelConfig, SpikingConfig};
@@ -75,6 +77,8 @@ pub struct SpikingAgent {
     cue_phase: Phase,
     rest_phase: Phase,
     t_gen_ms: f64,
+    /// How pre and post spikes pair in the bump phase (place cells silent or not), for κ.
+    pairing: Pairing,
     gamma: f64,
     eta: f64,
     eta_from_kappa: bool,
@@ -128,14 +132,15 @@ impl SpikingAgent {
         let s = cfg.spiking.as_ref().expect("a spiking model has a [spiking] section");
         let SpikingParts { place, geometry, lif, readout, net } = SpikingParts::new(cfg, run);
         let (n_ac, n_pc) = (geometry.len(), place.len());
-        let eval_phase =
-            Phase { steps: steps(cfg.theta.evaluation_ms, s.dt_ms), pc_current: true, lateral: false, plastic: false };
-        let gen_phase = Phase {
-            steps: steps(cfg.theta.generalisation_ms, s.dt_ms),
-            pc_current: s.pc_current_in_generalisation,
-            lateral: true,
-            plastic: true,
+        let eval_phase = Phase {
+            steps: steps(cfg.theta.evaluation_ms, s.dt_ms),
+            pc_spikes: true,
+            pc_current: true,
+            lateral: false,
+            plastic: false,
         };
+        let gating = PlaceCellGating::from_config(s.place_cells_in_generalisation, cfg.theta.evaluation_ms);
+        let gen_phase = gating.bump_phase(steps(cfg.theta.generalisation_ms, s.dt_ms));
         let cue_steps = steps(s.cue_ms, s.dt_ms).min(gen_phase.steps);
         let cue_phase = Phase { steps: cue_steps, ..gen_phase };
         let rest_phase = Phase { steps: gen_phase.steps - cue_steps, ..gen_phase };
@@ -158,6 +163,7 @@ impl SpikingAgent {
             cue_phase,
             rest_phase,
             t_gen_ms: cfg.theta.generalisation_ms,
+            pairing: gating.pairing(),
             gamma: cfg.learning.gamma,
             eta: cfg.learning.eta,
             eta_from_kappa: s.eta_from_kappa,
@@ -246,7 +252,8 @@ impl SpikingAgent {
     }
     /// κ for a dopamine pulse `delay_ms` after the end of the generalisation phase.
     pub fn kappa(&self, delay_ms: f64) -> f64 {
-        self.net.syn.params().expected_tag_per_unit(self.rho_max_hz, self.bump_rate_hz, self.t_gen_ms, delay_ms)
+        let (rho, f_bump) = (self.rho_max_hz, self.bump_rate_hz);
+        self.net.syn.params().expected_tag_per_unit(self.pairing, rho, f_bump, self.t_gen_ms, delay_ms)
     }
     /// η_s for a dopamine pulse `delay_ms` after the end of the generalisation phase:
     /// η over the expected weight change per unit (κ; per τ_dc for decaying dopamine, whose
@@ -256,7 +263,7 @@ impl SpikingAgent {
             return self.eta;
         }
         let p = self.net.syn.params();
-        self.eta / p.dopamine_per_unit(self.rho_max_hz, self.bump_rate_hz, self.t_gen_ms, delay_ms)
+        self.eta / p.dopamine_per_unit(self.pairing, self.rho_max_hz, self.bump_rate_hz, self.t_gen_ms, delay_ms)
     }
 
     fn emit_spikes(&self, rec: &mut dyn Recorder) {

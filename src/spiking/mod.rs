@@ -11,6 +11,7 @@
 //! | [`dopamine_delay`] | dopamine scheduled D after δ̂ (reward delay, SPEC §9) |
 //! | [`readout`] | Q̂ from evaluation-phase counts |
 //! | [`network`] | one phase of the theta cycle, step by step |
+//! | [`theta`] | what the place cells do in the bump phase (silent, spikes without current, current) and the pairing κ is computed for |
 //! | [`build`] | the network a model describes, for the agent and the bench |
 //! | [`agent`] | [`SpikingAgent`]: the theta cycle as an [`crate::task::Agent`] |
 //! | [`monitor`] | synapse monitors: tag and weight of chosen synapses at phase boundaries |
@@ -24,8 +25,9 @@
 //! - Q̂ by the analytic inverse f–I curve, then σ_AC smoothing: [`readout`], `smooth_q`;
 //! - synaptic currents zeroed and membrane phases redrawn at each evaluation:
 //!   `reset_at_evaluation` (and `reset_at_generalisation` for the bump phase);
-//! - PC→AC current off in the generalisation phase, pre traces still running:
-//!   `pc_current_in_generalisation`; tags grow only in that phase ([`network::Phase`]);
+//! - the place cells in the generalisation phase: silent (theta gating; the pre traces of the
+//!   evaluation decay through it), spiking without current (a device), or with current:
+//!   `place_cells_in_generalisation` ([`theta`]); tags grow only in that phase;
 //! - η_s = η/κ with κ analytic ([`plasticity::StdpParams::expected_tag_per_unit`]), checked
 //!   against simulated tags in `tests/spiking_kappa.rs`: `eta_from_kappa`;
 //! - the bump made by the ring (an attractor; weak broad cue, theta reset): `generalisation`,
@@ -98,5 +100,6 @@ pub mod network;
 pub mod plasticity;
 pub mod poisson;
 pub mod readout;
+pub mod theta;
 
 pub use agent::SpikingAgent;

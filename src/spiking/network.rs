@@ -1,7 +1,8 @@
 //! The network that one theta cycle runs: Poisson place cells → plastic PC→AC synapses → LIF
 //! action cells ↔ lateral ring, advanced in steps of dt over one phase at a time.
 //!
-//! Per step [t, t + dt): the place-cell spikes that fall in it update the pre traces at their
+//! Per step [t, t + dt): the place-cell spikes that fall in it (none when the phase silences
+//! the place cells) update the pre traces at their
 //! exact times and, when the phase lets PC current flow, add their currents (taking effect from
 //! the start of the step); the action cells integrate the step exactly; the cells that crossed
 //! threshold spike at t + dt, which updates the post traces, the tags (when the phase is
@@ -23,7 +24,11 @@ use rand::Rng;
 pub struct Phase {
     /// Number of steps of dt.
     pub steps: usize,
-    /// PC→AC synaptic current flows.
+    /// Place cells spike (into the pre traces, and the current when `pc_current`). Off, the
+    /// place cells are silent and their next-spike times go stale: the phase after must set
+    /// their rates again (every evaluation does).
+    pub pc_spikes: bool,
+    /// PC→AC synaptic current flows (place-cell spikes only).
     pub pc_current: bool,
     /// Lateral ring connections are on.
     pub lateral: bool,
@@ -151,7 +156,9 @@ impl Network {
         for k in 0..phase.steps {
             let t_end = t0 + (k + 1) as f64 * dt;
             self.pc_buf.clear();
-            self.pcs.spikes_before(t_end, rng, &mut self.pc_buf);
+            if phase.pc_spikes {
+                self.pcs.spikes_before(t_end, rng, &mut self.pc_buf);
+            }
             for &(t, j) in &self.pc_buf {
                 self.dopamine.deliver_before(t, &mut self.syn);
                 self.syn.on_pre_spike(j as usize, t, phase.plastic);

@@ -27,6 +27,6 @@ pub(crate) mod simd;
 pub mod synapses;
 
 pub use crate::config::spiking::DopamineMode;
-pub use rule::{Component, Components, Dopamine, ExpTrace, StdpParams, TagKernel, REBASE_EXPONENT};
+pub use rule::{Component, Components, Dopamine, ExpTrace, Pairing, StdpParams, TagKernel, REBASE_EXPONENT};
 pub use simd::axpy;
 pub use synapses::{PlasticSynapses, SynapseOps};
