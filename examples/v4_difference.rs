@@ -1,12 +1,14 @@
 //! V4 alone, for controls: both models learn on the same paired seeds; prints the mean trials
-//! to criterion of each and the paired difference spiking − rate with its 95 % interval.
+//! to criterion of each, the paired difference spiking − rate with its 95 % interval, the
+//! latency / optimal over trials 21-30 of each, and the spiking model's trials to criterion per
+//! seed (to pair two spiking variants run on the same seeds).
 //!
 //! `cargo run --release --example v4_difference -- SEEDS TRIALS [KEY=VALUE ...]`, e.g.
 //! `... -- 100 30 spiking.readout=analytic` (the analytic-Q control).
 
 use spikenav::config::ModelConfig;
 use spikenav::stats::{mean, mean_ci};
-use spikenav::validate::{figures::trials_to_criterion_per_run, v4_learning, ValidationPlan};
+use spikenav::validate::{figures::trials_to_criterion_per_run, latency_ratio, v4_learning, ValidationPlan};
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -29,5 +31,12 @@ fn main() -> anyhow::Result<()> {
         m - h,
         m + h
     );
+    println!(
+        "  latency / optimal, trials 21-30: rate {:.3}, spiking {:.3}",
+        latency_ratio(&rate, 21, 30),
+        latency_ratio(&spiking, 21, 30)
+    );
+    // Per seed, for paired comparisons of two spiking variants run on the same seeds.
+    println!("  spiking trials to criterion per seed: {s:?}");
     Ok(())
 }

@@ -111,3 +111,35 @@ fn bump_persists_after_a_brief_cue() {
     assert!(on.mean_err() < 15.0, "bump drifted {:.1}° from a^x on average", on.mean_err());
     assert!(off.peak_hz < 0.2 * want, "ring off: {:.0} Hz after a brief cue", off.peak_hz);
 }
+
+/// Fraction of `cycles` cue-less phases (cue_mv = 0) in which some cell fires at ≥ 30 % of
+/// bump_rate_hz: the ring ignited a bump on the background input alone.
+fn ignition(set: &[&str], cycles: usize) -> f64 {
+    let cfg = common::spiking_model(&[set, &["spiking.cue_mv=0"]].concat());
+    let threshold = 0.3 * cfg.spiking.as_ref().unwrap().bump_rate_hz;
+    let mut agent = SpikingAgent::new(&cfg, RunId::new(7, 0));
+    agent.set_learning_frozen(true);
+    let mut rec = NullRecorder;
+    agent.begin_trial(1, false, &mut rec);
+    let mut ignited = 0;
+    for k in 0..cycles {
+        agent.evaluate([40.0, 40.0], &mut rec);
+        agent.act((k as f64 * 0.37).rem_euclid(TAU), &mut rec);
+        if agent.last_bump_rates().iter().any(|&r| r >= threshold) {
+            ignited += 1;
+        }
+    }
+    ignited as f64 / cycles as f64
+}
+
+/// Without a cue the ring stays silent under the background input: it ignites in ≤ 5 % of
+/// 50 ms phases and of 300 ms phases (measured 0 % of 500 and of 100), so the cue selects
+/// where the bump forms rather than a bump forming anywhere.
+#[test]
+fn no_cue_no_bump() {
+    let short = ignition(&[], 200);
+    let long = ignition(&["theta.generalisation_ms=300"], 40);
+    eprintln!("cue-less ignition: {:.1} % of 50 ms phases, {:.1} % of 300 ms phases", 100.0 * short, 100.0 * long);
+    assert!(short <= 0.05, "cue-less 50 ms phases ignite a bump in {:.1} %", 100.0 * short);
+    assert!(long <= 0.05, "cue-less 300 ms phases ignite a bump in {:.1} %", 100.0 * long);
+}

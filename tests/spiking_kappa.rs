@@ -82,12 +82,13 @@ const MODES: [&str; 3] = [
 ];
 
 /// How far the tags may be from κ in each mode. Spiking place cells: the bump's profile against
-/// `f_bump ²r` (measured 1.036). Silent place cells: also when in the phase the post spikes
-/// come, since the pre trace decays with τ_+ = 20 ms while κ assumes the bump rate from the
-/// phase start; the ring's bump ignites a few ms after the cue (measured 0.93).
+/// `f_bump ²r` (measured 1.04). Silent place cells: also when in the phase the post spikes
+/// come, since the pre trace decays with τ_+ = 20 ms while κ assumes the bump rate constant
+/// over the phase; the brief cue fires the bump's centre early, when the trace is highest
+/// (measured 1.17; with the old tonic 50 ms cue, whose bump ignited late, 0.93).
 fn tolerance(mode: &str) -> f64 {
     if mode == MODES[0] {
-        0.1
+        0.2
     } else {
         0.05
     }

@@ -301,6 +301,30 @@ pub fn fit_gaussian(offsets_deg: &[f64], rates: &[f64]) -> (f64, f64, f64) {
     (best.1, best.2, best.3)
 }
 
+/// The shape of a profile aligned on a^x, beyond a fitted σ: how a flat-topped bump with compact
+/// support differs from the Gaussian ²r.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ProfileShape {
+    /// Second-moment s.d. of the profile (deg): `√(Σ p Δ² / Σ p)`.
+    pub sd_deg: f64,
+    /// Fraction of the profile's mass more than 60° from a^x.
+    pub mass_beyond_60: f64,
+    /// The largest |Δ| (deg) where the profile is ≥ 5 % of its peak.
+    pub half_width_5pct_deg: f64,
+}
+
+/// [`ProfileShape`] of `rates` at `offsets_deg`.
+pub fn profile_shape(offsets_deg: &[f64], rates: &[f64]) -> ProfileShape {
+    let total: f64 = rates.iter().sum();
+    let peak = rates.iter().cloned().fold(0.0, f64::max);
+    let pairs = || offsets_deg.iter().zip(rates);
+    ProfileShape {
+        sd_deg: (pairs().map(|(d, p)| p * d * d).sum::<f64>() / total).sqrt(),
+        mass_beyond_60: pairs().filter(|(d, _)| d.abs() > 60.0).map(|(_, p)| p).sum::<f64>() / total,
+        half_width_5pct_deg: pairs().filter(|(_, &p)| p >= 0.05 * peak).map(|(d, _)| d.abs()).fold(0.0, f64::max),
+    }
+}
+
 /// One learning run: its trials, its final navigation map and its read-out tallies.
 pub type LearningRun = (TrialSummary, NavigationMap, ReadoutTally);
 
@@ -378,7 +402,7 @@ pub fn v4_learning(cfg: &ModelConfig, plan: &ValidationPlan) -> Result<(Vec<Lear
 }
 
 /// Mean latency over runs and trials `lo..=hi` (1-based) divided by the mean optimal latency.
-fn latency_ratio(runs: &[LearningRun], lo: usize, hi: usize) -> f64 {
+pub fn latency_ratio(runs: &[LearningRun], lo: usize, hi: usize) -> f64 {
     let (mut lat, mut opt) = (0.0, 0.0);
     for (r, _, _) in runs {
         for t in r.trials.iter().take(hi).skip(lo - 1) {
