@@ -16,7 +16,7 @@ use spikenav::task::MemoryRecorder;
 /// Mean latency over trials 16–20 of seeds 1–8, over the mean optimal latency (steps capped at
 /// 300 so that a window that does not learn costs seconds, not minutes).
 fn late_latency_ratio(set: &[&str]) -> f64 {
-    let base = ["recording.map_trials=[]", "task.max_steps=300"];
+    let base = ["recording.map_trials=[]", "task.max_steps=300", "spiking.place_cells_in_generalisation=silent"];
     let cfg = common::spiking_model(&[&base[..], set].concat());
     let runs: Vec<_> = (1..=8u64)
         .into_par_iter()
