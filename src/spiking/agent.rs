@@ -31,6 +31,7 @@ use super::network::{frozen_evaluation, Network, Phase};
 use super::plasticity::StdpParams;
 use super::poisson::{Background, PoissonPopulation};
 use super::readout::Readout;
+use super::theta::PlaceCellGating;
 use crate::cells::{ActionRing, PlaceCells};
 use crate::config::spiking::{Generalisation, ReadoutMode};
 use crate::config::{ModelConfig, SpikingConfig};
@@ -76,6 +77,7 @@ pub struct SpikingAgent {
     cue_phase: Phase,
     rest_phase: Phase,
     t_gen_ms: f64,
+    /// How pre and post spikes pair in the bump phase (place cells silent or not), for κ.
     gamma: f64,
     eta: f64,
     eta_from_kappa: bool,
@@ -131,14 +133,15 @@ impl SpikingAgent {
         let s = cfg.spiking.as_ref().expect("a spiking model has a [spiking] section");
         let SpikingParts { place, geometry, lif, readout, net } = SpikingParts::new(cfg, run);
         let (n_ac, n_pc) = (geometry.len(), place.len());
-        let eval_phase =
-            Phase { steps: steps(cfg.theta.evaluation_ms, s.dt_ms), pc_current: true, lateral: false, plastic: false };
-        let gen_phase = Phase {
-            steps: steps(cfg.theta.generalisation_ms, s.dt_ms),
-            pc_current: s.pc_current_in_generalisation,
-            lateral: true,
-            plastic: true,
+        let eval_phase = Phase {
+            steps: steps(cfg.theta.evaluation_ms, s.dt_ms),
+            pc_spikes: true,
+            pc_current: true,
+            lateral: false,
+            plastic: false,
         };
+        let gating = PlaceCellGating::from_config(s.place_cells_in_generalisation, cfg.theta.evaluation_ms);
+        let gen_phase = gating.bump_phase(steps(cfg.theta.generalisation_ms, s.dt_ms));
         let cue_steps = steps(s.cue_ms, s.dt_ms).min(gen_phase.steps);
         let cue_phase = Phase { steps: cue_steps, ..gen_phase };
         let rest_phase = Phase { steps: gen_phase.steps - cue_steps, ..gen_phase };

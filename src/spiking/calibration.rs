@@ -30,7 +30,8 @@
 //! The reward delay D never enters: η_s is that of the move's own pulse time, whatever D is
 //! (SPEC §9), or the experiment would cancel what it measures.
 
-use super::plasticity::{Component, StdpParams, TagKernel};
+use super::plasticity::{Component, Pairing, StdpParams, TagKernel};
+use super::theta::PlaceCellGating;
 use crate::config::spiking::DopamineMode;
 use crate::config::ModelConfig;
 
@@ -38,6 +39,8 @@ use crate::config::ModelConfig;
 #[derive(Debug, Clone, PartialEq)]
 pub struct Calibration {
     rule: StdpParams,
+    /// How pre and post spikes pair in the bump phase (`place_cells_in_generalisation`).
+    pairing: Pairing,
     rho_max_hz: f64,
     f_bump_hz: f64,
     t_gen_ms: f64,
@@ -56,6 +59,7 @@ impl Calibration {
         let cycle_ms = cfg.theta.cycle_ms();
         Self {
             rule: StdpParams::from_config(cfg),
+            pairing: PlaceCellGating::from_config(s.place_cells_in_generalisation, cfg.theta.evaluation_ms).pairing(),
             rho_max_hz: cfg.place_cells.rho_max_hz,
             f_bump_hz: s.bump_rate_hz,
             t_gen_ms: cfg.theta.generalisation_ms,
@@ -78,7 +82,7 @@ impl Calibration {
 
     /// κ: the expected tag per unit of ²r_i·r_j, `delay_ms` after the end of a bump phase.
     pub fn kappa(&self, delay_ms: f64) -> f64 {
-        self.rule.expected_tag_per_unit(self.rho_max_hz, self.f_bump_hz, self.t_gen_ms, delay_ms)
+        self.rule.expected_tag_per_unit(self.pairing, self.rho_max_hz, self.f_bump_hz, self.t_gen_ms, delay_ms)
     }
 
     /// The weight of one kernel component in the credit per unit of η_s δ̂: 1 for a pulse, τ_dc
@@ -93,14 +97,14 @@ impl Calibration {
     /// The expected weight change per unit of η_s δ̂ and of ²r_i·r_j, on pairs formed in a bump
     /// phase that ended `delay_ms` before the pulse: k_n/η_s for `delay_ms = d + n T`.
     pub fn weight_per_unit(&self, delay_ms: f64) -> f64 {
-        self.rule.dopamine_per_unit(self.rho_max_hz, self.f_bump_hz, self.t_gen_ms, delay_ms)
+        self.rule.dopamine_per_unit(self.pairing, self.rho_max_hz, self.f_bump_hz, self.t_gen_ms, delay_ms)
     }
 
     /// Σ_n (weight per unit at `delay_ms + n T`), in closed form per component; restricted to
     /// the components `select` weighs (1 for all).
     fn summed_per_unit(&self, delay_ms: f64, select: impl Fn(&Component) -> f64) -> f64 {
         let t = self.cycle_ms;
-        self.rule.per_unit(self.rho_max_hz, self.f_bump_hz, self.t_gen_ms, delay_ms, |c| {
+        self.rule.per_unit(self.pairing, self.rho_max_hz, self.f_bump_hz, self.t_gen_ms, delay_ms, |c| {
             self.dopamine_weight(c) * select(c) / (1.0 - (-t * c.inv_tau).exp())
         })
     }
@@ -140,11 +144,11 @@ impl Calibration {
         let is_rise = |c: &Component| c.tau_ms == tau_rise_ms;
         // h_n = A α^n + B α_rise^n: the decay and rise components' credit at the pulse.
         let a = scale
-            * self.rule.per_unit(self.rho_max_hz, self.f_bump_hz, self.t_gen_ms, d, |c| {
+            * self.rule.per_unit(self.pairing, self.rho_max_hz, self.f_bump_hz, self.t_gen_ms, d, |c| {
                 self.dopamine_weight(c) * if is_rise(c) { 0.0 } else { 1.0 }
             });
         let b = scale
-            * self.rule.per_unit(self.rho_max_hz, self.f_bump_hz, self.t_gen_ms, d, |c| {
+            * self.rule.per_unit(self.pairing, self.rho_max_hz, self.f_bump_hz, self.t_gen_ms, d, |c| {
                 self.dopamine_weight(c) * if is_rise(c) { 1.0 } else { 0.0 }
             });
         Some(RateTrace::new(self.alpha, (-self.cycle_ms / tau_rise_ms).exp(), a, b))
