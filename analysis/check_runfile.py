@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Check a spikenav run file against its contract (SPEC §6, `src/record/schema.rs`), with h5py.
+"""Check a spikenav run file against its contract (docs/model.md §6, `src/record/schema.rs`), with h5py.
 
     check_runfile.py RUN.h5 [RUN.h5 ...] [--quiet]
 

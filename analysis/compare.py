@@ -1,12 +1,12 @@
 #!/usr/bin/env python3
-"""Validation of the spiking model against the rate model (SPEC §4, V1–V6) from one file.
+"""Validation of the spiking model against the rate model (docs/model.md §4, V1–V6) from one file.
 
     compare.py VALIDATE.h5 -o compare.png
 
 Expected layout (also in analysis/VALIDATION_LAYOUT.md; float64 unless stated):
 
 /task                                   optional; attrs arena_cm, goal_x_cm, goal_y_cm,
-                                        goal_radius_cm as in a run file (SPEC defaults if absent)
+                                        goal_radius_cm as in a run file (the model's defaults if absent)
 /validation                             attrs (scalars, all required):
     v1_corr_mean, v1_corr_p5            V1: per-step corr(spiking tag c, rate trace p): mean, 5th pct
     v2_angle_mean_deg, v2_angle_p95_deg V2: |angle(spiking PV, rate PV)| over the map grid: mean, 95th pct
@@ -105,7 +105,7 @@ def load(path: Path) -> dict:
         if "task" in f:
             d["task"] = {k: float(f["task"].attrs.get(k, DEFAULT_TASK[k])) for k in DEFAULT_TASK}
         else:
-            print(f"note: {path} has no /task; drawing the SPEC default arena and goal", file=sys.stderr)
+            print(f"note: {path} has no /task; drawing the default arena and goal of docs/model.md §1", file=sys.stderr)
             d["task"] = dict(DEFAULT_TASK)
     return d
 

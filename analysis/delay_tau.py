@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Reward delay D × trace time constant τ_c (the `delay_tau` experiment, SPEC §9).
+"""Reward delay D × trace time constant τ_c (the `delay_tau` experiment, docs/model.md §9).
 
     delay_tau.py DIR/summary.h5 [DIR2/summary.h5 ...] -o FIG.png [--final 21:30] [--boot 2000] [--table]
 

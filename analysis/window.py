@@ -5,10 +5,10 @@
 
 One panel per file (protocols/window.toml, protocols/yagishita2014.toml), Δw of synapse (0, 0)
 relative to each variant's largest |Δw|, one curve per variant. The experimental window of
-SPEC §8 is marked: Yagishita et al. 2014 saw spine enlargement for dopamine 0.3–2 s after the
+docs/model.md §8 is marked: Yagishita et al. 2014 saw spine enlargement for dopamine 0.3–2 s after the
 pairing (shaded), significant at 0.6 s and 1 s (filled markers on the axis) and not at −1 s or
 5 s (open markers). For the exponential kernel with single-event decaying dopamine the closed
-form of SPEC §8 is drawn dashed (read from the file's own protocol text).
+form of docs/model.md §8 is drawn dashed (read from the file's own protocol text).
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ import numpy as np  # noqa: E402
 
 
 def closed_form(proto: dict, delays_ms: np.ndarray):
-    """SPEC §8: Δw ∝ e^{−D/τ_c} (D ≥ 0), e^{D/τ_d} (D < 0); None where it does not apply."""
+    """docs/model.md §8: Δw ∝ e^{−D/τ_c} (D ≥ 0), e^{D/τ_d} (D < 0); None where it does not apply."""
     r = proto["rule"]
     burst, pairing = proto.get("dopamine_burst"), proto.get("pairing")
     if not burst or not pairing or burst["n"] != 1 or pairing["n"] != 1 or r["dopamine"] != "decaying" or r["a_minus"] != 0:
@@ -54,7 +54,7 @@ def main(argv=None) -> int:
             if name == "exponential":
                 cf = closed_form(proto, delays * 1000.0)
                 if cf is not None:
-                    ax.plot(delays, cf / cf.max(), "k--", lw=1, label="closed form (SPEC §8)")
+                    ax.plot(delays, cf / cf.max(), "k--", lw=1, label="closed form (docs/model.md §8)")
         ax.plot([0.6, 1.0], [-0.08, -0.08], "k*", ms=9, clip_on=False, label="significant (0.6, 1 s)")
         ax.plot([-1.0, 5.0], [-0.08, -0.08], "ko", mfc="none", clip_on=False, label="not significant (−1, 5 s)")
         ax.set_xlabel("dopamine delay D after the pairing (s)")

@@ -18,6 +18,9 @@ struct Bump {
     base_hz: f64,
     amp_hz: f64,
     peak_hz: f64,
+    /// The amplitude F of σ_AC's Gaussian with the bump's mass, Σ f(Δ) / Σ e^{−Δ²/2σ_AC²} over
+    /// the bins: the F for which the tags' matrix sum is κ's (κ takes the bump as F·²r).
+    mass_hz: f64,
     centre_err_deg: Vec<f64>,
 }
 
@@ -49,13 +52,17 @@ fn measure(set: &[&str], cycles: usize) -> Bump {
     let (offsets, profile) = (bump.offsets_deg(), bump.profile());
     let (sigma_deg, base_hz, amp_hz) = fit_gaussian(&offsets, &profile);
     let peak_hz = profile.iter().cloned().fold(0.0, f64::max);
-    let b = Bump { sigma_deg, base_hz, amp_hz, peak_hz, centre_err_deg: errs };
+    let s_ac = cfg.action_cells.sigma_ac_deg;
+    let gauss: f64 = offsets.iter().map(|d| (-d * d / (2.0 * s_ac * s_ac)).exp()).sum();
+    let mass_hz = profile.iter().sum::<f64>() / gauss;
+    let b = Bump { sigma_deg, base_hz, amp_hz, peak_hz, mass_hz, centre_err_deg: errs };
     eprintln!(
-        "{set:?}: width {:.1}°, baseline {:.1} Hz, amplitude {:.0} Hz, peak {:.0} Hz, centre error mean {:.2}° p95 {:.1}°",
+        "{set:?}: width {:.1}°, baseline {:.1} Hz, amplitude {:.0} Hz, peak {:.0} Hz, mass as F·²r {:.0} Hz, centre error mean {:.2}° p95 {:.1}°",
         b.sigma_deg,
         b.base_hz,
         b.amp_hz,
         b.peak_hz,
+        b.mass_hz,
         b.mean_err(),
         b.p95_err()
     );
@@ -70,10 +77,13 @@ fn ring_bump_centre_and_width_match_a_x_and_sigma_ac() {
     assert!(b.mean_err() < 5.0, "bump centre off a^x by {:.2}° on average", b.mean_err());
     assert!(b.p95_err() < 12.0, "bump centre off a^x by {:.1}° (95th percentile)", b.p95_err());
     assert!((b.sigma_deg - sigma).abs() < 0.08 * sigma, "bump width {:.1}° vs σ_AC {sigma}°", b.sigma_deg);
+    // κ takes the bump as bump_rate_hz·²r: what must match is the bump's mass, not its peak
+    // (the flat-topped bump carries more than peak·²r).
     let want = cfg.spiking.as_ref().unwrap().bump_rate_hz;
     assert!(
-        (b.peak_hz - want).abs() < 0.1 * want,
-        "bump peak {:.0} Hz vs bump_rate_hz {want} Hz (κ uses it)",
+        (b.mass_hz - want).abs() < 0.03 * want,
+        "bump mass as F·²r {:.0} Hz vs bump_rate_hz {want} Hz (κ uses it; peak {:.0} Hz)",
+        b.mass_hz,
         b.peak_hz
     );
 }

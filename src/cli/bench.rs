@@ -1,4 +1,4 @@
-//! `spikenav bench`: the SPEC §7 reference workload ([`crate::bench`]).
+//! `spikenav bench`: the docs/model.md §7 reference workload ([`crate::bench`]).
 
 use crate::bench::{self, BenchConfig};
 use crate::config::ModelConfig;
@@ -74,7 +74,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
         println!("{v}");
     } else {
         println!(
-            "spikenav bench (SPEC §7): {} place cells, {} action cells, {:.1} s simulated",
+            "spikenav bench (docs/model.md §7): {} place cells, {} action cells, {:.1} s simulated",
             r.n_pc, r.n_ac, r.sim_s
         );
         println!("  wall time           {:.3} s", r.wall_s);

@@ -35,9 +35,9 @@ pub enum Command {
     CompareSummaries(merge::CompareArgs),
     /// Validate the spiking model against the rate model (V1–V5); non-zero exit on failure.
     Validate(validate::ValidateArgs),
-    /// Run the SPEC §7 reference performance workload.
+    /// Run the docs/model.md §7 reference performance workload.
     Bench(bench::BenchArgs),
-    /// The trace lab (SPEC §8): drive a few plastic synapses with a protocol file.
+    /// The trace lab (docs/model.md §8): drive a few plastic synapses with a protocol file.
     Protocol(protocol::ProtocolArgs),
 }
 
