@@ -1,4 +1,4 @@
-"""SPEC §7's workload in Brian2 (benchmarks/workload.py gives every number).
+"""docs/model.md §7's workload in Brian2 (benchmarks/workload.py gives every number).
 
     .venv-bench/bin/python benchmarks/brian2_bench.py --device runtime|cpp_standalone [--seconds S]
 

@@ -1,4 +1,4 @@
-"""SPEC §7's workload in NEST 3 (benchmarks/workload.py gives every number).
+"""docs/model.md §7's workload in NEST 3 (benchmarks/workload.py gives every number).
 
     PYNEST_QUIET=1 .venv-bench/bin/python benchmarks/nest_bench.py [--seconds S]
 

@@ -1,4 +1,4 @@
-"""Run SPEC §7's workload on spikenav and its peers in one go and compare them.
+"""Run docs/model.md §7's workload on spikenav and its peers in one go and compare them.
 
     scripts/ensure-venv.sh bench     # .venv-bench: brian2, nest-simulator (once)
     cargo build --release

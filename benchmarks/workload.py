@@ -1,6 +1,6 @@
-"""SPEC §7's reference workload, as numbers any simulator can use (Brian2, NEST here).
+"""docs/model.md §7's reference workload, as numbers any simulator can use (Brian2, NEST here).
 
-The workload's own numbers are those of `BenchConfig::default()` in `src/bench.rs` (SPEC §7);
+The workload's own numbers are those of `BenchConfig::default()` in `src/bench.rs` (docs/model.md §7);
 neuron and STDP parameters come from `models/spiking.toml`, the ring is the workload's own
 (`BenchConfig`'s ring_* fields, fixed whatever the learning model's ring is), and the derived quantities
 (the action cells' drive for 27.5 Hz minus the ring's mean, the PSP per unit weight, η_s) are
@@ -21,7 +21,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 
-# BenchConfig::default() in src/bench.rs (SPEC §7).
+# BenchConfig::default() in src/bench.rs (docs/model.md §7).
 SPEC7 = dict(seconds=20.0, n_pc_per_side=20, arena_cm=80.0, sigma_pc_cm=5.0, rho_max_hz=100.0, n_ac=72,
              path_radius_cm=25.0, path_step_cm=5.0, segment_ms=100.0, tau_c_ms=500.0, dopamine_delta=0.1,
              ac_rate_hz=27.5, eta=0.03, ring_excitation_mv=30.0, ring_inhibition_mv=15.0, ring_width_deg=20.0)

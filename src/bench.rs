@@ -1,9 +1,9 @@
-//! The reference performance workload (SPEC §7), open loop so that any simulator can run it:
+//! The reference performance workload (docs/model.md §7), open loop so that any simulator can run it:
 //! N_PC Poisson place cells on a grid along a circular path, N_AC LIF action cells with the
 //! lateral ring always on, all-to-all plastic PC→AC synapses with STDP tags, and a dopamine
 //! pulse of random sign every segment.
 //!
-//! Every number of the workload is a field of [`BenchConfig`] (its `Default` is SPEC §7); the
+//! Every number of the workload is a field of [`BenchConfig`] (its `Default` is docs/model.md §7); the
 //! neurons, synapses, STDP and read-out come from a spiking model file (`models/spiking.toml` by
 //! default). [`BenchConfig::model`] turns the two into one spiking model (the workload's place
 //! cells, action cells, τ_c and its own fixed lateral ring, no background input), and the
@@ -23,7 +23,7 @@ use std::time::Instant;
 /// The spiking model whose neurons the workload uses when no other file is given.
 pub const DEFAULT_MODEL: &str = include_str!("../models/spiking.toml");
 
-/// SPEC §7, with the values it names as defaults.
+/// docs/model.md §7, with the values it names as defaults.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BenchConfig {
     /// Simulated time (s).
@@ -50,7 +50,7 @@ pub struct BenchConfig {
     pub tau_c_ms: f64,
     /// |δ| of the random-sign dopamine pulses (rate-model units of reward).
     pub dopamine_delta: f64,
-    /// Wanted action-cell rate (Hz), SPEC §7: 25–30 Hz; the uniform bias is the inverse f–I
+    /// Wanted action-cell rate (Hz), docs/model.md §7: 25–30 Hz; the uniform bias is the inverse f–I
     /// curve of it minus the ring's mean drive at that rate.
     pub ac_rate_hz: f64,
     /// Learning rate η; the pulses use η_s = η/(κ·K) with κ the expected tag per pair at these
@@ -186,7 +186,7 @@ pub fn run(cfg: &BenchConfig, model: &ModelConfig) -> anyhow::Result<BenchReport
     let workload = cfg.model(model)?;
     let SpikingParts { place, lif, mut net, .. } = simulation::spiking_network(&workload, RunId::new(cfg.seed, 0))?;
     let n_ac = net.lif.len();
-    // κ at the workload's rates, SPEC's formula with tags that are never cleared (an unbounded
+    // κ at the workload's rates, the formula of docs/model.md §4 with tags that are never cleared (an unbounded
     // accumulation window, no delay): a pulse moves a pair by about η δ ²r r, as in the agent.
     let kappa = net.syn.params().expected_tag_per_unit(
         Pairing::Independent,

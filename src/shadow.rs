@@ -1,4 +1,4 @@
-//! Shadow mode (SPEC §4, "run alongside"): the rate model runs on the spiking agent's own
+//! Shadow mode (docs/model.md §4, "run alongside"): the rate model runs on the spiking agent's own
 //! experience — the same positions, the same executed actions a^x, the same rewards — and both
 //! learn. The spiking agent alone decides what happens (its a^o, its δ̂), so a run with and
 //! without the shadow has the same trajectory. Per step it reports a [`ShadowStepRecord`]: the

@@ -12,7 +12,7 @@ use crate::spiking::SpikingAgent;
 use crate::task::{run_trials_until, Agent, Recorder, TrialSummary};
 
 /// What to build from a model: the agent alone, or (spiking models only) the agent with the
-/// rate model running alongside on its experience ([`ShadowAgent`], SPEC §4).
+/// rate model running alongside on its experience ([`ShadowAgent`], docs/model.md §4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Shadow {
     #[default]

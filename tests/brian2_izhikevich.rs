@@ -1,4 +1,4 @@
-//! spikenav against Brian2 itself (SPEC §8): the `izhikevich2007` protocol — the synapse,
+//! spikenav against Brian2 itself (docs/model.md §8): the `izhikevich2007` protocol — the synapse,
 //! spikes and dopamine of Brian2's published example `examples/frompapers/Izhikevich_2007.py`,
 //! dopamine-modulated throughout — run by `spikenav protocol` and, from the same protocol file,
 //! by `analysis/brian2_izhikevich.py` in Brian2 (installed into the analysis venv by

@@ -1,4 +1,4 @@
-//! Calibration by credit (SPEC §4): the credit one dopamine pulse gives the pairs of the move
+//! Calibration by credit (docs/model.md §4): the credit one dopamine pulse gives the pairs of the move
 //! n back, measured from the tags the network actually leaves, matches the rate twin's trace
 //! move by move, for both tag kernels and τ_c from 100 ms to 1950 ms.
 //!
@@ -95,7 +95,7 @@ fn exponential_tag_credits_each_move_as_its_rate_twin() {
     }
 }
 
-/// τ_rise 300 ms (SPEC §8) where τ_c allows it; 30 ms at τ_c 100 ms (τ_rise must stay below τ_c).
+/// τ_rise 300 ms (docs/model.md §8) where τ_c allows it; 30 ms at τ_c 100 ms (τ_rise must stay below τ_c).
 #[test]
 fn rise_decay_tag_credits_each_move_as_its_rate_twin() {
     for (tau_c, tau_rise) in [(100.0, 30.0), (448.142, 300.0), (949.0, 300.0), (1950.0, 300.0)] {

@@ -1,4 +1,4 @@
-//! The `delay_tau` experiment (SPEC §9): the shipped file plans D × τ_c × both models with
+//! The `delay_tau` experiment (docs/model.md §9): the shipped file plans D × τ_c × both models with
 //! paired seeds, and `analysis/delay_tau.py` draws its figure and tables from a real (reduced)
 //! summary written by `spikenav experiment`.
 

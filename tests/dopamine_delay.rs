@@ -1,4 +1,4 @@
-//! Reward delay D (SPEC §9, `learning.dopamine_delay_ms`), both models: the dopamine of a move
+//! Reward delay D (docs/model.md §9, `learning.dopamine_delay_ms`), both models: the dopamine of a move
 //! acts D after δ is known, on the tags / trace as they are then; at the end of a trial the
 //! agent rests until all of it has arrived, then the tags are cleared; η_s is that of D = 0.
 //! (D = 0 is bit-identical to the code before the option: `scripts/same-runfiles.sh REV`.)

@@ -1,5 +1,5 @@
 //! Invalid experiment files are refused with errors that name the field; the shipped
-//! experiment files parse and cover what SPEC §5 asks for.
+//! experiment files parse and cover what docs/model.md §5 asks for.
 
 mod common;
 use common::*;
@@ -94,7 +94,7 @@ fn shipped_experiments_cover_the_spec() {
     let gamma = tau.config(&tau.runs[0]).unwrap().learning.gamma;
     assert_eq!(alphas[0], 0.0, "τ_c = 0: no trace");
     assert!(alphas.iter().any(|a| (a - 0.8).abs() < 1e-6), "the default α = 0.8");
-    assert!(alphas.iter().any(|&a| (a - 0.95).abs() < 1e-4), "α = 0.95 (SPEC: fails)");
+    assert!(alphas.iter().any(|&a| (a - 0.95).abs() < 1e-4), "α = 0.95 (model §3: fails)");
     assert!(alphas.iter().filter(|&&a| a > gamma).count() >= 2, "several points with α > γ");
 
     for (name, models) in [("fig2.toml", 2), ("tau_sweep.toml", 2), ("raster.toml", 1)] {

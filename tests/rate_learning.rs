@@ -1,5 +1,5 @@
-//! End-to-end learning of the rate model with the SPEC defaults, over many seeds, against the
-//! figures SPEC §3 gives for an independent implementation.
+//! End-to-end learning of the rate model with the defaults of docs/model.md, over many seeds, against the
+//! figures docs/model.md §3 gives for an independent implementation.
 
 use rayon::prelude::*;
 use spikenav::config::ModelConfig;
@@ -63,7 +63,7 @@ fn rate_model_learns_the_task_like_the_paper() {
     assert!(late <= 2.0 * late_opt, "trials 10-30: {late:.1} > 2 × optimal {late_opt:.1}");
     assert!(early >= 5.0 * late, "trials 1-3 ({early:.1}) not ≥ 5× trials 10-30 ({late:.1})");
     assert!(m30 < 30.0, "map error after 30 trials {m30:.1}° ≥ 30°");
-    // SPEC §3's independent implementation, within noise: ≈1.5× around trial 10, ≈1.4× over
+    // docs/model.md §3's independent implementation, within noise: ≈1.5× around trial 10, ≈1.4× over
     // trials 21-30, map ≈28° after 10 and ≈23° after 30, < 1 % censored.
     assert!((1.2..1.9).contains(&(around10 / opt10)), "trials 8-12 ratio {:.2}", around10 / opt10);
     assert!((1.15..1.7).contains(&(l21 / o21)), "trials 21-30 ratio {:.2}", l21 / o21);
@@ -74,7 +74,7 @@ fn rate_model_learns_the_task_like_the_paper() {
 
 #[test]
 fn without_a_trace_learning_is_slower() {
-    // SPEC §3: with α = 0 learning is about 2× slower over trials 1-20.
+    // docs/model.md §3: with α = 0 learning is about 2× slower over trials 1-20.
     let with = run_seeds(&[], 20);
     let without = run_seeds(&["learning.tau_c_ms=0"], 20);
     let (lw, _) = block(&with, 1, 20);

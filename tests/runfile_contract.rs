@@ -1,4 +1,4 @@
-//! The run file's names, types and shapes (issue 2 / SPEC §6), read back with the HDF5 library,
+//! The run file's names, types and shapes (issue 2 / docs/model.md §6), read back with the HDF5 library,
 //! and the CLI's behaviour on bad input.
 
 mod common;

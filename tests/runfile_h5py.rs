@@ -1,6 +1,6 @@
 //! The run file as other tools see it: the `spikenav` binary writes a run file, and
 //! `analysis/check_runfile.py` reads it back with h5py and checks every name, shape and dtype of
-//! the run-file contract (SPEC §6, `src/record/runfile.rs`), including the SONATA spike layout;
+//! the run-file contract (docs/model.md §6, `src/record/runfile.rs`), including the SONATA spike layout;
 //! `analysis/fig2.py` must draw a figure from it.
 //!
 //! Needs Python 3 with `venv` and the packages of `analysis/requirements.txt`, which

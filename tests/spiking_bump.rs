@@ -1,4 +1,4 @@
-//! V3 of SPEC §4 and the ring attractor: the generalisation-phase bump has its centre at a^x
+//! V3 of docs/model.md §4 and the ring attractor: the generalisation-phase bump has its centre at a^x
 //! and the width σ_AC of the rate model's profile ²r, the ring (not a per-cell current) makes
 //! it, and it outlives a brief cue.
 

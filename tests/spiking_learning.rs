@@ -142,7 +142,7 @@ fn tags_are_cleared_on_direct_reward_and_only_then() {
     }
 }
 
-/// δ̂ is the TD error of the spike-count read-out, `R + γ Q̂(s', a^o') − Q̂(s, a^x)` (SPEC §4),
+/// δ̂ is the TD error of the spike-count read-out, `R + γ Q̂(s', a^o') − Q̂(s, a^x)` (docs/model.md §4),
 /// with no bootstrap term at the goal: checked step by step against the agent's own Q̂, with
 /// weights that make Q̂ clearly non-zero (so that δ̂ := R, the tags alone carrying reward back,
 /// fails it; the learning test above does not separate the two in this small arena).

@@ -1,4 +1,4 @@
-//! The weight mapping (SPEC §4 "V2 read-out" in small): rate-model weights loaded into the
+//! The weight mapping (docs/model.md §4 "V2 read-out" in small): rate-model weights loaded into the
 //! spiking agent unchanged give nearly the rate model's Q and greedy directions.
 
 mod common;

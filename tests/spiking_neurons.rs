@@ -49,7 +49,7 @@ fn lif_rate_under_constant_drive_matches_closed_form_f_i_curve() {
 
 #[test]
 fn random_phases_give_unbiased_counts_in_a_window() {
-    // With membrane phases redrawn uniformly, the mean count in T is f·T (SPEC §4 evaluation).
+    // With membrane phases redrawn uniformly, the mean count in T is f·T (docs/model.md §4 evaluation).
     let cfg = common::spiking_model(&[]);
     let p = lif_params(cfg.spiking.as_ref().unwrap());
     let mu = p.drive_for_rate_mv(100.0);

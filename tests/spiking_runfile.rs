@@ -103,7 +103,7 @@ fn bench_workload_runs_at_its_operating_point() {
     assert_eq!(o.ac_spikes as f64, r.ac_spikes_per_sim_s * r.sim_s);
 }
 
-/// The bench workload is SPEC §7's whatever the model file's own network: its place cells,
+/// The bench workload is docs/model.md §7's whatever the model file's own network: its place cells,
 /// action cells, τ_c, lateral ring (30/15/20, the workload's own) and the absence of background
 /// input come from `BenchConfig`, and the builder (`simulation::spiking_network`) builds it
 /// from that description. A model with another ring, background, place cells and action cells

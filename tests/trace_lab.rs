@@ -1,4 +1,4 @@
-//! The trace lab (SPEC §8) against closed forms: the eligibility window of the exponential
+//! The trace lab (docs/model.md §8) against closed forms: the eligibility window of the exponential
 //! kernel, the rise–decay kernel's c(t), e(t) and peak time, the dopamine baseline, weight
 //! bounds, LTD on pre spikes, the shape result, and strict protocol files. Every run goes
 //! through `spikenav::lab`, i.e. the network's `PlasticSynapses`.
@@ -23,7 +23,7 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
-/// SPEC §8's closed form, exponential kernel, every delay of protocols/window.toml: ≤ 1e-9.
+/// docs/model.md §8's closed form, exponential kernel, every delay of protocols/window.toml: ≤ 1e-9.
 #[test]
 fn exponential_window_matches_closed_form() {
     let p = load("window.toml", &[]);
@@ -34,7 +34,7 @@ fn exponential_window_matches_closed_form() {
         let want = window_closed_form(r.a_plus, r.tau_plus_ms, r.tau_c_ms, r.tau_d_ms, p.eta_s, 1.0, 10.0, d);
         assert!(rel(dw, want) <= 1e-9, "D = {d}: {dw} vs {want} ({:e})", rel(dw, want));
     }
-    // The SPEC's ratios to D = 0 (to their printed precision).
+    // The ratios to D = 0 of docs/model.md §8 (to their printed precision).
     let at0 = got[1];
     for (k, want) in [(0, 0.0067), (2, 0.74), (3, 0.55), (4, 0.37), (5, 0.14), (6, 0.0067)] {
         assert!((got[k] / at0 - want).abs() < 0.006, "D = {}: {} vs {want}", delays[k], got[k] / at0);
@@ -79,7 +79,7 @@ fn rise_decay_tag_matches_closed_form_and_peaks_at_t_star() {
     assert!((kernel.peak_ms(tc) - t_star).abs() < 1e-9);
 }
 
-/// The shape result of SPEC §8 on protocols/window.toml: the exponential Δw is largest at D = 0
+/// The shape result of docs/model.md §8 on protocols/window.toml: the exponential Δw is largest at D = 0
 /// and falls monotonically; the rise–decay Δw at 0.6 s and 1 s is above its value at D = 0,
 /// at least 5× its value at 5 s, and ≈ 0 at −1 s.
 #[test]

@@ -1,4 +1,4 @@
-"""Shared reader for spikenav run files (SPEC §6, `src/record/schema.rs`).
+"""Shared reader for spikenav run files (docs/model.md §6, `src/record/schema.rs`).
 
 A run file is one HDF5 file per run:
 

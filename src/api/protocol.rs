@@ -1,4 +1,4 @@
-//! The trace lab (SPEC §8): a protocol file (`protocols/*.toml`) drives one or a few plastic
+//! The trace lab (docs/model.md §8): a protocol file (`protocols/*.toml`) drives one or a few plastic
 //! synapses with the network's own plasticity code; the result is the traces and Δw of each
 //! variant at each sweep value.
 

@@ -1,4 +1,4 @@
-//! Validating the spiking model against the rate model (V1–V5, SPEC §4): figures with their
+//! Validating the spiking model against the rate model (V1–V5, docs/model.md §4): figures with their
 //! tolerances.
 
 use crate::config::{ModelConfig, ModelKind};

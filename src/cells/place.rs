@@ -1,4 +1,4 @@
-//! Place cells (SPEC §2): Gaussian tuning `r_j = exp(-|x - c_j|² / 2σ_PC²)`.
+//! Place cells (docs/model.md §2): Gaussian tuning `r_j = exp(-|x - c_j|² / 2σ_PC²)`.
 
 use crate::config::{PlaceCellConfig, PlaceCellLayout};
 use rand::Rng;

@@ -47,9 +47,9 @@ use std::path::Path;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ModelKind {
-    /// The paper's rate-based reference model (SPEC §3).
+    /// The paper's rate-based reference model (docs/model.md §3).
     Rate,
-    /// The spiking implementation (SPEC §4).
+    /// The spiking implementation (docs/model.md §4).
     Spiking,
 }
 
@@ -80,7 +80,7 @@ pub struct ModelSection {
     pub description: String,
 }
 
-/// SPEC §1: square arena, goal disc, fixed-length moves stopped by walls.
+/// docs/model.md §1: square arena, goal disc, fixed-length moves stopped by walls.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TaskConfig {
@@ -104,7 +104,7 @@ pub enum PlaceCellLayout {
     Random,
 }
 
-/// SPEC §2: Gaussian place fields.
+/// docs/model.md §2: Gaussian place fields.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlaceCellConfig {
@@ -161,7 +161,7 @@ pub struct LearningConfig {
     /// Eligibility-trace (tag) time constant τ_c (ms); 0 means no trace.
     /// The rate model's α = exp(−T_cycle/τ_c).
     pub tau_c_ms: f64,
-    /// Reward delay D (ms, SPEC §9): the dopamine of a move is delivered D after its δ is
+    /// Reward delay D (ms, docs/model.md §9): the dopamine of a move is delivered D after its δ is
     /// known, while the agent keeps acting; 0 = at once (the default). Left out of the resolved
     /// model text when 0, so that run files and experiment folders of D = 0 stay as they were.
     #[serde(default, skip_serializing_if = "is_zero")]

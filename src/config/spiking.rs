@@ -1,4 +1,4 @@
-//! `[spiking]`: parameters of the spiking implementation (SPEC §4). Shared quantities (N_AC,
+//! `[spiking]`: parameters of the spiking implementation (docs/model.md §4). Shared quantities (N_AC,
 //! σ_AC, ρ_max, phase lengths, τ_c, γ, η) live in their own sections of the model file.
 
 use super::error::check;
@@ -15,11 +15,11 @@ pub enum DopamineMode {
     Decaying,
 }
 
-/// How an STDP event reaches the tag (SPEC §8).
+/// How an STDP event reaches the tag (docs/model.md §8).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum TagKernelKind {
-    /// The event adds to c; `dc/dt = −c/τ_c` (SPEC §4).
+    /// The event adds to c; `dc/dt = −c/τ_c` (docs/model.md §4).
     #[default]
     Exponential,
     /// The event adds to a precursor e; `de/dt = −e/τ_rise`, `dc/dt = e/τ_rise − c/τ_c`.
@@ -30,7 +30,7 @@ fn default_tau_rise_ms() -> f64 {
     300.0
 }
 
-/// What shapes the generalisation-phase activity bump (SPEC §4).
+/// What shapes the generalisation-phase activity bump (docs/model.md §4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Generalisation {
@@ -151,7 +151,7 @@ pub struct SpikingConfig {
     pub dopamine: DopamineMode,
     /// Dopamine decay τ_d for `dopamine = "decaying"` (ms).
     pub tau_d_ms: f64,
-    /// Tag kernel: `exponential` (default) or `rise_decay` (SPEC §8).
+    /// Tag kernel: `exponential` (default) or `rise_decay` (docs/model.md §8).
     #[serde(default)]
     pub tag_kernel: TagKernelKind,
     /// τ_rise of the `rise_decay` kernel's precursor (ms); unused by `exponential`.

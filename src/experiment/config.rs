@@ -56,7 +56,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// Default trial blocks (1-based, inclusive) of the printed table and `/groups/block_*`:
-/// the first trials, the paper's "around trial 10", the first 20 and trials 21–30 (SPEC §3).
+/// the first trials, the paper's "around trial 10", the first 20 and trials 21–30 (docs/model.md §3).
 pub const DEFAULT_BLOCKS: [[usize; 2]; 4] = [[1, 3], [8, 12], [1, 20], [21, 30]];
 /// Default moving-window length (trials) of the learning criterion.
 pub const DEFAULT_CRITERION_WINDOW: usize = 5;

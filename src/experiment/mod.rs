@@ -1,4 +1,4 @@
-//! Experiments (SPEC §5): an experiment file names models, parameter axes, replicates and
+//! Experiments (docs/model.md §5): an experiment file names models, parameter axes, replicates and
 //! trials; [`plan`] turns it into an ordered list of runs, [`runner`] runs (a shard of) them in
 //! parallel into one run file each, [`summary`] reduces the run files in plan order, and
 //! [`merge`] does that for the shards of a cluster job. [`compare`] checks two summaries

@@ -1,5 +1,5 @@
 //! `[tune]`: a model value (the learning rate) chosen per grid cell instead of held fixed
-//! (SPEC §4: comparisons across τ_c, kernels, delays or models are made at each condition's own
+//! (docs/model.md §4: comparisons across τ_c, kernels, delays or models are made at each condition's own
 //! best learning rate, chosen on selection seeds and reported on separate seeds).
 //!
 //! ```text

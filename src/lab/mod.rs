@@ -1,4 +1,4 @@
-//! The eligibility-trace lab (SPEC §8): one or a few PC→AC synapses driven by a protocol file
+//! The eligibility-trace lab (docs/model.md §8): one or a few PC→AC synapses driven by a protocol file
 //! (given pre, post and dopamine events, or generators), with the *same* [`PlasticSynapses`] as
 //! the network — no second implementation of the rule. Records x, y, e, c, D and w on a time
 //! grid and Δw per variant and swept value. `spikenav protocol` is the command
@@ -167,7 +167,7 @@ pub fn run_all(p: &Protocol) -> Result<Vec<VariantResult>, ConfigError> {
         .collect()
 }
 
-/// The closed-form Δw of SPEC §8 for the exponential kernel and decaying dopamine: one pairing
+/// The closed-form Δw of docs/model.md §8 for the exponential kernel and decaying dopamine: one pairing
 /// (post `dt_pair_ms` after pre, LTP only), one dopamine event of size ε at `delay_ms` after the
 /// post spike: `Δw = η_s ε c(t_D) τ_c τ_d/(τ_c + τ_d)` with `c(t_D) = A_+ e^{−dt/τ_+} e^{−D/τ_c}`,
 /// and for D < 0 `η_s ε A_+ e^{−dt/τ_+} e^{D/τ_d} τ_c τ_d/(τ_c + τ_d)`.

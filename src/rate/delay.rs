@@ -1,4 +1,4 @@
-//! Delayed dopamine in the rate model (SPEC §9): δ_t is applied D after it is known, with the
+//! Delayed dopamine in the rate model (docs/model.md §9): δ_t is applied D after it is known, with the
 //! trace as it stands then.
 //!
 //! One action step is one theta cycle T_cycle, so D is `k + f` steps (k whole, 0 ≤ f < 1).
@@ -17,7 +17,7 @@
 //! At the end of a trial (goal or step limit) [`DelayedDopamine::rest`] delivers what is still
 //! pending: the agent rests, the trace only decays (no new pairs), every δ arrives once.
 //!
-//! With the `rise_decay` trace (SPEC §8; the rate model has it only as the shadow of a spiking
+//! With the `rise_decay` trace (docs/model.md §8; the rate model has it only as the shadow of a spiking
 //! model with that kernel) p keeps being fed by the precursor e between steps and while the
 //! agent rests: x steps on, the trace is `α^x p + B (α_rise^x − α^x) e`
 //! ([`RateTrace::advance`]), for the fractional part of D and for the rest alike.

@@ -1,4 +1,4 @@
-//! The paper's rate-based model (SPEC §3, paper section II), the reference that the spiking
+//! The paper's rate-based model (docs/model.md §3, paper section II), the reference that the spiking
 //! model is checked against. Each equation has one function here, named as in the paper:
 //!
 //! | step | equation | function |
@@ -6,11 +6,11 @@
 //! | 1 | `Q_i = Σ_j w_ij r_j` | [`action_values`] |
 //! | 2 | a^o = population-vector angle of Q | [`ActionRing::population_vector`] |
 //! | 4–5 | `p_ij ← α p_ij + ²r_i r_j` | [`update_trace`] |
-//! | 4–5, `rise_decay` | `p ← α p + coupling · e + direct · ²r r`, `e ← α_rise e + ²r r` (SPEC §4, §8) | [`update_trace_rise_decay`] |
+//! | 4–5, `rise_decay` | `p ← α p + coupling · e + direct · ²r r`, `e ← α_rise e + ²r r` (docs/model.md §4, §8) | [`update_trace_rise_decay`] |
 //! | 7 | `δ = R + γ Q(s', a^o(s')) − Q(s, a^x)` | [`td_error`] |
 //! | 8 | `w_ij ← w_ij + η δ p_ij` | [`update_weights`] |
 //!
-//! With a reward delay D > 0 (SPEC §9) step 8 applies δ_t later, with the trace as it stands
+//! With a reward delay D > 0 (docs/model.md §9) step 8 applies δ_t later, with the trace as it stands
 //! then: [`delay`].
 //!
 //! W and p are nalgebra matrices (N_AC × N_PC, nalgebra's column-major layout: the column of
@@ -50,7 +50,7 @@ pub fn update_trace(p: &mut DMatrix<f64>, alpha: f64, profile: &[f64], r: &[f64]
     p.ger(1.0, &DVectorView::from_slice(profile, profile.len()), &DVectorView::from_slice(r, r.len()), alpha);
 }
 
-/// The second-order trace of the `rise_decay` tag kernel (SPEC §4, §8): the input enters a
+/// The second-order trace of the `rise_decay` tag kernel (docs/model.md §4, §8): the input enters a
 /// precursor e, which feeds p, and p takes this move's pairs directly as well,
 /// `p ← α p + coupling · e + direct · ²r rᵀ`, `e ← α_rise e + ²r rᵀ` (an axpy and two rank-1
 /// updates, in this order: p takes e before e takes this step's input). The coefficients are
@@ -352,7 +352,7 @@ mod tests {
     }
 
     /// The rise–decay trace: one unit of input gives p_n = A α^n + B α_rise^n, the weights the
-    /// calibration gives the rate twin (SPEC §4), the current move (n = 0) included.
+    /// calibration gives the rate twin (docs/model.md §4), the current move (n = 0) included.
     #[test]
     fn rise_decay_trace_gives_the_calibrated_weights() {
         let t = RateTrace::new(0.9, 0.7, 1.6, -1.2);

@@ -254,7 +254,7 @@ pub fn read_map(f: &File, group: &str) -> Result<NavigationMap> {
     })
 }
 
-/// The `/task` attributes every file with results carries: arena, goal and step (SPEC §6).
+/// The `/task` attributes every file with results carries: arena, goal and step (docs/model.md §6).
 pub fn write_task_attrs(f: &File, t: &crate::config::TaskConfig) -> Result<()> {
     let task = f.create_group(schema::TASK)?;
     for (name, v) in schema::task_attributes(t) {

@@ -1,4 +1,4 @@
-//! The run file (SPEC §6; its layout is [`super::schema`]): a [`Recorder`] that streams spikes
+//! The run file (docs/model.md §6; its layout is [`super::schema`]): a [`Recorder`] that streams spikes
 //! to the file as they come and keeps every other record in a [`MemoryRecorder`], written as
 //! tables when the run is finished.
 //!

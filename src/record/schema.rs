@@ -1,4 +1,4 @@
-//! The run file's layout (SPEC §6): every group, dataset and attribute name of a run file,
+//! The run file's layout (docs/model.md §6): every group, dataset and attribute name of a run file,
 //! and which field of which typed record ([`crate::task::record`]) each one holds. Models
 //! report records and never name a dataset; the writer ([`super::RunFile`]) and the reader
 //! ([`super::RunFileReader`]) both take the names from here, so a name has one home and a

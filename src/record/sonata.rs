@@ -1,4 +1,4 @@
-//! SONATA spike reports (SPEC §6): `/spikes/<population>/{timestamps, node_ids}` with
+//! SONATA spike reports (docs/model.md §6): `/spikes/<population>/{timestamps, node_ids}` with
 //! `timestamps` float64 in ms (attribute `units` = "ms"), `node_ids` uint64 and the
 //! population's `sorting` attribute as the HDF5 enum {none = 0, by_id = 1, by_time = 2}, which
 //! is what libsonata reads. Spikes are appended in chunks to resizable datasets and the file is

@@ -1,4 +1,4 @@
-//! The spiking agent (SPEC §4): one action step is one theta cycle of simulated time.
+//! The spiking agent (docs/model.md §4): one action step is one theta cycle of simulated time.
 //!
 //! | trait call | what runs |
 //! |---|---|
@@ -17,7 +17,7 @@
 //! the read-out ([`super::readout`]) returns Q_i. [`SpikingAgent::set_weights`] therefore takes
 //! rate-model weights unchanged.
 //!
-//! Reward delay D (SPEC §9, `learning.dopamine_delay_ms`): `learn` schedules the move's
+//! Reward delay D (docs/model.md §9, `learning.dopamine_delay_ms`): `learn` schedules the move's
 //! dopamine at (time δ̂ is known) + D on the network's [`super::dopamine_delay`] queue; the
 //! phases that follow deliver it at that time; [`Agent::end_trial`] rests until all of it has
 //! arrived. D = 0 delivers it at once, as before.

@@ -1,4 +1,4 @@
-//! Calibration by credit (SPEC §4 "Calibration by credit"): the one home of κ, of the credit
+//! Calibration by credit (docs/model.md §4 "Calibration by credit"): the one home of κ, of the credit
 //! profile k_n, of η_s, and of the rate twin's trace weights.
 //!
 //! The credit profile k_n is the expected weight change that one dopamine pulse at move t makes
@@ -13,7 +13,7 @@
 //! the spiking model hands out that total:
 //!
 //! - exponential tag: κ(d + nT) = κ(d) α^n, so `η_s = η/κ(d)` gives `k_n = η α^n` move by move
-//!   (the formula of SPEC §4 before kernels, operation for operation: run files unchanged);
+//!   (the formula of docs/model.md §4 before kernels, operation for operation: run files unchanged);
 //! - any other kernel (rise–decay): `η_s = η/(1 − α) / Σ_n κ(d + nT)`, so that Σ_n k_n is the
 //!   exponential tag's with the same τ_c. κ taken at the instant of the pulse instead would
 //!   weigh a tag that is still rising then (4.2× the credit at τ_c 448 ms, τ_rise 300 ms).
@@ -28,7 +28,7 @@
 //! between the bump phase and the pulse), the current move included ([`RateTrace`]).
 //!
 //! The reward delay D never enters: η_s is that of the move's own pulse time, whatever D is
-//! (SPEC §9), or the experiment would cancel what it measures.
+//! (docs/model.md §9), or the experiment would cancel what it measures.
 
 use super::plasticity::{Component, Pairing, StdpParams, TagKernel};
 use super::theta::PlaceCellGating;

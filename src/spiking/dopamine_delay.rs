@@ -1,4 +1,4 @@
-//! Dopamine on its way to the PC→AC synapses (SPEC §9, reward delay D): the pulse of a move (or
+//! Dopamine on its way to the PC→AC synapses (docs/model.md §9, reward delay D): the pulse of a move (or
 //! the onset of decaying dopamine) is scheduled D after δ̂ is known and acts on the tags as they
 //! are at that time, inside whatever phase it falls in.
 //!

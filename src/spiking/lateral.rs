@@ -1,4 +1,4 @@
-//! Lateral ring of the action cells (SPEC §4, generalisation phase): local excitation and broad
+//! Lateral ring of the action cells (docs/model.md §4, generalisation phase): local excitation and broad
 //! inhibition between action cells, on only when the phase gates it on, and the drive of the
 //! bump phase.
 //!

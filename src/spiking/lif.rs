@@ -1,4 +1,4 @@
-//! Leaky integrate-and-fire action cells (SPEC §4) as a struct of arrays.
+//! Leaky integrate-and-fire action cells (docs/model.md §4) as a struct of arrays.
 //!
 //! Membrane equation, with the drive written as a voltage (input resistance folded in):
 //!

@@ -1,4 +1,4 @@
-//! The spiking implementation (SPEC §4): the same task and algorithm as [`crate::rate`], with
+//! The spiking implementation (docs/model.md §4): the same task and algorithm as [`crate::rate`], with
 //! Poisson place cells, LIF action cells on a lateral ring, and dopamine-gated STDP tags as the
 //! eligibility trace. One module per job:
 //!
@@ -9,7 +9,7 @@
 //! | [`lateral`] | lateral ring (Mexican hat) and the drive of the generalisation phase: the cue that selects where the ring's bump forms, or the imposed profile |
 //! | [`plasticity`] | PC→AC weights, STDP tags (the trace), dopamine (δ̂), κ |
 //! | [`calibration`] | calibration by credit: the credit profile k_n, η_s, the rate twin's trace |
-//! | [`dopamine_delay`] | dopamine scheduled D after δ̂ (reward delay, SPEC §9) |
+//! | [`dopamine_delay`] | dopamine scheduled D after δ̂ (reward delay, docs/model.md §9) |
 //! | [`readout`] | Q̂ from evaluation-phase counts |
 //! | [`network`] | one phase of the theta cycle, step by step |
 //! | [`theta`] | what the place cells do in the bump phase (silent, spikes without current, current) and the pairing κ is computed for |
@@ -18,7 +18,7 @@
 //! | [`monitor`] | synapse monitors: tag and weight of chosen synapses at phase boundaries |
 
 //!
-//! SPEC §4's list of what a spiking implementation needs, and where each lives (all options of
+//! docs/model.md §4's list of what a spiking implementation needs, and where each lives (all options of
 //! `[spiking]` in `models/spiking.toml`, with their measured figures there):
 //!
 //! - evaluation baseline ≈100 Hz and gain ≈150 Hz per unit of Q: `baseline_rate_hz`,

@@ -1,4 +1,4 @@
-//! Place-cell spike trains (SPEC §2): Poisson processes with rate `ρ_max · r_j`, drawn exactly.
+//! Place-cell spike trains (docs/model.md §2): Poisson processes with rate `ρ_max · r_j`, drawn exactly.
 //!
 //! Each cell keeps the time of its next spike, drawn as an exponential inter-spike interval;
 //! a binary heap orders those times so the cost is one heap operation and one random number

@@ -1,4 +1,4 @@
-//! Q̂ read-out (SPEC §4): from the action cells' evaluation-phase spike counts back to action
+//! Q̂ read-out (docs/model.md §4): from the action cells' evaluation-phase spike counts back to action
 //! values in the rate model's units.
 //!
 //! The PC→AC weights are stored in rate-model units and scaled to currents so that the mean

@@ -38,7 +38,7 @@ pub trait Agent {
     fn act(&mut self, a_x: f64, rec: &mut dyn Recorder);
 
     /// Learn from the outcome of the move; return the TD error δ (δ̂ for the spiking model).
-    /// With a reward delay (SPEC §9) the dopamine of δ may reach the weights later.
+    /// With a reward delay (docs/model.md §9) the dopamine of δ may reach the weights later.
     fn learn(&mut self, outcome: &Outcome, rec: &mut dyn Recorder) -> f64;
 
     /// The trial is over (goal or step limit): dopamine still on its way is delivered now, the

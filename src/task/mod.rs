@@ -1,4 +1,4 @@
-//! The navigation task (SPEC §1), shared by both models and ignorant of either: the arena with
+//! The navigation task (docs/model.md §1), shared by both models and ignorant of either: the arena with
 //! its walls and goal disc, the trial loop, the navigation map with its error, and the two
 //! interfaces the loop works through: the [`Agent`] it drives and the [`Recorder`] it and the
 //! models report to (typed records; no storage format).

@@ -1,4 +1,4 @@
-//! The trial loop (SPEC §1): random start outside the goal, ε-greedy steps until the goal or
+//! The trial loop (docs/model.md §1): random start outside the goal, ε-greedy steps until the goal or
 //! the step limit, the ε cycle and the agent's trace restarted with each trial. It drives any
 //! [`Agent`] and reports to any [`Recorder`].
 //!
@@ -208,7 +208,7 @@ pub fn run_trials_until(
                 break;
             }
         }
-        // Pending (delayed) dopamine reaches the weights before the trial is over (SPEC §9).
+        // Pending (delayed) dopamine reaches the weights before the trial is over (docs/model.md §9).
         agent.end_trial(rec);
         let record = TrialRecord {
             trial: trial as u32,

@@ -1,4 +1,4 @@
-//! Validation of the spiking model against the rate model it implements (SPEC §4, V1–V5).
+//! Validation of the spiking model against the rate model it implements (docs/model.md §4, V1–V5).
 //! Each figure is computed from real runs, printed beside its tolerance and stored as an
 //! attribute of `/validation`, with the curves and per-step series as datasets (layout in
 //! `analysis/VALIDATION_LAYOUT.md`).

@@ -5,7 +5,7 @@
 #
 # Needs root. Installs Debian's slurm-wlm and munge when missing, starts munged, slurmctld and
 # slurmd in the foreground (their pids recorded) with a generated slurm.conf under a scratch
-# folder (SPEC §5 notes), and shuts everything down from an EXIT trap.
+# folder (docs/model.md §5 notes), and shuts everything down from an EXIT trap.
 #
 # Environment: SPIKENAV (binary; default target/release/spikenav of this repo),
 # SHARDS (array size, default 3), SPIKENAV_ARGS (default "--seeds 2 --trials 5 --model rate"),

@@ -1,4 +1,4 @@
-//! PC→AC synapses (SPEC §4, §8): signed weights w_ij, dopamine-gated STDP tags c_ij (the
+//! PC→AC synapses (docs/model.md §4, §8): signed weights w_ij, dopamine-gated STDP tags c_ij (the
 //! eligibility trace) and the pre/post STDP traces, all event-driven and exact.
 //!
 //! - Pre trace x_j (τ_+) jumps by 1 at each spike of place cell j; post trace y_i (τ_-) by 1 at

@@ -1,4 +1,4 @@
-//! The PC→AC plasticity rule (SPEC §4, §8), small and apart from the machinery that applies it
+//! The PC→AC plasticity rule (docs/model.md §4, §8), small and apart from the machinery that applies it
 //! to matrices ([`super::PlasticSynapses`]). In the style of NEST's `facilitate_`/`depress_`/
 //! `update_weight_` and Auryn's `on_pre`/`on_post`, each function here is one scalar formula:
 //!
@@ -139,9 +139,9 @@ impl Components {
 /// How an STDP event reaches the tag c and how c decays.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum TagKernel {
-    /// An event adds to c; `dc/dt = −c/τ_c` (SPEC §4).
+    /// An event adds to c; `dc/dt = −c/τ_c` (docs/model.md §4).
     Exponential,
-    /// An event adds to a precursor e, `de/dt = −e/τ_rise`, `dc/dt = e/τ_rise − c/τ_c` (SPEC §8).
+    /// An event adds to a precursor e, `de/dt = −e/τ_rise`, `dc/dt = e/τ_rise − c/τ_c` (docs/model.md §8).
     /// A unit event at 0 gives `c(t) = k (e^{−t/τ_c} − e^{−t/τ_rise})`, `k = τ_c/(τ_c − τ_rise)`:
     /// two exponential components with amplitudes k and −k, and `e = ĉ_rise e^{−t/τ_rise}`.
     RiseDecay { tau_rise_ms: f64 },

@@ -1,5 +1,5 @@
 //! [`PlasticSynapses`]: the rule of [`super::rule`] applied to N_AC × N_PC matrices, event by
-//! event and exact between events (SPEC §4: nothing is decayed per dt).
+//! event and exact between events (docs/model.md §4: nothing is decayed per dt).
 //!
 //! Every exponentially decaying quantity is stored relative to a common reference time t_0 of
 //! its own (an [`ExpTrace`]'s `scaled` values, the tag matrices): `c_ij(t) = ĉ_ij e^{−(t − t_0)/τ}`
