@@ -4,7 +4,10 @@
 # (`spikenav compare-summaries`; every attribute too, except the root `model` text, which gains
 # new keys when parameters are added, the summary's `experiment` text, which embeds the model
 # texts, and `spikenav_version`). Each binary reads the model and experiment files of its own
-# revision. Compared:
+# revision. NEW (default below) names what this revision adds that main at 1497b38 did not
+# write, left out of the comparison on both sides: the provenance attribute `git_revision`, the
+# datasets' `units` / `description` / `dimensions` and the `/cells` group (empty it once REV
+# writes them too: NEW= scripts/same-runfiles.sh). Compared:
 #   - run files of both models (with --shadow, spikes, the dopamine and trace variants);
 #   - an experiment (fig2, 2 seeds × 12 trials): its summary.h5 and every run file it wrote;
 #   - the validation output (`validate --quick --out`).
@@ -12,6 +15,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 rev=${1:-main}
+NEW=${NEW-git_revision,units,description,dimensions,cells}
 scratch=$(mktemp -d)
 trap 'git worktree remove --force "$scratch/tree" >/dev/null 2>&1 || true; rm -rf "$scratch"' EXIT
 git worktree add --detach "$scratch/tree" "$rev" >/dev/null
@@ -26,7 +30,7 @@ status=0
 same() {
   local label=$1 a=$2 b=$3 diffs
   if [ ! -f "$a" ] || [ ! -f "$b" ]; then echo "MISSING: $label ($a or $b)"; status=1; return; fi
-  diffs=$("$new" compare-summaries "$a" "$b" 2>&1 \
+  diffs=$("$new" compare-summaries ${NEW:+--ignore "$NEW"} "$a" "$b" 2>&1 \
     | grep -v -e '^/@model' -e '^/@experiment' -e '^/@spikenav_version' -e '^error: ' -e 'hold identical' || true)
   if [ -n "$diffs" ]; then echo "DIFFERENT: $label"; echo "$diffs"; status=1; else echo "same: $label"; fi
 }

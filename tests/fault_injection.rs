@@ -130,16 +130,14 @@ fn two_shard_layouts_in_one_folder_refuse_at_once_and_damage_nothing() {
     }
 }
 
-/// Flip one byte of the dataset `name` of `path`, located by its values' bytes in the file.
+/// Flip one byte in the middle of the first chunk of the dataset `name` of `path` (located
+/// through HDF5's chunk index: the weights are stored compressed, not as their values' bytes).
 fn flip_a_byte_of(path: &Path, name: &str) {
-    let values: Vec<f64> = hdf5::File::open(path).unwrap().dataset(name).unwrap().read_raw().unwrap();
-    let k = (0..values.len() - 1).max_by(|&a, &b| values[a].abs().total_cmp(&values[b].abs())).unwrap();
-    let needle: Vec<u8> = values[k..k + 2].iter().flat_map(|v| v.to_le_bytes()).collect();
+    let chunk = hdf5::File::open(path).unwrap().dataset(name).unwrap().chunk_info(0).expect("a chunked dataset");
     let mut bytes = std::fs::read(path).unwrap();
-    let at: Vec<usize> =
-        bytes.windows(needle.len()).enumerate().filter(|(_, w)| *w == needle).map(|(i, _)| i).collect();
-    assert_eq!(at.len(), 1, "the values of {name} are found once in the file");
-    bytes[at[0] + 3] ^= 0x40;
+    let at = (chunk.addr + chunk.size / 2) as usize;
+    assert!(chunk.size > 8 && at < bytes.len(), "{name}: chunk {chunk:?}");
+    bytes[at] ^= 0x40;
     std::fs::write(path, bytes).unwrap();
 }
 

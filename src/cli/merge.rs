@@ -1,7 +1,7 @@
 //! `spikenav merge DIR`: the summary of a sharded experiment from all its run files, and
 //! (hidden) `spikenav compare-summaries A B` used by the reproducibility checks.
 
-use crate::experiment::compare::compare_files;
+use crate::experiment::compare::compare_files_except;
 use crate::experiment::merge::{load_plan, merge};
 use anyhow::{bail, Result};
 use clap::Args;
@@ -17,6 +17,10 @@ pub struct MergeArgs {
 pub struct CompareArgs {
     pub a: PathBuf,
     pub b: PathBuf,
+    /// Leave out attributes, groups and datasets of these names (comma-separated), e.g. those
+    /// a newer revision adds.
+    #[arg(long, value_delimiter = ',', value_name = "NAME,…")]
+    pub ignore: Vec<String>,
 }
 
 pub fn run(a: MergeArgs) -> Result<()> {
@@ -30,7 +34,8 @@ pub fn run(a: MergeArgs) -> Result<()> {
 
 /// Exit non-zero (through the error) when the two files differ in any dataset or attribute.
 pub fn compare(a: CompareArgs) -> Result<()> {
-    let diffs = compare_files(&a.a, &a.b)?;
+    let ignore: Vec<&str> = a.ignore.iter().map(String::as_str).collect();
+    let diffs = compare_files_except(&a.a, &a.b, &ignore)?;
     if diffs.is_empty() {
         println!("{} and {} hold identical datasets", a.a.display(), a.b.display());
         return Ok(());

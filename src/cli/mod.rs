@@ -39,6 +39,9 @@ pub enum Command {
     Bench(bench::BenchArgs),
     /// The trace lab (docs/model.md §8): drive a few plastic synapses with a protocol file.
     Protocol(protocol::ProtocolArgs),
+    /// Print the run file's layout: every dataset, its axes, units and meaning (Markdown;
+    /// docs/file-layout.md holds this table).
+    Layout,
 }
 
 pub fn main() -> anyhow::Result<()> {
@@ -56,5 +59,9 @@ pub fn main() -> anyhow::Result<()> {
         }
         Command::Bench(a) => bench::run(a),
         Command::Protocol(a) => protocol::run(a),
+        Command::Layout => {
+            print!("{}", crate::record::schema::layout_table());
+            Ok(())
+        }
     }
 }

@@ -202,6 +202,10 @@ pub struct RecordingConfig {
     /// Record spikes of every trial (overrides `spike_trials`).
     #[serde(default)]
     pub spike_all_trials: bool,
+    /// gzip the spike datasets too (4–5× smaller rasters); off by default because libsonata's
+    /// wheels are built with an HDF5 without gzip and cannot read them (h5py, h5dump can).
+    #[serde(default)]
+    pub gzip_spikes: bool,
     /// Synapse monitors (spiking model only): `[recording.synapses]`, `--record-synapses`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub synapses: Option<SynapseMonitorConfig>,

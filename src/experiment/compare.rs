@@ -56,7 +56,7 @@ fn values(c: &Container) -> Result<Values> {
     })
 }
 
-fn compare_container(what: &str, a: &Container, b: &Container, diffs: &mut Vec<String>) {
+fn compare_container(what: &str, a: &Container, b: &Container, diffs: &mut Diffs) {
     if a.shape() != b.shape() {
         diffs.push(format!("{what}: shape {:?} vs {:?}", a.shape(), b.shape()));
         return;
@@ -68,8 +68,8 @@ fn compare_container(what: &str, a: &Container, b: &Container, diffs: &mut Vec<S
     }
 }
 
-fn compare_attrs(path: &str, a: &hdf5::Location, b: &hdf5::Location, diffs: &mut Vec<String>) -> Result<()> {
-    let (mut na, mut nb) = (a.attr_names()?, b.attr_names()?);
+fn compare_attrs(path: &str, a: &hdf5::Location, b: &hdf5::Location, diffs: &mut Diffs) -> Result<()> {
+    let (mut na, mut nb) = (diffs.kept(a.attr_names()?), diffs.kept(b.attr_names()?));
     na.sort();
     nb.sort();
     if na != nb {
@@ -83,9 +83,9 @@ fn compare_attrs(path: &str, a: &hdf5::Location, b: &hdf5::Location, diffs: &mut
     Ok(())
 }
 
-fn compare_group(path: &str, a: &Group, b: &Group, diffs: &mut Vec<String>) -> Result<()> {
+fn compare_group(path: &str, a: &Group, b: &Group, diffs: &mut Diffs) -> Result<()> {
     compare_attrs(path, a, b, diffs)?;
-    let (mut ma, mut mb) = (a.member_names()?, b.member_names()?);
+    let (mut ma, mut mb) = (diffs.kept(a.member_names()?), diffs.kept(b.member_names()?));
     ma.sort();
     mb.sort();
     if ma != mb {
@@ -106,10 +106,31 @@ fn compare_group(path: &str, a: &Group, b: &Group, diffs: &mut Vec<String>) -> R
     Ok(())
 }
 
+/// The differences found so far, and the attribute and member names left out of the comparison.
+struct Diffs<'a> {
+    found: Vec<String>,
+    ignore: &'a [&'a str],
+}
+
+impl Diffs<'_> {
+    fn push(&mut self, d: String) {
+        self.found.push(d);
+    }
+    fn kept(&self, names: Vec<String>) -> Vec<String> {
+        names.into_iter().filter(|n| !self.ignore.contains(&n.as_str())).collect()
+    }
+}
+
 /// The differences between two HDF5 files (empty when they hold the same data).
 pub fn compare_files(a: &Path, b: &Path) -> Result<Vec<String>> {
+    compare_files_except(a, b, &[])
+}
+
+/// [`compare_files`] leaving out every attribute, group and dataset named in `ignore`
+/// (`scripts/same-runfiles.sh` against a revision that did not write them yet).
+pub fn compare_files_except(a: &Path, b: &Path, ignore: &[&str]) -> Result<Vec<String>> {
     let (fa, fb) = (open_checked(a)?, open_checked(b)?);
-    let mut diffs = Vec::new();
+    let mut diffs = Diffs { found: Vec::new(), ignore };
     compare_group("/", &fa, &fb, &mut diffs)?;
-    Ok(diffs)
+    Ok(diffs.found)
 }

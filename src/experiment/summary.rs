@@ -386,7 +386,7 @@ impl<'a> Summary<'a> {
         let plan = self.plan;
         let file = &plan.experiment.file;
         write_str_attr(f, "experiment", &plan.experiment.to_toml_string())?;
-        write_str_attr(f, "spikenav_version", env!("CARGO_PKG_VERSION"))?;
+        crate::record::h5::write_provenance(f)?;
         write_attr(f, "confidence", CONFIDENCE)?;
         write_attr(f, "criterion_window", file.report.criterion_window as u64)?;
         write_attr(f, "criterion_factor", file.report.criterion_factor)?;

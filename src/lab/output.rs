@@ -75,7 +75,7 @@ fn write_to(
     sweep: Option<(&str, &[f64])>,
     results: &[VariantResult],
 ) -> Result<()> {
-    write_str_attr(f, "spikenav_version", env!("CARGO_PKG_VERSION"))?;
+    crate::record::h5::write_provenance(f)?;
     write_str_attr(f, "name", name)?;
     write_str_attr(f, "protocol", protocol_text)?;
     write_str_attr(f, "sweep_key", sweep.map_or("", |s| s.0))?;

@@ -128,6 +128,51 @@ pub fn read_str_attr(loc: &Location, name: &str) -> Result<String> {
     Ok(loc.attr(name)?.read_scalar::<VarLenUnicode>()?.as_str().to_string())
 }
 
+/// Write a 1-D string attribute (such as a dataset's axis labels).
+pub fn write_str_list_attr(loc: &Location, name: &str, values: &[&str]) -> Result<()> {
+    let v: Vec<VarLenUnicode> =
+        values.iter().map(|s| s.parse().map_err(|e| anyhow!("attribute {name}: {e:?}"))).collect::<Result<_>>()?;
+    loc.new_attr_builder().with_data(&v).create(name)?;
+    Ok(())
+}
+
+/// The root attributes saying which code wrote a file: the crate version and the source
+/// revision captured at build time (`build.rs`; `-dirty` when the sources differed from it).
+pub fn write_provenance(f: &File) -> Result<()> {
+    write_str_attr(f, schema::root::SPIKENAV_VERSION, env!("CARGO_PKG_VERSION"))?;
+    write_str_attr(f, schema::attr::GIT_REVISION, GIT_REVISION)
+}
+
+/// The source revision this binary was built from (see `build.rs`).
+pub const GIT_REVISION: &str = env!("SPIKENAV_GIT_REVISION");
+
+/// Label every dataset of `f` with the `units`, `description` and `dimensions` of its entry in
+/// [`schema::DATASETS`]; an error names a dataset the schema does not describe (so the
+/// schema, and the file-layout table generated from it, cannot fall behind the writer).
+pub fn describe_datasets(f: &File) -> Result<()> {
+    fn walk(g: &Group) -> Result<()> {
+        for d in g.datasets()? {
+            let name = d.name();
+            let doc = schema::dataset_doc(&name)
+                .ok_or_else(|| anyhow!("dataset {name} has no entry in record::schema::DATASETS"))?;
+            anyhow::ensure!(
+                doc.dimensions.len() == d.ndim(),
+                "dataset {name} has {} axes, its schema entry labels {}",
+                d.ndim(),
+                doc.dimensions.len()
+            );
+            write_str_attr(&d, schema::attr::UNITS, doc.units)?;
+            write_str_attr(&d, schema::attr::DESCRIPTION, doc.description)?;
+            write_str_list_attr(&d, schema::attr::DIMENSIONS, doc.dimensions)?;
+        }
+        for sub in g.groups()? {
+            walk(&sub)?;
+        }
+        Ok(())
+    }
+    walk(f)
+}
+
 /// Write a scalar attribute.
 pub fn write_attr<T: hdf5::H5Type>(loc: &Location, name: &str, value: T) -> Result<()> {
     loc.new_attr::<T>().shape(()).create(name)?.write_scalar(&value)?;
@@ -142,9 +187,34 @@ pub fn checked(g: &Group) -> hdf5::DatasetBuilder {
     g.new_dataset_builder().fletcher32()
 }
 
+/// Datasets of at least this many elements are compressed ([`compressed`]); smaller ones would
+/// gain nothing from it but a filter to read through.
+pub const COMPRESS_FROM: usize = 4096;
+
+/// gzip level of the large datasets: 4 of 9, nearly the size of level 9 at a fraction of its
+/// time (the spike times of a raster run dominate a run file).
+pub const GZIP_LEVEL: u8 = 4;
+
+/// [`checked`], with the byte shuffle and gzip ahead of the checksum (the order h5py uses):
+/// the shuffle groups the bytes of equal rank of neighbouring values (sign and exponent of the
+/// spike times, the high bytes of node ids), which gzip then compresses well. Lossless: the
+/// values read back bit for bit. Readers need nothing but HDF5's built-in filters.
+pub fn compressed(g: &Group) -> hdf5::DatasetBuilder {
+    g.new_dataset_builder().shuffle().deflate(GZIP_LEVEL).fletcher32()
+}
+
+/// [`compressed`] from [`COMPRESS_FROM`] elements on, [`checked`] below.
+fn builder_for(g: &Group, elements: usize) -> hdf5::DatasetBuilder {
+    if elements >= COMPRESS_FROM {
+        compressed(g)
+    } else {
+        checked(g)
+    }
+}
+
 /// Write a 1-D dataset.
 pub fn write_vec<T: hdf5::H5Type>(g: &Group, name: &str, data: &[T]) -> Result<()> {
-    checked(g).with_data(data).create(name).with_context(|| format!("dataset {name}"))?;
+    builder_for(g, data.len()).with_data(data).create(name).with_context(|| format!("dataset {name}"))?;
     Ok(())
 }
 
@@ -157,7 +227,7 @@ pub fn write_matrix<T: hdf5::H5Type + Clone>(
     data: &[T],
 ) -> Result<()> {
     let arr = Array2::from_shape_vec((rows, cols), data.to_vec()).with_context(|| format!("dataset {name}"))?;
-    checked(g).with_data(&arr).create(name).with_context(|| format!("dataset {name}"))?;
+    builder_for(g, data.len()).with_data(&arr).create(name).with_context(|| format!("dataset {name}"))?;
     Ok(())
 }
 

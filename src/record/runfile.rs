@@ -7,13 +7,15 @@
 //! writer per name ([`super::lock`]).
 
 use super::h5::{
-    commit, ensure_group, split_path, temp_path, write_attr, write_map, write_matrix, write_pairs, write_str_attr,
-    write_task_attrs, write_vec,
+    commit, describe_datasets, ensure_group, split_path, temp_path, write_attr, write_map, write_matrix, write_pairs,
+    write_provenance, write_str_attr, write_task_attrs, write_vec,
 };
 use super::lock::{create_temp_h5, WriteLock};
-use super::schema::{self, root, steps, trials};
+use super::schema::{self, cells, root, steps, trials};
 use super::sonata::{SpikeWriter, SONATA_MAGIC, SONATA_VERSION};
+use crate::cells::{ActionRing, PlaceCells};
 use crate::config::ModelConfig;
+use crate::rng::{Purpose, RunId};
 use crate::task::record::{
     Population, Recorder, ShadowFinalRecord, ShadowStepRecord, SpikingRunRecord, SpikingStepRecord, StepRecord,
     SynapseRecord, TrialRecord,
@@ -47,18 +49,22 @@ impl RunFile {
         let lock = WriteLock::acquire(path)?;
         let tmp = temp_path(path);
         let file = create_temp_h5(&tmp, &lock)?;
-        write_str_attr(&file, root::SPIKENAV_VERSION, env!("CARGO_PKG_VERSION"))?;
+        write_provenance(&file)?;
         write_str_attr(&file, root::MODEL, &cfg.to_toml_string())?;
         write_attr(&file, root::SEED, seed)?;
         write_attr(&file, root::RUN_INDEX, run_index)?;
         write_attr(&file, root::MAGIC, SONATA_MAGIC)?;
         file.new_attr_builder().with_data(&SONATA_VERSION[..]).create(root::SONATA_VERSION)?;
         write_task_attrs(&file, &cfg.task)?;
+        write_cells(&file, cfg, RunId::new(seed, run_index))?;
         let spikes_group = file.create_group(schema::SPIKES)?;
         let mut spikes = BTreeMap::new();
         if cfg.spiking.is_some() {
             for pop in [Population::PlaceCells, Population::ActionCells] {
-                spikes.insert(pop, SpikeWriter::create(&spikes_group, schema::population(pop))?);
+                spikes.insert(
+                    pop,
+                    SpikeWriter::create(&spikes_group, schema::population(pop), cfg.recording.gzip_spikes)?,
+                );
             }
         }
         file.flush()?;
@@ -147,8 +153,19 @@ impl RunFile {
         for w in self.spikes.values_mut() {
             w.write_buffer()?;
         }
-        Ok(())
+        describe_datasets(f)
     }
+}
+
+/// `/cells`: the place-field centres c_j and the action cells' preferred directions φ_i of this
+/// run, built as the models build them (the centres of a random layout come from the run's
+/// layout stream), so that a run file can be read without the model code.
+fn write_cells(f: &File, cfg: &ModelConfig, run: RunId) -> Result<()> {
+    let place = PlaceCells::new(&cfg.place_cells, cfg.task.arena_cm, &mut run.stream(Purpose::Layout));
+    let ring = ActionRing::new(cfg.action_cells.n_ac, cfg.action_cells.sigma_ac_deg);
+    let preferred: Vec<f64> = (0..ring.len()).map(|i| ring.preferred(i)).collect();
+    write_pairs(&ensure_group(f, cells::PLACE_CELLS)?, cells::CENTRE_CM, place.centres())?;
+    write_vec(&ensure_group(f, cells::ACTION_CELLS)?, cells::PREFERRED_RAD, &preferred)
 }
 
 /// The dataset `name` of one field of every record.

@@ -5,7 +5,7 @@
 //! typo is a compile error. These names are a contract that `analysis/`, experiment summaries
 //! and users' own scripts rely on:
 //!
-//! - root attributes `spikenav_version`, `model` (resolved TOML), `seed`, `run_index`, the
+//! - root attributes `spikenav_version`, `git_revision`, `model` (resolved TOML), `seed`, `run_index`, the
 //!   SONATA `magic` / `version`, and for the spiking model [`SPIKING_RUN`];
 //! - `/task` attributes ([`task_attributes`]);
 //! - `/trials/{trial, latency, censored, start_cm (n×2), optimal_latency, wall_hits}`;
@@ -15,7 +15,11 @@
 //! - `/navigation_map/{x_cm, y_cm, angle_rad}`, `/navigation_map/trial_K/...`,
 //!   `/shadow/rate/navigation_map/...`;
 //! - `/spikes/{place_cells, action_cells}` in the SONATA layout ([`super::sonata`]);
+//! - `/cells/place_cells/centre_cm` (N_PC × 2), `/cells/action_cells/preferred_rad` (N_AC);
 //! - `/synapses/*` when the run has synapse monitors ([`super::synapses`]).
+//!
+//! Every dataset carries `units`, `description` and `dimensions` attributes from its entry in
+//! [`DATASETS`], the one list of what a run file holds.
 
 use crate::config::TaskConfig;
 use crate::task::record::{Population, ShadowStepRecord, SpikingRunRecord, SpikingStepRecord};
@@ -136,6 +140,15 @@ pub fn map_group(trial: Option<usize>) -> String {
     }
 }
 
+/// `/cells`: the geometry of the two populations.
+pub mod cells {
+    pub const PLACE_CELLS: &str = "cells/place_cells";
+    /// N_PC × 2.
+    pub const CENTRE_CM: &str = "centre_cm";
+    pub const ACTION_CELLS: &str = "cells/action_cells";
+    pub const PREFERRED_RAD: &str = "preferred_rad";
+}
+
 /// The group of the SONATA spike reports.
 pub const SPIKES: &str = "spikes";
 
@@ -145,4 +158,147 @@ pub fn population(p: Population) -> &'static str {
         Population::PlaceCells => "place_cells",
         Population::ActionCells => "action_cells",
     }
+}
+
+/// The attributes that describe each dataset of a run file, written from [`DATASETS`].
+pub mod attr {
+    /// The unit of the values, in UDUNITS spelling (`1` for a dimensionless quantity).
+    pub const UNITS: &str = "units";
+    /// One sentence saying what the values are.
+    pub const DESCRIPTION: &str = "description";
+    /// One label per axis of the dataset (a string list as long as the dataset's rank).
+    pub const DIMENSIONS: &str = "dimensions";
+    /// The source revision that wrote the file (root attribute, every output file).
+    pub const GIT_REVISION: &str = "git_revision";
+}
+
+/// Where to look for the description of a dataset, and what it holds.
+#[derive(Debug, Clone, Copy)]
+pub struct DatasetDoc {
+    /// The dataset's path; `trial_K` stands for the map after any trial K.
+    pub path: &'static str,
+    pub units: &'static str,
+    /// One label per axis.
+    pub dimensions: &'static [&'static str],
+    pub description: &'static str,
+    /// When the dataset is written (`always`, or the option or model that adds it).
+    pub when: &'static str,
+}
+
+const fn ds(
+    path: &'static str,
+    units: &'static str,
+    dimensions: &'static [&'static str],
+    when: &'static str,
+    description: &'static str,
+) -> DatasetDoc {
+    DatasetDoc { path, units, dimensions, description, when }
+}
+
+/// The axes' labels.
+const TRIAL: &[&str] = &["trial"];
+const TRIAL_XY: &[&str] = &["trial", "xy"];
+const STEP: &[&str] = &["step"];
+const STEP_XY: &[&str] = &["step", "xy"];
+const MAP_POINT: &[&str] = &["map_point"];
+const WEIGHTS: &[&str] = &["action_cell", "place_cell"];
+const SPIKE: &[&str] = &["spike"];
+const SAMPLE: &[&str] = &["sample"];
+
+/// Every dataset a run file can hold (the spiking and shadow ones only with that model or
+/// option). The writer labels each dataset from this list and refuses a dataset missing from
+/// it, so the list is complete; `spikenav layout` prints it as the docs' file-layout table.
+pub const DATASETS: &[DatasetDoc] = &[
+    ds("trials/trial", "1", TRIAL, "always", "trial number (1-based)"),
+    ds("trials/latency", "steps", TRIAL, "always", "steps taken to reach the goal (the step limit when censored)"),
+    ds("trials/censored", "1", TRIAL, "always", "true when the goal was not reached within the step limit"),
+    ds("trials/start_cm", "cm", TRIAL_XY, "always", "start position (x, y)"),
+    ds("trials/optimal_latency", "steps", TRIAL, "always", "fewest steps from the start to the goal disc"),
+    ds("trials/wall_hits", "1", TRIAL, "always", "moves that hit the wall during the trial"),
+    ds("steps/trial", "1", STEP, "always", "trial of the step (1-based)"),
+    ds("steps/position_cm", "cm", STEP_XY, "always", "position before the move (x, y)"),
+    ds("steps/action_rad", "rad", STEP, "always", "executed direction a^x"),
+    ds("steps/greedy_rad", "rad", STEP, "always", "greedy direction a^o (NaN where the population vector was zero)"),
+    ds("steps/epsilon", "1", STEP, "always", "exploration probability ε at the step"),
+    ds("steps/reward", "1", STEP, "always", "reward r received after the move"),
+    ds("steps/delta", "1", STEP, "always", "reward-prediction error δ of the transition"),
+    ds("steps/cycle_end_ms", "ms", STEP, "spiking", "end of the generalisation phase (the theta cycle), spike clock"),
+    ds("steps/eval_start_ms", "ms", STEP, "spiking", "start of the evaluation at s whose a^o the step used"),
+    ds("steps/generalisation_start_ms", "ms", STEP, "spiking", "start of the generalisation phase"),
+    ds("steps/q_taken", "1", STEP, "spiking", "read-out Q̂ at the executed action a^x"),
+    ds("steps/readout_at_baseline", "1", STEP, "spiking", "fraction of action cells at exactly the baseline count"),
+    ds(
+        "steps/readout_at_floor_or_ceiling",
+        "1",
+        STEP,
+        "spiking",
+        "fraction of action cells at the read-out's floor or ceiling",
+    ),
+    ds("shadow/corr_tag_trace", "1", STEP, "--shadow", "Pearson correlation of the tags c and the trace p"),
+    ds("shadow/delta_rate", "1", STEP, "--shadow", "the rate model's δ on the same transition"),
+    ds("shadow/greedy_angle_deg", "degree", STEP, "--shadow", "angle between the two models' greedy directions"),
+    ds("shadow/q_rate", "1", STEP, "--shadow", "the rate model's Q at the executed action"),
+    ds("shadow/q_spiking", "1", STEP, "--shadow", "the spiking model's Q̂ at the executed action"),
+    ds("shadow/rate/weights_final", "1", WEIGHTS, "--shadow", "the shadow rate model's weights w_ij at the end"),
+    ds("shadow/rate/navigation_map/x_cm", "cm", MAP_POINT, "--shadow", "map sample point x"),
+    ds("shadow/rate/navigation_map/y_cm", "cm", MAP_POINT, "--shadow", "map sample point y"),
+    ds(
+        "shadow/rate/navigation_map/angle_rad",
+        "rad",
+        MAP_POINT,
+        "--shadow",
+        "the shadow rate model's greedy direction",
+    ),
+    ds("weights/final", "1", WEIGHTS, "always", "PC→AC weights w_ij at the end of the run (rate-model units)"),
+    ds("navigation_map/x_cm", "cm", MAP_POINT, "always", "map sample point x"),
+    ds("navigation_map/y_cm", "cm", MAP_POINT, "always", "map sample point y"),
+    ds("navigation_map/angle_rad", "rad", MAP_POINT, "always", "greedy direction at the point, end of the run"),
+    ds("navigation_map/trial_K/x_cm", "cm", MAP_POINT, "recording.map_trials", "map sample point x"),
+    ds("navigation_map/trial_K/y_cm", "cm", MAP_POINT, "recording.map_trials", "map sample point y"),
+    ds("navigation_map/trial_K/angle_rad", "rad", MAP_POINT, "recording.map_trials", "greedy direction after trial K"),
+    ds("cells/place_cells/centre_cm", "cm", &["place_cell", "xy"], "always", "place-field centre c_j (x, y)"),
+    ds("cells/action_cells/preferred_rad", "rad", &["action_cell"], "always", "preferred direction φ_i"),
+    ds("spikes/place_cells/timestamps", "ms", SPIKE, "--record-spikes", "spike time, spike clock (SONATA)"),
+    ds("spikes/place_cells/node_ids", "1", SPIKE, "--record-spikes", "place cell j of the spike (SONATA)"),
+    ds("spikes/action_cells/timestamps", "ms", SPIKE, "--record-spikes", "spike time, spike clock (SONATA)"),
+    ds("spikes/action_cells/node_ids", "1", SPIKE, "--record-spikes", "action cell i of the spike (SONATA)"),
+    ds("synapses/pairs", "1", &["synapse", "ij"], "--record-synapses", "(action cell i, place cell j) per monitor"),
+    ds("synapses/time_ms", "ms", SAMPLE, "--record-synapses", "time of the sample, spike clock"),
+    ds("synapses/boundary", "1", SAMPLE, "--record-synapses", "phase boundary code (attribute `boundaries`)"),
+    ds("synapses/trial", "1", SAMPLE, "--record-synapses", "trial of the sample (1-based)"),
+    ds("synapses/step", "1", SAMPLE, "--record-synapses", "row of /steps of the sample (0-based)"),
+    ds("synapses/tag", "1", &["sample", "synapse"], "--record-synapses", "tag c_ij of each monitored synapse"),
+    ds("synapses/weight", "1", &["sample", "synapse"], "--record-synapses", "weight w_ij (rate-model units)"),
+    ds("synapses/tag_field", "1", &["sample", "place_cell"], "--record-synapses field", "tag field Σ_i c_ij"),
+];
+
+/// The entry of [`DATASETS`] describing the dataset at `path` (`/navigation_map/trial_7/x_cm`
+/// is described by `navigation_map/trial_K/x_cm`).
+pub fn dataset_doc(path: &str) -> Option<&'static DatasetDoc> {
+    let key: Vec<&str> = path
+        .trim_matches('/')
+        .split('/')
+        .map(|part| match part.strip_prefix(map::TRIAL_PREFIX) {
+            Some(k) if !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()) => "trial_K",
+            _ => part,
+        })
+        .collect();
+    let key = key.join("/");
+    DATASETS.iter().find(|d| d.path == key)
+}
+
+/// [`DATASETS`] as the Markdown table of the docs (`spikenav layout` prints it).
+pub fn layout_table() -> String {
+    let mut s = String::from("| dataset | axes | units | written | description |\n|---|---|---|---|---|\n");
+    for d in DATASETS {
+        s.push_str(&format!(
+            "| `/{}` | {} | {} | {} | {} |\n",
+            d.path,
+            d.dimensions.join(" × "),
+            d.units,
+            d.when,
+            d.description.replace('|', "\\|")
+        ));
+    }
+    s
 }

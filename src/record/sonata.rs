@@ -1,12 +1,11 @@
 //! SONATA spike reports (docs/model.md §6): `/spikes/<population>/{timestamps, node_ids}` with
-//! `timestamps` float64 in ms (attribute `units` = "ms"), `node_ids` uint64 and the
+//! `timestamps` float64 in ms (attribute `units` = "ms", written with every dataset's), `node_ids` uint64 and the
 //! population's `sorting` attribute as the HDF5 enum {none = 0, by_id = 1, by_time = 2}, which
 //! is what libsonata reads. Spikes are appended in chunks to resizable datasets and the file is
 //! flushed after every batch, so memory does not grow with the run and a killed process leaves
 //! a readable file.
 
 use anyhow::{Context, Result};
-use hdf5::types::VarLenUnicode;
 use hdf5::{Dataset, Group, H5Type};
 
 /// The SONATA `sorting` enum, with its member names exactly as the format defines them.
@@ -37,14 +36,16 @@ pub struct SpikeWriter {
 }
 
 impl SpikeWriter {
-    /// Create `/spikes/<population>` under `spikes`.
-    pub fn create(spikes: &Group, population: &str) -> Result<Self> {
+    /// Create `/spikes/<population>` under `spikes`, its datasets compressed when `gzip`
+    /// (`recording.gzip_spikes`: libsonata's wheels cannot read gzip, so it is not the default).
+    pub fn create(spikes: &Group, population: &str, gzip: bool) -> Result<Self> {
         let g = spikes.create_group(population).with_context(|| format!("creating /spikes/{population}"))?;
         g.new_attr::<Sorting>().shape(()).create("sorting")?.write_scalar(&Sorting::by_time)?;
-        let timestamps = super::h5::checked(&g).empty::<f64>().chunk(BATCH).shape(0..).create("timestamps")?;
-        let units: VarLenUnicode = "ms".parse().expect("ascii");
-        timestamps.new_attr::<VarLenUnicode>().shape(()).create("units")?.write_scalar(&units)?;
-        let node_ids = super::h5::checked(&g).empty::<u64>().chunk(BATCH).shape(0..).create("node_ids")?;
+        // Their `units` ("ms") and descriptions come with every other dataset's
+        // ([`super::h5::describe_datasets`]).
+        let builder = || if gzip { super::h5::compressed(&g) } else { super::h5::checked(&g) };
+        let timestamps = builder().empty::<f64>().chunk(BATCH).shape(0..).create("timestamps")?;
+        let node_ids = builder().empty::<u64>().chunk(BATCH).shape(0..).create("node_ids")?;
         Ok(Self {
             timestamps,
             node_ids,

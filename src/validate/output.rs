@@ -20,7 +20,7 @@ pub fn write(
     quick: bool,
 ) -> Result<()> {
     write_file(path, |f| {
-        write_str_attr(f, root::SPIKENAV_VERSION, env!("CARGO_PKG_VERSION"))?;
+        crate::record::h5::write_provenance(f)?;
         write_str_attr(f, root::MODEL, &cfg.to_toml_string())?;
         write_task_attrs(f, &cfg.task)?;
         let v = f.create_group("validation")?;
