@@ -112,15 +112,15 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
 /// What one stage did, in one line.
 fn print_stage(name: &str, dir: &std::path::Path, shard: Shard, r: &RunReport) {
     println!(
-        "{name} ({}): shard {}/{}: {} runs in the slice, {} already finished, {} run in {:.1} s with {} jobs",
+        "{name} ({}): shard {}/{}: {} in the slice, {} already finished, {} run in {:.1} s with {}",
         dir.display(),
         shard.index,
         shard.count,
-        r.slice,
+        super::table::plural(r.slice, "run"),
         r.skipped,
         r.ran,
         r.wall_s,
-        r.jobs
+        super::table::plural(r.jobs, "job")
     );
 }
 

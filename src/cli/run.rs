@@ -1,5 +1,6 @@
 //! `spikenav run MODEL.toml`: one agent, one run file.
 
+use super::table::plural;
 use crate::api::run::parse_synapse_monitors;
 use crate::api::{self, Control, Model, Progress, RunOptions, SpikeTrials};
 use crate::task::Arena;
@@ -22,9 +23,13 @@ pub struct RunArgs {
     /// Number of trials.
     #[arg(long, default_value_t = 50, allow_negative_numbers = true, value_parser = super::args::count)]
     pub trials: usize,
-    /// Run file to write.
+    /// Run file to write; an existing one is refused unless `--force`.
     #[arg(long, default_value = "results/run.h5")]
     pub out: PathBuf,
+    /// Replace an existing `--out` (only once the new run is complete: a run that fails or is
+    /// stopped leaves the old file as it was).
+    #[arg(long)]
+    pub force: bool,
     /// Override a model parameter, e.g. `--set learning.tau_c_ms=1000` (repeatable).
     #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
     pub set: Vec<String>,
@@ -48,6 +53,12 @@ pub struct RunArgs {
 pub fn run(a: RunArgs) -> Result<()> {
     crate::record::lock::check_output_path(&a.out, "--out")?;
     let model = Model::load(&a.model, &a.set)?;
+    if !a.force && a.out.exists() {
+        anyhow::bail!(
+            "--out {} exists: give another name, or add --force to replace it once the new run is complete",
+            a.out.display()
+        );
+    }
     let record_spikes = a.record_spikes.as_deref().map(SpikeTrials::parse).transpose()?;
     let record_synapses = match &a.record_synapses {
         Some(spec) => {
@@ -91,7 +102,7 @@ pub fn run(a: RunArgs) -> Result<()> {
     let (summary, path) = run?;
     let cfg = model.config();
     let wall = t0.elapsed().as_secs_f64();
-    println!("{} model, seed {}, {} trials in {:.2} s", model.kind(), a.seed, a.trials, wall);
+    println!("{} model, seed {}, {} in {:.2} s", model.kind(), a.seed, plural(a.trials, "trial"), wall);
     print!("{}", super::table::latency_table(&summary.trials));
     for (k, e) in &summary.map_errors_deg {
         println!("map error after trial {k}: {e:.1}°");
@@ -106,8 +117,11 @@ pub fn run(a: RunArgs) -> Result<()> {
         let maps = summary.map_errors_deg.len() + 1;
         let map_s = (maps * points) as f64 * cfg.theta.evaluation_ms / 1000.0;
         println!(
-            "simulated {sim_s:.1} s ({steps} theta cycles) + {map_s:.1} s of map evaluations ({maps} maps × {points} \
-             points): {:.0}× real time ({:.0}× counting the closed loop alone)",
+            "simulated {sim_s:.1} s ({}) + {map_s:.1} s of map evaluations ({} × {}): {:.0}× real time ({:.0}× \
+             counting the closed loop alone)",
+            plural(steps as usize, "theta cycle"),
+            plural(maps, "map"),
+            plural(points, "point"),
             (sim_s + map_s) / wall,
             sim_s / wall
         );

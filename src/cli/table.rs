@@ -25,7 +25,7 @@ pub fn trial_blocks(n: usize) -> Vec<(usize, usize)> {
 
 /// Latency per trial block: mean latency, mean optimal latency, their ratio, censored trials.
 pub fn latency_table(trials: &[TrialRecord]) -> String {
-    let mut s = String::from("trials     latency   optimal   ratio   censored\n");
+    let mut s = String::from("trials     latency   optimal   ratio   censored\n           (steps)   (steps)\n");
     for (lo, hi) in trial_blocks(trials.len()) {
         let b = &trials[lo - 1..hi];
         let n = b.len() as f64;
@@ -36,4 +36,25 @@ pub fn latency_table(trials: &[TrialRecord]) -> String {
         s.push_str(&format!("{label:<9} {lat:>8.1} {opt:>9.1} {:>7.2} {cens:>10}\n", lat / opt));
     }
     s
+}
+
+/// `n` and `word`, plural after any count but 1: "1 run", "0 runs", "12 runs".
+pub fn plural(n: usize, word: &str) -> String {
+    if n == 1 {
+        format!("1 {word}")
+    } else {
+        format!("{n} {word}s")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::plural;
+
+    #[test]
+    fn plural_only_after_counts_other_than_one() {
+        assert_eq!(plural(1, "run"), "1 run");
+        assert_eq!(plural(0, "map"), "0 maps");
+        assert_eq!(plural(12, "trial"), "12 trials");
+    }
 }

@@ -3,7 +3,9 @@
 use super::ConfigError;
 
 /// Set `key.path` in a parsed TOML document to `value` (parsed as a TOML value; bare words
-/// become strings). The key must already exist, so a typo is an error rather than a silent no-op.
+/// become strings). The key must already exist, so a typo is an error rather than a silent
+/// no-op (naming the nearest key, [`nearest`]); a table of [`OPTIONAL_TABLES`] absent from the
+/// file is added with its defaults first.
 pub fn apply_override(doc: &mut toml::Value, assignment: &str) -> Result<(), ConfigError> {
     let (path, raw) = assignment
         .split_once('=')
@@ -23,16 +25,70 @@ pub fn apply_override(doc: &mut toml::Value, assignment: &str) -> Result<(), Con
                     return Ok(());
                 }
                 None => {
-                    let hint = super::renamed_key(path).map_or(String::new(), |new| format!(" ({new})"));
+                    let hint = match (super::renamed_key(path), nearest(key, table)) {
+                        (Some(new), _) => format!(" ({new})"),
+                        (None, Some(near)) => format!(" (did you mean `{}`?)", dotted(&keys[..i], near)),
+                        (None, None) => String::new(),
+                    };
                     return Err(ConfigError::Override(path.into(), format!("no such key `{path}` in the model{hint}")));
                 }
             }
         }
-        node = table
-            .get_mut(*key)
-            .ok_or_else(|| ConfigError::Override(path.into(), format!("no such section `{}`", keys[..=i].join("."))))?;
+        let section = keys[..=i].join(".");
+        if !table.contains_key(*key) {
+            if let Some((_, defaults)) = OPTIONAL_TABLES.iter().find(|(name, _)| *name == section) {
+                table.insert(key.to_string(), defaults());
+            }
+        }
+        let near = nearest(key, table).map(|k| format!(" (did you mean `{}`?)", dotted(&keys[..i], k)));
+        node = table.get_mut(*key).ok_or_else(|| {
+            ConfigError::Override(path.into(), format!("no such section `{section}`{}", near.unwrap_or_default()))
+        })?;
     }
     Err(ConfigError::Override(path.into(), "empty key".into()))
+}
+
+/// The defaults of an optional table, as TOML.
+type TableDefaults = fn() -> toml::Value;
+
+/// Optional tables a model file may leave out, with their defaults: `--set` creates them
+/// (`--set recording.synapses.strongest=8` on a file without `[recording.synapses]`).
+const OPTIONAL_TABLES: &[(&str, TableDefaults)] = &[("recording.synapses", || {
+    toml::Value::try_from(super::SynapseMonitorConfig::default()).expect("the monitors' defaults are a table")
+})];
+
+/// `prefix.key`.
+fn dotted(prefix: &[&str], key: &str) -> String {
+    prefix.iter().copied().chain([key]).collect::<Vec<_>>().join(".")
+}
+
+/// The key of `table` a mistyped `key` most likely meant: one at most two edits away
+/// (`learning.gama`), or `key` with or without a unit suffix (`learning.tau_c` for
+/// `learning.tau_c_ms`).
+fn nearest<'a>(key: &str, table: &'a toml::map::Map<String, toml::Value>) -> Option<&'a str> {
+    let suffixed = |a: &str, b: &str| a.strip_prefix(b).is_some_and(|rest| rest.starts_with('_'));
+    table
+        .keys()
+        .map(|k| (k.as_str(), edit_distance(key, k)))
+        .filter(|&(k, d)| d <= 2 || suffixed(k, key) || suffixed(key, k))
+        .min_by_key(|&(_, d)| d)
+        .map(|(k, _)| k)
+}
+
+/// Levenshtein distance between `a` and `b`, by characters.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let substitution = diagonal + usize::from(ca != cb);
+            diagonal = row[j + 1];
+            row[j + 1] = substitution.min(row[j] + 1).min(row[j + 1] + 1);
+        }
+    }
+    row[b.len()]
 }
 
 /// A TOML value, or a bare word as a string; a number too large for a 64-bit float
@@ -54,5 +110,42 @@ fn coerce(old: &toml::Value, new: toml::Value) -> toml::Value {
     match (old, &new) {
         (toml::Value::Float(_), toml::Value::Integer(i)) => toml::Value::Float(*i as f64),
         _ => new,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{apply_override, edit_distance};
+
+    fn doc() -> toml::Value {
+        toml::from_str("[learning]\ntau_c_ms = 949.0\ngamma = 0.9\n[recording]\nmap_trials = [1]\n").unwrap()
+    }
+
+    fn error(assignment: &str) -> String {
+        apply_override(&mut doc(), assignment).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn a_mistyped_key_names_the_nearest_one() {
+        assert_eq!(edit_distance("gama", "gamma"), 1);
+        assert!(
+            error("learning.tau_c=100").contains("did you mean `learning.tau_c_ms`?"),
+            "{}",
+            error("learning.tau_c=1")
+        );
+        assert!(error("learning.gama=0.8").contains("did you mean `learning.gamma`?"));
+        assert!(error("lerning.gamma=0.8").contains("did you mean `learning`?"));
+        assert!(!error("learning.zzz=1").contains("did you mean"));
+    }
+
+    #[test]
+    fn an_absent_optional_table_is_created_with_its_defaults() {
+        let mut d = doc();
+        apply_override(&mut d, "recording.synapses.strongest=8").unwrap();
+        let synapses = &d["recording"]["synapses"];
+        assert_eq!(synapses["strongest"].as_integer(), Some(8));
+        assert_eq!(synapses["tag_field"].as_bool(), Some(false));
+        // Only the listed tables: an unknown section is still an error.
+        assert!(error("recording.other.x=1").contains("no such section `recording.other`"));
     }
 }
