@@ -21,6 +21,10 @@ pub struct BenchArgs {
     /// copy of models/spiking.toml).
     #[arg(long)]
     pub model: Option<PathBuf>,
+    /// Override a parameter of that model file, e.g. `--set spiking.tau_m_ms=10` (repeatable;
+    /// the workload's own place cells, action cells, τ_c and ring stay as they are).
+    #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+    pub set: Vec<String>,
     #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = super::args::index)]
     pub seed: u64,
     /// Run the workload this many times (the same work each time) and report the run with the
@@ -32,8 +36,8 @@ pub struct BenchArgs {
 
 pub fn run(a: BenchArgs) -> Result<()> {
     let model = match &a.model {
-        Some(p) => ModelConfig::load(p, &[])?,
-        None => ModelConfig::from_toml_str(bench::DEFAULT_MODEL, &[])?,
+        Some(p) => ModelConfig::load(p, &a.set)?,
+        None => ModelConfig::from_toml_str(bench::DEFAULT_MODEL, &a.set)?,
     };
     let cfg = BenchConfig { seconds: a.seconds, scale: a.scale, seed: a.seed, ..BenchConfig::default() };
     // bench::run would round a smaller network up to its floor (3 action cells, 1 place cell)

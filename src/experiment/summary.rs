@@ -317,7 +317,8 @@ impl<'a> Summary<'a> {
         let file = &self.plan.experiment.file;
         let pct = (CONFIDENCE * 100.0).round();
         let mut s = format!(
-            "{}: {} runs ({} seeds × {} trials); latency = mean ± {pct}% CI over seeds; criterion = first trial \
+            "{}: {} runs ({} seeds × {} trials); latency (steps) = mean ± {pct}% CI over seeds (n/a below 3); map errors \
+             in degrees; criterion = first trial \
              from which every {}-trial mean latency ≤ {}× optimal (not reached counted as {})\n",
             file.name,
             self.plan.runs.len(),
@@ -363,10 +364,14 @@ impl<'a> Summary<'a> {
                 line.push_str(&format!(" {:>12}", self.tuned_value(g).map_or("-".into(), |v| format!("{v:.5}"))));
             }
             for (m, ci) in g.mean_latency.iter().zip(&g.ci_latency) {
-                line.push_str(&format!(" {:>17}", format!("{m:.1} ± {ci:.1}")));
+                line.push_str(&format!(" {:>17}", crate::stats::mean_pm(*m, *ci, g.runs.len(), 1)));
             }
-            let crit =
-                format!("{:.1} ± {:.1} ({}/{})", g.criterion_mean, g.criterion_ci, g.criterion_reached, g.runs.len());
+            let crit = format!(
+                "{} ({}/{})",
+                crate::stats::mean_pm(g.criterion_mean, g.criterion_ci, g.runs.len(), 1),
+                g.criterion_reached,
+                g.runs.len()
+            );
             line.push_str(&format!(" {crit:>20} {:>8.2}", g.censored_fraction * 100.0));
             for &k in &self.map_trials {
                 line.push_str(&format!(" {:>8.1}", self.group_map_error(g, k)));

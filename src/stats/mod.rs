@@ -6,6 +6,19 @@ mod criterion;
 pub use criterion::{criterion_value, mean_ci, t_quantile, trials_to_criterion, CONFIDENCE};
 
 /// Mean of `x` (NaN for an empty slice).
+/// Fewest values a printed confidence interval is given for: with two, the t quantile is 12.7
+/// and the "interval" (`942.3 ± 2952.1`) says nothing.
+pub const MIN_N_FOR_CI: usize = 3;
+
+/// `mean ± ci` with `decimals` digits, or `mean ± n/a` below [`MIN_N_FOR_CI`] values.
+pub fn mean_pm(mean: f64, ci: f64, n: usize, decimals: usize) -> String {
+    if n < MIN_N_FOR_CI {
+        format!("{mean:.decimals$} ± n/a")
+    } else {
+        format!("{mean:.decimals$} ± {ci:.decimals$}")
+    }
+}
+
 pub fn mean(x: &[f64]) -> f64 {
     x.iter().sum::<f64>() / x.len() as f64
 }
