@@ -37,6 +37,7 @@ runs=(
   "models/spiking.toml --seed 5 --trials 4 --set spiking.a_minus=0.3"
   "models/spiking.toml --seed 6 --trials 3 --set learning.tau_c_ms=0"
   "models/spiking.toml --seed 7 --trials 2 --record-synapses strongest:4,field"
+  "models/spiking.toml --seed 8 --trials 3 --shadow --set spiking.tag_kernel=rise_decay"
   "models/rate.toml --seed 3 --trials 6"
 )
 for k in "${!runs[@]}"; do

@@ -13,6 +13,7 @@ use crate::cells::action::circular_distance;
 use crate::config::ModelConfig;
 use crate::rate::RateAgent;
 use crate::rng::RunId;
+use crate::spiking::calibration::Calibration;
 use crate::spiking::SpikingAgent;
 use crate::stats::correlation;
 use crate::task::record::{Recorder, ShadowFinalRecord, ShadowStepRecord};
@@ -30,11 +31,13 @@ pub struct ShadowAgent {
 
 impl ShadowAgent {
     /// Both agents from one spiking model file: the rate model shares its task, cells,
-    /// exploration and learning sections (γ, η, and α = exp(−T_cycle/τ_c)).
+    /// exploration and learning sections (γ, η, and α = exp(−T_cycle/τ_c)); with a tag kernel
+    /// other than the exponential it gets that kernel's trace weights from the credit
+    /// calibration ([`Calibration::rate_trace`]).
     pub fn new(cfg: &ModelConfig, run: RunId) -> Self {
         Self {
             spiking: SpikingAgent::new(cfg, run),
-            rate: RateAgent::new(cfg, run),
+            rate: RateAgent::with_trace(cfg, run, Calibration::from_config(cfg).rate_trace()),
             rate_greedy: None,
             step_record: ShadowStepRecord::default(),
             arena: Arena::new(&cfg.task),

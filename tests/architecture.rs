@@ -154,3 +154,72 @@ fn no_two_source_files_import_each_other() {
     assert!(edges.len() > 50, "the check sees the imports ({} edges)", edges.len());
     assert!(circles.is_empty(), "files that import each other:\n{}", circles.join("\n"));
 }
+
+/// The rooms of `src/` from the bottom up: a room may use only rooms on a lower line (and
+/// itself). `config/` describes and validates the model and imports nothing of the engine; the
+/// rate model is the reference the spiking model is built on and checked against, so it knows
+/// nothing of the spiking model; the recorders know the task's records, not the models; the
+/// library face (`api`) sits on everything it offers and the CLI on the library.
+const LAYERS: &[&[&str]] = &[
+    &["config", "rng", "stats"],
+    &["cells"],
+    &["task"],
+    &["rate"],
+    &["spiking", "record"],
+    &["shadow", "lab"],
+    &["simulation"],
+    &["experiment", "bench"],
+    &["validate"],
+    &["api"],
+    &["cli"],
+];
+
+/// The rooms a file uses: its `use crate::…` lines and every `crate::room::` path in its code
+/// (comments and test modules left out).
+fn rooms_used(text: &str) -> BTreeSet<String> {
+    let mut out = BTreeSet::new();
+    for line in text.lines() {
+        let t = line.trim();
+        if t.starts_with("#[cfg(test)]") {
+            break;
+        }
+        if t.starts_with("//") {
+            continue;
+        }
+        let code = t.split("//").next().unwrap();
+        for (i, _) in code.match_indices("crate::") {
+            let room: String =
+                code[i + 7..].chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
+            if !room.is_empty() {
+                out.insert(room);
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn no_room_imports_a_room_above_it() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let rank = |room: &str| LAYERS.iter().position(|l| l.contains(&room));
+    let mut climbs = Vec::new();
+    let mut seen = 0;
+    for (here, file) in modules(&src) {
+        let Some(room) = here.get(1) else { continue }; // lib.rs
+        let Some(r_here) = rank(room) else {
+            panic!("{} is in no layer of LAYERS: place the room `{room}` there", file.display())
+        };
+        for used in rooms_used(&std::fs::read_to_string(&file).unwrap()) {
+            if &used == room {
+                continue;
+            }
+            seen += 1;
+            match rank(&used) {
+                Some(r) if r < r_here => {}
+                _ => climbs.push(format!("{} uses crate::{used}", file.strip_prefix(&src).unwrap().display())),
+            }
+        }
+    }
+    assert!(seen > 100, "the check sees the uses ({seen})");
+    assert!(climbs.is_empty(), "imports that climb to a room at or above their own:\n{}", climbs.join("\n"));
+}

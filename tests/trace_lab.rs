@@ -4,6 +4,7 @@
 //! through `spikenav::lab`, i.e. the network's `PlasticSynapses`.
 
 use spikenav::lab::{self, window_closed_form, Protocol};
+use spikenav::spiking::plasticity::StdpParams;
 use std::path::Path;
 
 fn load(name: &str, set: &[&str]) -> Protocol {
@@ -75,7 +76,7 @@ fn rise_decay_tag_matches_closed_form_and_peaks_at_t_star() {
     let t_star = (tc / tr_).ln() * tc * tr_ / (tc - tr_);
     assert!((t_star - 516.0).abs() < 1.0, "t* = {t_star}");
     assert!((best_t - t_star).abs() <= 1.0, "peak at {best_t}, t* = {t_star}");
-    let kernel = p.resolve(&p.variant_list()[1], None).unwrap().rule.params().kernel;
+    let kernel = StdpParams::from_rule(&p.resolve(&p.variant_list()[1], None).unwrap().rule).kernel;
     assert!((kernel.peak_ms(tc) - t_star).abs() < 1e-9);
 }
 

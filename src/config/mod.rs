@@ -8,6 +8,7 @@
 pub mod budget;
 mod error;
 pub(crate) mod overrides;
+pub mod plasticity;
 pub mod spiking;
 pub mod synapses;
 
@@ -37,6 +38,7 @@ pub fn read_input(path: &std::path::Path) -> Result<String, ConfigError> {
     std::fs::read_to_string(path).map_err(io)
 }
 pub use overrides::apply_override;
+pub use plasticity::RuleConfig;
 pub use spiking::SpikingConfig;
 pub use synapses::SynapseMonitorConfig;
 

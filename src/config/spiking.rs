@@ -243,14 +243,8 @@ impl SpikingConfig {
         check("spiking.tau_minus_ms", self.tau_minus_ms, self.tau_minus_ms > 0.0, "> 0")?;
         check("spiking.a_plus", self.a_plus, self.a_plus >= 0.0, "≥ 0")?;
         check("spiking.a_minus", self.a_minus, self.a_minus.is_finite(), "finite (< 0: anti-causal potentiation)")?;
-        if !matches!(self.weight_bounds.len(), 0 | 2) {
-            return Err(ConfigError::out_of_range(
-                "spiking.weight_bounds",
-                &format!("{:?}", self.weight_bounds),
-                "[] (no bounds) or [w_min, w_max]",
-            ));
-        }
-        crate::spiking::plasticity::StdpParams::from_config(model).validate(&|k| match k {
+        let rule = super::RuleConfig::of_model(model).expect("validating the [spiking] section of this model");
+        rule.validate(&|k| match k {
             "tau_c_ms" => "learning.tau_c_ms".to_string(),
             k => format!("spiking.{k}"),
         })?;

@@ -9,7 +9,7 @@ pub mod protocol;
 
 use crate::config::spiking::DopamineMode;
 use crate::config::ConfigError;
-use crate::spiking::plasticity::PlasticSynapses;
+use crate::spiking::plasticity::{PlasticSynapses, StdpParams};
 pub use protocol::Protocol;
 
 /// One event of a protocol. At equal times: dopamine first, then pre, then post spikes (the
@@ -88,7 +88,7 @@ pub struct Trace {
 
 /// Run one resolved protocol (no sweep, no variants) with the network's synapse code.
 pub fn run(p: &Protocol) -> Trace {
-    let rule = p.rule.params();
+    let rule = StdpParams::from_rule(&p.rule);
     let (n_post, n_pre) = (p.n_post, p.n_pre);
     let mut syn = PlasticSynapses::new(rule.clone(), n_post, n_pre);
     syn.keep_post_trace(true);

@@ -19,53 +19,13 @@
 //! ```
 
 use crate::config::overrides::apply_override;
-use crate::config::spiking::{DopamineMode, TagKernelKind};
 use crate::config::{check, ConfigError};
-use crate::spiking::plasticity::{StdpParams, TagKernel};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// The plasticity rule of a protocol: the `[spiking]` plasticity keys of the model files (same
-/// names, same meaning) and τ_c.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RuleConfig {
-    pub a_plus: f64,
-    pub a_minus: f64,
-    pub tau_plus_ms: f64,
-    pub tau_minus_ms: f64,
-    pub tau_c_ms: f64,
-    pub tag_kernel: TagKernelKind,
-    pub tau_rise_ms: f64,
-    pub dopamine: DopamineMode,
-    pub tau_d_ms: f64,
-    pub dopamine_baseline: f64,
-    pub weight_bounds: Vec<f64>,
-}
-
-impl RuleConfig {
-    /// The rule as the network builds it.
-    pub fn params(&self) -> StdpParams {
-        StdpParams {
-            a_plus: self.a_plus,
-            a_minus: self.a_minus,
-            tau_plus_ms: self.tau_plus_ms,
-            tau_minus_ms: self.tau_minus_ms,
-            tau_c_ms: self.tau_c_ms,
-            kernel: match self.tag_kernel {
-                TagKernelKind::Exponential => TagKernel::Exponential,
-                TagKernelKind::RiseDecay => TagKernel::RiseDecay { tau_rise_ms: self.tau_rise_ms },
-            },
-            dopamine: self.dopamine,
-            tau_d_ms: self.tau_d_ms,
-            dopamine_baseline: self.dopamine_baseline,
-            weight_bounds: match self.weight_bounds[..] {
-                [lo, hi] => Some([lo, hi]),
-                _ => None,
-            },
-        }
-    }
-}
+/// names, same meaning) and τ_c, described and checked in `config/`.
+pub use crate::config::RuleConfig;
 
 /// Explicit events. A `*_cells` list is empty (every cell) or as long as its times.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
@@ -271,15 +231,7 @@ impl Protocol {
         count("n_post", self.n_post, 1, MAX_SYNAPSES / self.n_pre)?;
         finite("w_initial", self.w_initial, true, "finite")?;
         finite("eta_s", self.eta_s, self.eta_s >= 0.0, "≥ 0, finite")?;
-        let r = &self.rule;
-        if !matches!(r.weight_bounds.len(), 0 | 2) {
-            return Err(ConfigError::out_of_range(
-                "rule.weight_bounds",
-                &format!("{:?}", r.weight_bounds),
-                "[] (no bounds) or [w_min, w_max]",
-            ));
-        }
-        r.params().validate(&|k| format!("rule.{k}"))?;
+        self.rule.validate(&|k| format!("rule.{k}"))?;
         let d = self.duration_ms;
         let in_run = format!("in [0, duration_ms = {d}]");
         let e = &self.events;

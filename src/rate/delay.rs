@@ -23,7 +23,7 @@
 //! ([`RateTrace::advance`]), for the fractional part of D and for the rest alike.
 
 use super::update_weights;
-use crate::spiking::calibration::RateTrace;
+use super::RateTrace;
 use std::collections::VecDeque;
 
 /// A δ on its way to the synapses.

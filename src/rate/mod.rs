@@ -25,13 +25,14 @@
 //! `/weights/final`.
 
 pub mod delay;
+pub mod trace;
 
 pub use delay::DelayedDopamine;
+pub use trace::RateTrace;
 
 use crate::cells::{ActionRing, PlaceCells};
 use crate::config::ModelConfig;
 use crate::rng::{Purpose, RunId};
-use crate::spiking::calibration::{Calibration, RateTrace};
 use crate::task::{Agent, Outcome, Recorder, WeightsView};
 use nalgebra::{DMatrix, DVector, DVectorView, DVectorViewMut};
 use std::borrow::Cow;
@@ -123,12 +124,19 @@ pub struct RateAgent {
 }
 
 impl RateAgent {
+    /// The paper's rate model: the exponential trace α^n.
     pub fn new(cfg: &ModelConfig, run: RunId) -> Self {
+        Self::with_trace(cfg, run, None)
+    }
+
+    /// The rate model with the trace weights `rise` of another kernel (shadow mode's twin of a
+    /// spiking model with the rise–decay tag: `Calibration::rate_trace`), or the exponential
+    /// trace for `None`.
+    pub fn with_trace(cfg: &ModelConfig, run: RunId, rise: Option<RateTrace>) -> Self {
         let mut layout = run.stream(Purpose::Layout);
         let place = PlaceCells::new(&cfg.place_cells, cfg.task.arena_cm, &mut layout);
         let ring = ActionRing::new(cfg.action_cells.n_ac, cfg.action_cells.sigma_ac_deg);
         let (n_ac, n_pc) = (ring.len(), place.len());
-        let rise = cfg.spiking.as_ref().and_then(|_| Calibration::from_config(cfg).rate_trace());
         let alpha = cfg.learning.alpha(cfg.theta.cycle_ms());
         Self {
             e: if rise.is_some() { DMatrix::zeros(n_ac, n_pc) } else { DMatrix::zeros(0, 0) },
@@ -375,9 +383,9 @@ mod tests {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/models/spiking.toml");
         let set = ["spiking.tag_kernel=rise_decay".to_string()];
         let cfg = ModelConfig::load(std::path::Path::new(path), &set).unwrap();
-        let mut agent = RateAgent::new(&cfg, RunId::new(1, 0));
+        let twin = crate::spiking::calibration::Calibration::from_config(&cfg).rate_trace();
+        let mut agent = RateAgent::with_trace(&cfg, RunId::new(1, 0), twin);
         let trace = agent.rise.expect("rise_decay gives the twin a second-order trace");
-        assert_eq!(Some(trace), Calibration::from_config(&cfg).rate_trace());
         let mut rec = crate::task::NullRecorder;
         agent.begin_trial(1, false, &mut rec);
         agent.evaluate([40.0, 40.0], &mut rec);

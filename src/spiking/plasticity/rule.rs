@@ -17,7 +17,7 @@
 //! a new kernel is a new arm of [`TagKernel::components`] and nothing else.
 
 use crate::config::spiking::{DopamineMode, TagKernelKind};
-use crate::config::{check, ConfigError, ModelConfig};
+use crate::config::{ModelConfig, RuleConfig};
 
 /// When `(t − t_0)/τ` exceeds this, a stored quantity is rescaled to the reference time t,
 /// keeping e^{±exponent} far inside the f64 range (a numerical guard, not a model parameter).
@@ -259,59 +259,26 @@ impl StdpParams {
     /// The rule of a validated spiking model (τ_c from `[learning]`, the rest from `[spiking]`).
     /// Panics without a `[spiking]` section.
     pub fn from_config(cfg: &ModelConfig) -> Self {
-        let s = cfg.spiking.as_ref().expect("a spiking model has a [spiking] section");
-        Self {
-            a_plus: s.a_plus,
-            a_minus: s.a_minus,
-            tau_plus_ms: s.tau_plus_ms,
-            tau_minus_ms: s.tau_minus_ms,
-            tau_c_ms: cfg.learning.tau_c_ms,
-            kernel: match s.tag_kernel {
-                TagKernelKind::Exponential => TagKernel::Exponential,
-                TagKernelKind::RiseDecay => TagKernel::RiseDecay { tau_rise_ms: s.tau_rise_ms },
-            },
-            dopamine: s.dopamine,
-            tau_d_ms: s.tau_d_ms,
-            dopamine_baseline: s.dopamine_baseline,
-            weight_bounds: match s.weight_bounds[..] {
-                [lo, hi] => Some([lo, hi]),
-                _ => None,
-            },
-        }
+        Self::from_rule(&RuleConfig::of_model(cfg).expect("a spiking model has a [spiking] section"))
     }
 
-    /// Range checks of every rule parameter, the field names given by `name` (the model files
-    /// and the protocol files name them differently). Refuses non-finite numbers.
-    pub fn validate(&self, name: &dyn Fn(&str) -> String) -> Result<(), ConfigError> {
-        let fin = |k: &str, v: f64, ok: bool, allowed: &str| check(&name(k), v, ok && v.is_finite(), allowed);
-        fin("a_plus", self.a_plus, self.a_plus >= 0.0, "≥ 0, finite")?;
-        fin("a_minus", self.a_minus, true, "finite (< 0: anti-causal potentiation, a control)")?;
-        fin("tau_plus_ms", self.tau_plus_ms, self.tau_plus_ms > 0.0, "> 0, finite")?;
-        fin("tau_minus_ms", self.tau_minus_ms, self.tau_minus_ms > 0.0, "> 0, finite")?;
-        fin("tau_c_ms", self.tau_c_ms, self.tau_c_ms >= 0.0, "≥ 0 (0 = no trace), finite")?;
-        fin("tau_d_ms", self.tau_d_ms, self.tau_d_ms > 0.0, "> 0, finite")?;
-        if let TagKernel::RiseDecay { tau_rise_ms } = self.kernel {
-            fin(
-                "tau_rise_ms",
-                tau_rise_ms,
-                tau_rise_ms > 0.0 && tau_rise_ms < self.tau_c_ms,
-                &format!("in (0, tau_c_ms = {}) with tag_kernel = \"rise_decay\"", self.tau_c_ms),
-            )?;
+    /// The engine's form of a validated rule description ([`RuleConfig::validate`] checks it).
+    pub fn from_rule(r: &RuleConfig) -> Self {
+        Self {
+            a_plus: r.a_plus,
+            a_minus: r.a_minus,
+            tau_plus_ms: r.tau_plus_ms,
+            tau_minus_ms: r.tau_minus_ms,
+            tau_c_ms: r.tau_c_ms,
+            kernel: match r.tag_kernel {
+                TagKernelKind::Exponential => TagKernel::Exponential,
+                TagKernelKind::RiseDecay => TagKernel::RiseDecay { tau_rise_ms: r.tau_rise_ms },
+            },
+            dopamine: r.dopamine,
+            tau_d_ms: r.tau_d_ms,
+            dopamine_baseline: r.dopamine_baseline,
+            weight_bounds: r.bounds(),
         }
-        match self.dopamine {
-            DopamineMode::Pulse => fin(
-                "dopamine_baseline",
-                self.dopamine_baseline,
-                self.dopamine_baseline == 0.0,
-                "0 with dopamine = \"pulse\" (a baseline needs dopamine = \"decaying\")",
-            )?,
-            DopamineMode::Decaying => fin("dopamine_baseline", self.dopamine_baseline, true, "finite")?,
-        }
-        if let Some([lo, hi]) = self.weight_bounds {
-            fin("weight_bounds", lo, lo < hi, "[w_min, w_max] with w_min < w_max, finite, or []")?;
-            fin("weight_bounds", hi, true, "[w_min, w_max] with w_min < w_max, finite, or []")?;
-        }
-        Ok(())
     }
 
     /// A weight within the bounds (unchanged without bounds). NEST's `stdp_dopamine_synapse`
