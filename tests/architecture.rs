@@ -188,8 +188,7 @@ fn rooms_used(text: &str) -> BTreeSet<String> {
         }
         let code = t.split("//").next().unwrap();
         for (i, _) in code.match_indices("crate::") {
-            let room: String =
-                code[i + 7..].chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
+            let room: String = code[i + 7..].chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
             if !room.is_empty() {
                 out.insert(room);
             }
