@@ -69,15 +69,15 @@ pub fn events(p: &Protocol) -> Vec<(f64, Kind)> {
 #[derive(Debug, Clone, Default)]
 pub struct Trace {
     pub time_ms: Vec<f64>,
-    /// Pre traces x_j, [time][n_pre].
+    /// Pre traces x_j, \[time\]\[n_pre\].
     pub x: Vec<f64>,
-    /// Post traces y_i, [time][n_post].
+    /// Post traces y_i, \[time\]\[n_post\].
     pub y: Vec<f64>,
-    /// Precursor e_ij ([time][n_post][n_pre]; NaN for the exponential kernel, which has none).
+    /// Precursor e_ij (\[time\]\[n_post\]\[n_pre\]; NaN for the exponential kernel, which has none).
     pub e: Vec<f64>,
     /// Tags c_ij.
     pub c: Vec<f64>,
-    /// Dopamine D(t) of the decaying mode (0 in pulse mode), [time].
+    /// Dopamine D(t) of the decaying mode (0 in pulse mode), \[time\].
     pub d: Vec<f64>,
     /// Weights w_ij.
     pub w: Vec<f64>,

@@ -3,10 +3,10 @@
 //!
 //! - root attributes `spikenav_version`, `name`, `protocol` (the resolved protocol text, after
 //!   `--set`), `sweep_key` ("" without a sweep);
-//! - `/sweep_values` [n_values] (one NaN without a sweep), `/variant_names` [n_variants];
-//! - `/delta_w` [n_variants, n_values, n_post, n_pre]: w(end) − w_initial;
-//! - `/runs/<variant>/<k>/` for swept value k: `time_ms` [T], `x` [T, n_pre], `y` [T, n_post],
-//!   `e`, `c`, `w` [T, n_post, n_pre] (`e` NaN for the exponential kernel), `D` [T], and the
+//! - `/sweep_values` \[n_values\] (one NaN without a sweep), `/variant_names` \[n_variants\];
+//! - `/delta_w` \[n_variants, n_values, n_post, n_pre\]: w(end) − w_initial;
+//! - `/runs/<variant>/<k>/` for swept value k: `time_ms` \[T\], `x` \[T, n_pre\], `y` \[T, n_post\],
+//!   `e`, `c`, `w` \[T, n_post, n_pre\] (`e` NaN for the exponential kernel), `D` \[T\], and the
 //!   events `event_ms`, `event_kind` (0 dopamine, 1 pre, 2 post), `event_cell`, `event_amount`;
 //!   attributes `sweep_value` and `protocol` (this run's resolved protocol).
 

@@ -221,7 +221,7 @@ impl Protocol {
         Self::from_value(doc)
     }
 
-    /// Every value against its allowed range; the rule through [`StdpParams::validate`].
+    /// Every value against its allowed range; the rule through [`RuleConfig::validate`].
     pub fn validate(&self) -> Result<(), ConfigError> {
         finite("duration_ms", self.duration_ms, self.duration_ms > 0.0, "> 0, finite")?;
         finite("record_dt_ms", self.record_dt_ms, self.record_dt_ms > 0.0, "> 0, finite")?;

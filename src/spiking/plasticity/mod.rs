@@ -15,8 +15,8 @@
 //! |---|---|
 //! | [`rule`] | the rule: parameters from the model, traces, tag kernel, dopamine, κ — scalar formulas |
 //! | [`synapses`] | [`PlasticSynapses`]: the rule applied to the N_AC × N_PC matrices, exact between events |
-//! | [`deferred`] | the block replay log of pulse mode, and the "same operations, same order" invariant |
-//! | [`simd`] | the dense kernels (AVX2 where the CPU has it, bit-identical to the portable loops) |
+//! | `deferred` | the block replay log of pulse mode, and the "same operations, same order" invariant |
+//! | `simd` | the dense kernels (AVX2 where the CPU has it, bit-identical to the portable loops) |
 //!
 //! A new tag kernel or dopamine mode is a change to [`rule`] (and its config key); the engine
 //! sees only kernel components and the rule's scalar formulas.

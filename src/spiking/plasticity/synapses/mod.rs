@@ -9,7 +9,7 @@
 //! once per τ·REBASE_EXPONENT of simulated time. A post spike therefore costs one multiply-add
 //! over its row, a pre spike (with LTD) one over its column, a dopamine pulse one pass over the
 //! matrix (per component). In pulse mode without LTD these are deferred per block of place
-//! cells ([`super::deferred`], where the "same operations, same order" invariant lives).
+//! cells (`plasticity/deferred.rs`, where the "same operations, same order" invariant lives).
 //!
 //! The decaying-dopamine variant is exact too: with `G(t) = ∫ D(s) e^{−(s − t_0)/τ} ds` since
 //! the last flush (per component; closed form between events), the effective weight is
@@ -18,7 +18,7 @@
 //! [`PlasticSynapses::flush`] folds G into w̃ at phase boundaries.
 //!
 //! This file holds the updates; what the synapses show without changing (weights, tags, traces
-//! and dopamine at a time) is in [`observe`].
+//! and dopamine at a time) is in `synapses/observe.rs`.
 
 use super::deferred::{Deferred, Matrices, PRE};
 use super::rule::{Components, Dopamine, ExpTrace, StdpParams, MAX_COMPONENTS, REBASE_EXPONENT};

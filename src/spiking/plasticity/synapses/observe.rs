@@ -91,7 +91,7 @@ impl PlasticSynapses {
     }
 
     /// Each component's contribution `amp_m ĉ^{(m)}_ij e^{−(t − t_0)/τ_m}` to the tag c_ij at
-    /// t (their sum is c_ij; [`super::TagKernel::precursor`] reads e from them). Reads only.
+    /// t (their sum is c_ij; [`crate::spiking::plasticity::TagKernel::precursor`] reads e from them). Reads only.
     pub fn tag_components_at(&self, i: usize, j: usize, t_ms: f64) -> Vec<f64> {
         let mut raw = Vec::new();
         self.raw_tags_into(&mut raw);
