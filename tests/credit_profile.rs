@@ -2,8 +2,9 @@
 //! n back, measured from the tags the network actually leaves, matches the rate twin's trace
 //! move by move, for both tag kernels and τ_c from 100 ms to 1950 ms.
 //!
-//! Measured: a bump phase of the real agent (learning frozen, so weights stay 0), then the
-//! evaluation phase at s' (no plasticity there), at whose end the pulse of move 0 comes; the
+//! Measured: a bump phase of the real agent (learning frozen, so weights stay 0; the model's
+//! place-cell mode, silent by default), then the evaluation phase at s' (no plasticity there),
+//! at whose end the pulse of move 0 comes; the
 //! pairs n moves back are n cycles T older, and without new pairs the tags only decay, as the
 //! engine carries them on ([`SpikingAgent::tags_at`]). Credit per unit of δ̂ and ²r_i·r_j at move n:
 //! `η_s · Σ_ij c_ij(t_n) / Σ_ij ²r_i r_j`, with the agent's own η_s.
@@ -50,6 +51,10 @@ fn measured_credit(overrides: &[String]) -> Vec<f64> {
         for (n, sum) in tags.iter_mut().enumerate() {
             *sum += agent.tags_at(pulse_ms + n as f64 * cycle_ms).iter().sum::<f64>();
         }
+        // A bump phase after every evaluation, as in a run: without it the pre traces of the
+        // evaluation at s' (×e^{−T_eval/τ_+} = 8 %) reach the next repeat's bump phase, which
+        // the silent place cells' tags would credit (measured +9 % total credit).
+        agent.act(0.0, &mut rec);
     }
     tags.iter().map(|c| eta_s * c / unit).collect()
 }

@@ -223,3 +223,57 @@ fn no_cue_no_bump() {
     assert!(short <= 0.05, "cue-less 50 ms phases ignite a bump in {:.1} %", 100.0 * short);
     assert!(long <= 0.05, "cue-less 300 ms phases ignite a bump in {:.1} %", 100.0 * long);
 }
+
+/// The action cells' spike times of each bump phase, relative to its start.
+#[derive(Default)]
+struct BumpSpikes {
+    times_ms: Vec<f64>,
+}
+
+impl spikenav::task::record::Recorder for BumpSpikes {
+    fn step(&mut self, _: &spikenav::task::record::StepRecord) {}
+    fn trial(&mut self, _: &spikenav::task::record::TrialRecord) {}
+    fn spikes(&mut self, population: spikenav::task::record::Population, times_ms: &[f64], _: &[u64]) {
+        if population == spikenav::task::record::Population::ActionCells {
+            self.times_ms.extend_from_slice(times_ms);
+        }
+    }
+}
+
+/// `bump_rate_trace_weighted_hz` is what the ring does: the bump's post spikes, each weighted
+/// by the decay `e^{−s/τ_+}` of the evaluation's pre trace at its time s in the phase, per unit
+/// of ²r and of `∫_0^T e^{−s/τ_+} ds` (the silent mode's κ takes the bump at this rate). It is
+/// above the phase mean (`bump_rate_hz`) because the theta reset and the brief cue fire the
+/// centre in one synchronous volley early in the phase; the silent tags/κ were 1.11 with the mean.
+#[test]
+fn trace_weighted_bump_rate_is_the_rings() {
+    let cfg = common::spiking_model(&[]);
+    let s = cfg.spiking.as_ref().unwrap();
+    let (tau_p, t_gen) = (s.tau_plus_ms, cfg.theta.generalisation_ms);
+    let mut agent = SpikingAgent::new(&cfg, RunId::new(5, 0));
+    agent.set_learning_frozen(true);
+    let (mut weighted, mut unit, mut count) = (0.0, 0.0, 0.0);
+    for k in 0..300 {
+        let a_x = (k as f64 * 0.37).rem_euclid(TAU);
+        let mut rec = BumpSpikes::default();
+        agent.begin_trial(1, true, &mut rec);
+        agent.evaluate([40.0, 40.0], &mut rec);
+        let start = agent.now_ms();
+        rec.times_ms.clear();
+        agent.act(a_x, &mut rec);
+        let profile: f64 = agent.ring().profile(a_x).iter().sum();
+        weighted += rec.times_ms.iter().map(|t| (-(t - start) / tau_p).exp()).sum::<f64>();
+        count += rec.times_ms.len() as f64;
+        unit += profile;
+    }
+    let per_ms = |x: f64| 1000.0 * x / unit;
+    let got = per_ms(weighted) / (tau_p * (1.0 - (-t_gen / tau_p).exp()));
+    let mean = per_ms(count) / t_gen;
+    let want = s.bump_rate_trace_weighted_hz;
+    eprintln!("bump rate weighted by the pre trace {got:.1} Hz (parameter {want}), phase mean {mean:.1} Hz");
+    assert!(
+        (got - want).abs() < 0.03 * want,
+        "trace-weighted bump rate {got:.1} Hz vs bump_rate_trace_weighted_hz {want}"
+    );
+    assert!(got > 1.05 * mean, "no early volley: trace-weighted {got:.1} Hz vs mean {mean:.1} Hz");
+}

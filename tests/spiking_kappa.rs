@@ -27,7 +27,8 @@ fn kappa_from_config(cfg: &spikenav::config::ModelConfig, silent: bool, delay_ms
     let s = cfg.spiking.as_ref().unwrap();
     let (tau_c, t_gen, t_eval, tau_p) =
         (cfg.learning.tau_c_ms, cfg.theta.generalisation_ms, cfg.theta.evaluation_ms, s.tau_plus_ms);
-    let rates = cfg.place_cells.rho_max_hz / 1000.0 * s.bump_rate_hz / 1000.0 * s.a_plus;
+    let f_bump = if silent { s.bump_rate_trace_weighted_hz } else { s.bump_rate_hz };
+    let rates = cfg.place_cells.rho_max_hz / 1000.0 * f_bump / 1000.0 * s.a_plus;
     if silent {
         let q = 1.0 / tau_p - 1.0 / tau_c;
         let x0 = tau_p * (1.0 - (-t_eval / tau_p).exp());
@@ -81,25 +82,18 @@ const MODES: [&str; 3] = [
     "spiking.place_cells_in_generalisation=current",
 ];
 
-/// How far the tags may be from κ in each mode. Spiking place cells: the bump's profile against
-/// `f_bump ²r` (measured 1.04). Silent place cells: also when in the phase the post spikes
-/// come, since the pre trace decays with τ_+ = 20 ms while κ assumes the bump rate constant
-/// over the phase; the brief cue fires the bump's centre early, when the trace is highest
-/// (measured 1.17; with the old tonic 50 ms cue, whose bump ignited late, 0.93).
-fn tolerance(mode: &str) -> f64 {
-    if mode == MODES[0] {
-        0.2
-    } else {
-        0.05
-    }
-}
+/// How far the tags may be from κ in each mode: the bump's profile against `f_bump ²r`
+/// (measured 0.99 spiking, 1.01 silent). For the silent mode this holds only because κ takes the
+/// bump's trace-weighted rate (`bump_rate_trace_weighted_hz`): with its phase mean
+/// (`bump_rate_hz`) the tags were 1.11 κ, the early volley meeting the freshest pre trace.
+const TOLERANCE: f64 = 0.05;
 
 #[test]
 fn analytic_kappa_matches_the_tags_of_a_generalisation_phase_in_every_mode() {
     let ratios: Vec<(&str, f64)> = MODES.iter().map(|m| (*m, measured_over(&[m], false))).collect();
     eprintln!("measured / analytic tag: {ratios:.3?}");
     for (mode, ratio) in ratios {
-        assert!((ratio - 1.0).abs() < tolerance(mode), "{mode}: measured tags / κ·²r·r = {ratio:.3}");
+        assert!((ratio - 1.0).abs() < TOLERANCE, "{mode}: measured tags / κ·²r·r = {ratio:.3}");
     }
 }
 
@@ -114,10 +108,10 @@ fn silent_place_cells_need_their_own_kappa() {
 
 #[test]
 fn analytic_kappa_holds_with_another_tau_c() {
-    for mode in &MODES[..2] {
-        let ratio = measured_over(&[mode, "learning.tau_c_ms=1000.0"], false);
-        eprintln!("{mode}, τ_c 1000 ms: measured / analytic tag {ratio:.3}");
-        assert!((ratio - 1.0).abs() < tolerance(mode), "{mode}: measured tags / κ·²r·r = {ratio:.3}");
+    for (mode, tau_c) in MODES[..2].iter().flat_map(|m| [(m, "100.0"), (m, "1000.0")]) {
+        let ratio = measured_over(&[mode, &format!("learning.tau_c_ms={tau_c}")], false);
+        eprintln!("{mode}, τ_c {tau_c} ms: measured / analytic tag {ratio:.3}");
+        assert!((ratio - 1.0).abs() < TOLERANCE, "{mode}: measured tags / κ·²r·r = {ratio:.3}");
     }
 }
 

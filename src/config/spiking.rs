@@ -129,6 +129,11 @@ pub struct SpikingConfig {
     /// Peak rate of the generalisation bump (Hz): the target of the imposed bump; in ring mode
     /// the measured peak of the ring's bump, which κ uses.
     pub bump_rate_hz: f64,
+    /// The bump's rate as the silent mode's pre traces see it (Hz): the mass-equivalent rate F(s)
+    /// of the bump phase weighted by the decay of the evaluation's pre trace,
+    /// `∫ F(s) e^{−s/τ_+} ds / ∫ e^{−s/τ_+} ds`; a measured property of the ring (κ of
+    /// `place_cells_in_generalisation = "silent"`, `spiking::calibration`).
+    pub bump_rate_trace_weighted_hz: f64,
     /// Bump cells with a target rate below this (Hz) get no compensation of the ring's mean
     /// drive (see `spiking::lateral`).
     pub bump_min_rate_hz: f64,
@@ -220,6 +225,12 @@ impl SpikingConfig {
             "spiking.bump_rate_hz",
             self.bump_rate_hz,
             self.bump_rate_hz > 0.0 && self.bump_rate_hz < max_rate,
+            &format!("in (0, 1000/t_ref_ms = {max_rate})"),
+        )?;
+        check(
+            "spiking.bump_rate_trace_weighted_hz",
+            self.bump_rate_trace_weighted_hz,
+            self.bump_rate_trace_weighted_hz > 0.0 && self.bump_rate_trace_weighted_hz < max_rate,
             &format!("in (0, 1000/t_ref_ms = {max_rate})"),
         )?;
         check("spiking.cue_width_deg", self.cue_width_deg, self.cue_width_deg > 0.0, "> 0")?;

@@ -35,6 +35,26 @@ use super::theta::PlaceCellGating;
 use crate::config::spiking::DopamineMode;
 use crate::config::ModelConfig;
 
+/// The bump rate F that κ takes the bump phase's post spikes at (F·²r_i), for `pairing`.
+///
+/// - Independent trains: the pre trace is stationary through the phase, so only the number of
+///   post spikes counts: the bump's mass-equivalent rate averaged over the phase, `bump_rate_hz`.
+/// - Silent place cells: the pre trace decays from the phase start, `x(s) = X_0 e^{−s/τ_+}`, so a
+///   post spike at s counts `e^{−s/τ_+}` as much as one at the start. The ring's bump is not
+///   constant in time: the theta reset puts every cell at rest and the brief cue fires the centre
+///   in one synchronous volley ≈ 3 ms in, then the rate rings (≈ 5 ms period) down to its
+///   plateau. κ therefore takes the rate weighted by the trace's decay,
+///   `bump_rate_trace_weighted_hz = ∫ F(s) e^{−s/τ_+} ds / ∫ e^{−s/τ_+} ds` (measured 233 Hz
+///   against the phase mean 211 Hz; `tests/spiking_bump.rs` holds it to the ring). The weight
+///   in κ is `e^{−q s}`, `q = 1/τ_+ − 1/τ_c`; the τ_c part changes the weighted rate by < 2 %
+///   from τ_c 100 ms to ∞ and is neglected. Imposed by calibration, like `bump_rate_hz`.
+fn bump_rate_for(pairing: Pairing, s: &crate::config::spiking::SpikingConfig) -> f64 {
+    match pairing {
+        Pairing::Independent => s.bump_rate_hz,
+        Pairing::Silent { .. } => s.bump_rate_trace_weighted_hz,
+    }
+}
+
 /// The quantities the credit of one pulse depends on.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Calibration {
@@ -42,6 +62,7 @@ pub struct Calibration {
     /// How pre and post spikes pair in the bump phase (`place_cells_in_generalisation`).
     pairing: Pairing,
     rho_max_hz: f64,
+    /// The bump rate κ takes the post spikes at ([`bump_rate_for`]).
     f_bump_hz: f64,
     t_gen_ms: f64,
     /// Time from the end of a bump phase to the pulse of an ordinary move: the evaluation at s'.
@@ -57,11 +78,12 @@ impl Calibration {
     pub fn from_config(cfg: &ModelConfig) -> Self {
         let s = cfg.spiking.as_ref().expect("a spiking model has a [spiking] section");
         let cycle_ms = cfg.theta.cycle_ms();
+        let pairing = PlaceCellGating::from_config(s.place_cells_in_generalisation, cfg.theta.evaluation_ms).pairing();
         Self {
             rule: StdpParams::from_config(cfg),
-            pairing: PlaceCellGating::from_config(s.place_cells_in_generalisation, cfg.theta.evaluation_ms).pairing(),
+            pairing,
             rho_max_hz: cfg.place_cells.rho_max_hz,
-            f_bump_hz: s.bump_rate_hz,
+            f_bump_hz: bump_rate_for(pairing, s),
             t_gen_ms: cfg.theta.generalisation_ms,
             t_eval_ms: cfg.theta.evaluation_ms,
             cycle_ms,

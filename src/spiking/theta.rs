@@ -6,7 +6,7 @@
 //!
 //! | mode | place-cell spikes | PC→AC current | pairing (κ) |
 //! |---|---|---|---|
-//! | `silent` (the paper, section II: theta silences the place cells) | none | none | causal, across the phase boundary: the bump's post spikes meet the pre traces the evaluation phase left |
+//! | `silent` (the default; the paper, section II: theta silences the place cells) | none | none | causal, across the phase boundary: the bump's post spikes meet the pre traces the evaluation phase left (κ at the bump's trace-weighted rate, [`super::calibration`]) |
 //! | `spikes_without_current` (a device) | at ρ_max r_j, into the pre traces only | none | independent trains: timing plays no role |
 //! | `current` | at ρ_max r_j | on | correlated (the learned weights drive the bump); κ as for independent trains |
 //!

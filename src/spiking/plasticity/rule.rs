@@ -416,7 +416,9 @@ impl StdpParams {
     /// while i fires; no pre spike, so no LTD term:
     ///
     /// `κ = ρ_max f_bump · A_+ τ_+ (1 − e^{−T_eval/τ_+}) e^{−(T + delay)/τ_c} (1 − e^{−qT})/q`,
-    /// `q = 1/τ_+ − 1/τ_c`.
+    /// `q = 1/τ_+ − 1/τ_c`. Here a post spike at s counts `e^{−s/τ_+}`, so `f_bump` must be the
+    /// bump's rate weighted by that decay, not its mean (the calibration passes
+    /// `bump_rate_trace_weighted_hz`, [`crate::spiking::calibration`]).
     ///
     /// Each summed over the kernel's components (each with its τ for τ_c, weighted by its amp).
     pub fn expected_tag_per_unit(
