@@ -29,14 +29,21 @@ fn runs_in(out: &Path) -> Vec<String> {
 fn a_diverging_run_stops_naming_step_trial_and_suspects_and_leaves_only_a_tmp() {
     let dir = scratch("diverge");
     // η = 1e300 makes δ NaN within a few steps (caught by the per-step check); τ_c = 1e300
-    // makes the spiking tags, then weights, NaN first (caught by the once-per-trial check).
+    // makes the spiking tags, then weights, NaN first (caught by the once-per-trial check):
+    // with place cells spiking into the traces κ ∝ τ_c(1 − e^{−T/τ_c}) rounds to 0 (the silent
+    // default's κ stays finite there, and the run does not diverge).
     for (model, set, caught) in [
-        ("rate.toml", "learning.eta=1e300", "δ = NaN"),
-        ("spiking.toml", "learning.tau_c_ms=1e300", "a weight w_ij = NaN"),
+        ("rate.toml", &["learning.eta=1e300"][..], "δ = NaN"),
+        (
+            "spiking.toml",
+            &["learning.tau_c_ms=1e300", "spiking.place_cells_in_generalisation=spikes_without_current"][..],
+            "a weight w_ij = NaN",
+        ),
     ] {
         let out = dir.join(format!("{model}.h5"));
         let m = format!("{}/models/{model}", env!("CARGO_MANIFEST_DIR"));
-        let o = spikenav().args(["run", &m, "--trials", "3", "--set", set, "--out", s(&out)]).output().unwrap();
+        let sets = set.iter().flat_map(|kv| ["--set", kv]);
+        let o = spikenav().args(["run", &m, "--trials", "3"]).args(sets).args(["--out", s(&out)]).output().unwrap();
         let e = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{model}: {e}");
         for needle in
