@@ -45,12 +45,22 @@ fn portable_kernels_give_identical_run_files() {
 
 /// 20 trials (seed 2): every place cell's weights have changed from 0 by the end, so a kernel
 /// that skipped a place cell (e.g. the last column of a replay block, at scale 1 the corner
-/// cell 399) would show in the weights; the portable run must equal the AVX2 one.
+/// cell 399) would show in the weights; the portable run must equal the AVX2 one. Place cells
+/// spiking into the traces in the bump phase: with the silent default a cell gets a tag only
+/// after an evaluation near it, and seed 2 never goes near the corner cells 320–383 in 20
+/// trials (the kernels are the same in both modes).
 #[test]
 fn portable_kernels_reach_every_place_cell() {
     let dir = scratch("portable_every_cell");
     let (a, b) = (dir.join("avx2.h5"), dir.join("portable.h5"));
-    let args = ["--trials", "20", "--set", "recording.map_trials=[]"];
+    let args = [
+        "--trials",
+        "20",
+        "--set",
+        "recording.map_trials=[]",
+        "--set",
+        "spiking.place_cells_in_generalisation=spikes_without_current",
+    ];
     run_with(&args, &a, false);
     run_with(&args, &b, true);
     let w = hdf5::File::open(&a).unwrap().dataset("weights/final").unwrap().read_2d::<f64>().unwrap();
