@@ -83,8 +83,9 @@ pub fn run(a: BenchArgs) -> Result<()> {
         );
         println!("  wall time           {:.3} s", r.wall_s);
         println!(
-            "  sim s per wall s    {:.0}  (median of {} runs; {slowest:.0}–{fastest:.0})",
-            r.realtime_factor, a.repeat
+            "  sim s per wall s    {:.0}  (median of {}; {slowest:.0}–{fastest:.0})",
+            r.realtime_factor,
+            super::table::plural(a.repeat, "run")
         );
         println!("  spikes/s            {:.3e}", r.spikes_per_s);
         println!(
