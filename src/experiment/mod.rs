@@ -6,6 +6,7 @@
 
 pub mod compare;
 pub mod config;
+pub mod grow;
 pub mod merge;
 pub mod plan;
 pub mod runner;

@@ -223,9 +223,20 @@ pub fn prepare_dir(plan: &Plan, opts: &RunOptions) -> Result<()> {
     if is_non_empty_dir(dir)? {
         match stored_experiment(dir)? {
             Some(stored) if stored == plan.experiment => {}
+            // More seeds for a sweep in DIR (super::grow): its experiment.toml is replaced by
+            // the larger plan's; the runs already there are kept.
+            Some(stored)
+                if opts.resume && opts.shard.is_whole_plan() && super::grow::adds_seeds(&stored, &plan.experiment) =>
+            {
+                let tmp = sibling_temp(&std::fs::canonicalize(dir)?);
+                std::fs::write(&tmp, plan.experiment.to_toml_string())
+                    .with_context(|| format!("writing {}", tmp.display()))?;
+                std::fs::rename(&tmp, dir.join(EXPERIMENT_FILE))
+                    .with_context(|| format!("renaming {}", tmp.display()))?;
+            }
             Some(_) => bail!(
                 "{} holds a different experiment (its {EXPERIMENT_FILE} differs from this one, e.g. other seeds, \
-                 trials, axes or model files): use another --out",
+                 trials, axes or model files): use another --out (more seeds alone: --resume --seeds N)",
                 dir.display()
             ),
             None => bail!("{} is not empty and holds no {EXPERIMENT_FILE}: use another --out", dir.display()),
