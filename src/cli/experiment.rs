@@ -15,7 +15,8 @@ const SLURM_CPUS_PER_TASK: &str = "SLURM_CPUS_PER_TASK";
 
 #[derive(Args, Debug)]
 pub struct ExperimentArgs {
-    /// Experiment file (experiments/*.toml).
+    /// Experiment file (experiments/*.toml), or a model file (models/*.toml) for a one-model
+    /// sweep over `--axis` (5 seeds × 50 trials unless --seeds / --trials).
     pub experiment: PathBuf,
     /// Output folder: run files in DIR/runs, DIR/experiment.toml, DIR/summary.h5.
     #[arg(long)]
@@ -40,6 +41,10 @@ pub struct ExperimentArgs {
     /// Run only this model of the experiment (by name, e.g. `rate`; repeatable).
     #[arg(long = "model", value_name = "NAME")]
     pub models: Vec<String>,
+    /// Add an axis to the sweep, e.g. `--axis learning.tau_c_ms=100,448,949` (repeatable; the
+    /// points are the product of all axes).
+    #[arg(long = "axis", value_name = "KEY=V1,V2,…")]
+    pub axes: Vec<String>,
 }
 
 /// `$SLURM_CPUS_PER_TASK` when set (an error naming the variable when it is not a count ≥ 1),
@@ -70,6 +75,7 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
         seeds: a.seeds,
         trials: a.trials,
         models: a.models.clone(),
+        axes: a.axes.iter().map(|s| crate::experiment::inline::parse_axis(s)).collect::<Result<_, _>>()?,
     };
     let bar = progress_bar();
     let progress = |p: ExperimentProgress| {

@@ -279,6 +279,8 @@ pub struct CliOverrides {
     pub trials: Option<usize>,
     /// Keep only these models (by name); all when empty.
     pub models: Vec<String>,
+    /// Axes added after the file's (`--axis`, [`super::inline`]).
+    pub axes: Vec<Axis>,
 }
 
 /// The name of a hand-written model entry: its `name`, else its file stem.
@@ -335,7 +337,12 @@ impl Experiment {
     /// `only` keeps just the named models (all when empty), before their files are read.
     pub fn load(path: &Path, cli: &CliOverrides) -> Result<Self, ConfigError> {
         let text = crate::config::read_input(path)?;
-        let mut file = parse_experiment(&text).map_err(|e| e.in_file(path))?;
+        let mut file = if super::inline::is_model_file(&text) {
+            super::inline::experiment_of_model(path)?
+        } else {
+            parse_experiment(&text).map_err(|e| e.in_file(path))?
+        };
+        file.axis.extend(cli.axes.iter().cloned());
         if file.name.is_empty() {
             file.name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
         }

@@ -7,6 +7,7 @@
 pub mod compare;
 pub mod config;
 pub mod grow;
+pub mod inline;
 pub mod merge;
 pub mod plan;
 pub mod runner;

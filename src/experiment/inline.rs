@@ -1,0 +1,79 @@
+//! Sweeps from the command line, without writing an experiment file:
+//!
+//! - `--axis KEY=V1,V2,…` adds an axis to the experiment (`spikenav experiment
+//!   experiments/fig2.toml --axis learning.tau_c_ms=100,448,949 --out DIR`); its values are
+//!   TOML values (numbers, `true`, quoted strings), checked as an axis of the file is;
+//! - a model file in place of the experiment file makes a one-model experiment of it
+//!   (`spikenav experiment models/rate.toml --axis learning.gamma=0.8,0.9 --seeds 5 --out DIR`),
+//!   named after the file, with [`MODEL_SEED`], [`MODEL_SEEDS`] and [`MODEL_TRIALS`] unless
+//!   `--seeds` / `--trials` say otherwise, and the default report.
+//!
+//! The resolved experiment (`DIR/experiment.toml`) holds the axes like any other, so
+//! `--resume`, shards and `merge` work as for a file.
+
+use super::config::{Axis, ExperimentFile};
+use crate::config::ConfigError;
+use std::path::Path;
+
+/// Base seed of an experiment made of a model file.
+pub const MODEL_SEED: u64 = 1;
+/// Seeds of an experiment made of a model file, without `--seeds`.
+pub const MODEL_SEEDS: usize = 5;
+/// Trials per run of an experiment made of a model file, without `--trials` (as `spikenav run`).
+pub const MODEL_TRIALS: usize = 50;
+
+/// `KEY=V1,V2,…` as an axis.
+pub fn parse_axis(spec: &str) -> Result<Axis, ConfigError> {
+    let bad =
+        |why: &str| ConfigError::Parse(format!("--axis {spec}: {why}, e.g. --axis learning.tau_c_ms=100,448,949"));
+    let (key, values) = spec.split_once('=').ok_or_else(|| bad("expected KEY=V1,V2,…"))?;
+    let values: Vec<toml::Value> = values
+        .split(',')
+        .map(|v| {
+            let v = v.trim();
+            toml::from_str::<toml::Table>(&format!("v = {v}"))
+                .ok()
+                .and_then(|mut t| t.remove("v"))
+                .ok_or_else(|| bad(&format!("{v:?} is not a number, boolean or quoted string")))
+        })
+        .collect::<Result<_, _>>()?;
+    let text = format!("key = {}\nvalues = {}", toml::Value::String(key.trim().into()), toml::Value::Array(values));
+    toml::from_str(&text).map_err(|e| bad(&e.to_string()))
+}
+
+/// Whether `text` is a model file (it has a `[model]` table) rather than an experiment file.
+pub fn is_model_file(text: &str) -> bool {
+    toml::from_str::<toml::Table>(text).is_ok_and(|t| t.get("model").is_some_and(|m| m.is_table()))
+}
+
+/// The one-model experiment of the model file `path` (see the module docs).
+pub fn experiment_of_model(path: &Path) -> Result<ExperimentFile, ConfigError> {
+    let abs = std::fs::canonicalize(path).map_err(|e| ConfigError::Parse(format!("{}: {e}", path.display())))?;
+    let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let text = format!(
+        "name = {}\nmodels = [{}]\nseed = {MODEL_SEED}\nseeds = {MODEL_SEEDS}\ntrials = {MODEL_TRIALS}\n",
+        toml::Value::String(name),
+        toml::Value::String(abs.display().to_string())
+    );
+    toml::from_str(&text).map_err(|e| ConfigError::Parse(e.to_string()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_inline_axis_is_the_axis_a_file_would_hold() {
+        let a = parse_axis("learning.tau_c_ms=100, 448,949.5").unwrap();
+        let file: Axis = toml::from_str("key = \"learning.tau_c_ms\"\nvalues = [100, 448, 949.5]").unwrap();
+        assert_eq!(format!("{a:?}"), format!("{file:?}"));
+        assert!(parse_axis("learning.gamma").unwrap_err().to_string().contains("expected KEY=V1,V2"));
+        assert!(parse_axis("learning.gamma=0.8,[").unwrap_err().to_string().contains("\"[\""));
+    }
+
+    #[test]
+    fn model_files_are_told_from_experiment_files() {
+        assert!(is_model_file("[model]\nkind = \"rate\"\n"));
+        assert!(!is_model_file("name = \"x\"\nmodels = [\"models/rate.toml\"]\n"));
+    }
+}
