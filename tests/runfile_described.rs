@@ -57,6 +57,7 @@ fn every_dataset_carries_the_units_description_and_axes_of_its_schema_entry() {
         seen.insert(doc.path);
         assert_eq!(str_attr(d, attr::UNITS), doc.units, "{}", d.name());
         assert_eq!(str_attr(d, attr::DESCRIPTION), doc.description, "{}", d.name());
+        assert!(doc.description.is_ascii(), "{}: h5dump shows non-ASCII as octal escapes", d.name());
         let dims: Vec<VarLenUnicode> = d.attr(attr::DIMENSIONS).unwrap().read_raw().unwrap();
         let dims: Vec<&str> = dims.iter().map(|s| s.as_str()).collect();
         assert_eq!(dims, doc.dimensions, "{}", d.name());

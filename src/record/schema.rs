@@ -164,7 +164,8 @@ pub fn population(p: Population) -> &'static str {
 pub mod attr {
     /// The unit of the values, in UDUNITS spelling (`1` for a dimensionless quantity).
     pub const UNITS: &str = "units";
-    /// One sentence saying what the values are.
+    /// One sentence saying what the values are, in ASCII (h5dump prints other characters as
+    /// octal escapes): `delta`, `epsilon`, `Q_hat`, `phi_i`, `sum_i`, `->`.
     pub const DESCRIPTION: &str = "description";
     /// One label per axis of the dataset (a string list as long as the dataset's rank).
     pub const DIMENSIONS: &str = "dimensions";
@@ -219,13 +220,13 @@ pub const DATASETS: &[DatasetDoc] = &[
     ds("steps/position_cm", "cm", STEP_XY, "always", "position before the move (x, y)"),
     ds("steps/action_rad", "rad", STEP, "always", "executed direction a^x"),
     ds("steps/greedy_rad", "rad", STEP, "always", "greedy direction a^o (NaN where the population vector was zero)"),
-    ds("steps/epsilon", "1", STEP, "always", "exploration probability ε at the step"),
+    ds("steps/epsilon", "1", STEP, "always", "exploration probability epsilon at the step"),
     ds("steps/reward", "1", STEP, "always", "reward r received after the move"),
-    ds("steps/delta", "1", STEP, "always", "reward-prediction error δ of the transition"),
+    ds("steps/delta", "1", STEP, "always", "reward-prediction error delta of the transition"),
     ds("steps/cycle_end_ms", "ms", STEP, "spiking", "end of the generalisation phase (the theta cycle), spike clock"),
     ds("steps/eval_start_ms", "ms", STEP, "spiking", "start of the evaluation at s whose a^o the step used"),
     ds("steps/generalisation_start_ms", "ms", STEP, "spiking", "start of the generalisation phase"),
-    ds("steps/q_taken", "1", STEP, "spiking", "read-out Q̂ at the executed action a^x"),
+    ds("steps/q_taken", "1", STEP, "spiking", "read-out Q_hat at the executed action a^x"),
     ds("steps/readout_at_baseline", "1", STEP, "spiking", "fraction of action cells at exactly the baseline count"),
     ds(
         "steps/readout_at_floor_or_ceiling",
@@ -235,10 +236,10 @@ pub const DATASETS: &[DatasetDoc] = &[
         "fraction of action cells at the read-out's floor or ceiling",
     ),
     ds("shadow/corr_tag_trace", "1", STEP, "--shadow", "Pearson correlation of the tags c and the trace p"),
-    ds("shadow/delta_rate", "1", STEP, "--shadow", "the rate model's δ on the same transition"),
+    ds("shadow/delta_rate", "1", STEP, "--shadow", "the rate model's delta on the same transition"),
     ds("shadow/greedy_angle_deg", "degree", STEP, "--shadow", "angle between the two models' greedy directions"),
     ds("shadow/q_rate", "1", STEP, "--shadow", "the rate model's Q at the executed action"),
-    ds("shadow/q_spiking", "1", STEP, "--shadow", "the spiking model's Q̂ at the executed action"),
+    ds("shadow/q_spiking", "1", STEP, "--shadow", "the spiking model's Q_hat at the executed action"),
     ds("shadow/rate/weights_final", "1", WEIGHTS, "--shadow", "the shadow rate model's weights w_ij at the end"),
     ds("shadow/rate/navigation_map/x_cm", "cm", MAP_POINT, "--shadow", "map sample point x"),
     ds("shadow/rate/navigation_map/y_cm", "cm", MAP_POINT, "--shadow", "map sample point y"),
@@ -249,7 +250,7 @@ pub const DATASETS: &[DatasetDoc] = &[
         "--shadow",
         "the shadow rate model's greedy direction",
     ),
-    ds("weights/final", "1", WEIGHTS, "always", "PC→AC weights w_ij at the end of the run (rate-model units)"),
+    ds("weights/final", "1", WEIGHTS, "always", "PC->AC weights w_ij at the end of the run (rate-model units)"),
     ds("navigation_map/x_cm", "cm", MAP_POINT, "always", "map sample point x"),
     ds("navigation_map/y_cm", "cm", MAP_POINT, "always", "map sample point y"),
     ds("navigation_map/angle_rad", "rad", MAP_POINT, "always", "greedy direction at the point, end of the run"),
@@ -257,7 +258,7 @@ pub const DATASETS: &[DatasetDoc] = &[
     ds("navigation_map/trial_K/y_cm", "cm", MAP_POINT, "recording.map_trials", "map sample point y"),
     ds("navigation_map/trial_K/angle_rad", "rad", MAP_POINT, "recording.map_trials", "greedy direction after trial K"),
     ds("cells/place_cells/centre_cm", "cm", &["place_cell", "xy"], "always", "place-field centre c_j (x, y)"),
-    ds("cells/action_cells/preferred_rad", "rad", &["action_cell"], "always", "preferred direction φ_i"),
+    ds("cells/action_cells/preferred_rad", "rad", &["action_cell"], "always", "preferred direction phi_i"),
     ds("spikes/place_cells/timestamps", "ms", SPIKE, "--record-spikes", "spike time, spike clock (SONATA)"),
     ds("spikes/place_cells/node_ids", "1", SPIKE, "--record-spikes", "place cell j of the spike (SONATA)"),
     ds("spikes/action_cells/timestamps", "ms", SPIKE, "--record-spikes", "spike time, spike clock (SONATA)"),
@@ -269,7 +270,7 @@ pub const DATASETS: &[DatasetDoc] = &[
     ds("synapses/step", "1", SAMPLE, "--record-synapses", "row of /steps of the sample (0-based)"),
     ds("synapses/tag", "1", &["sample", "synapse"], "--record-synapses", "tag c_ij of each monitored synapse"),
     ds("synapses/weight", "1", &["sample", "synapse"], "--record-synapses", "weight w_ij (rate-model units)"),
-    ds("synapses/tag_field", "1", &["sample", "place_cell"], "--record-synapses field", "tag field Σ_i c_ij"),
+    ds("synapses/tag_field", "1", &["sample", "place_cell"], "--record-synapses field", "tag field sum_i c_ij"),
 ];
 
 /// The entry of [`DATASETS`] describing the dataset at `path` (`/navigation_map/trial_7/x_cm`
