@@ -31,9 +31,9 @@ use super::network::{frozen_evaluation, Network, Phase};
 use super::plasticity::StdpParams;
 use super::poisson::{Background, PoissonPopulation};
 use super::readout::Readout;
-use super::theta::PlaceCellGating;
+use super::theta::{BumpPhase, PlaceCellGating};
 use crate::cells::{ActionRing, PlaceCells};
-use crate::config::spiking::{Generalisation, ReadoutMode};
+use crate::config::spiking::ReadoutMode;
 use crate::config::{ModelConfig, SpikingConfig};
 use crate::rate;
 use crate::rng::{Purpose, RunId, SimRng};
@@ -66,16 +66,8 @@ pub struct SpikingAgent {
     map_counts: Vec<u32>,
     map_q: Vec<f64>,
     rho_max_hz: f64,
-    bump_rate_hz: f64,
-    bump_min_rate_hz: f64,
-    generalisation: Generalisation,
-    ring_bias_mv: f64,
-    cue_mv: f64,
-    cue_width_deg: f64,
-    /// Ring mode: the bump phase split into the cue part and the rest (0 steps when the cue
-    /// lasts the whole phase).
-    cue_phase: Phase,
-    rest_phase: Phase,
+    /// The bump phase: how the bump around a^x is made (`generalisation`), one file per variant.
+    bump: BumpPhase,
     t_gen_ms: f64,
     /// How pre and post spikes pair in the bump phase (place cells silent or not), for κ.
     gamma: f64,
@@ -86,11 +78,9 @@ pub struct SpikingAgent {
     /// Reward delay D (ms).
     dopamine_delay_ms: f64,
     reset_at_evaluation: bool,
-    reset_at_generalisation: bool,
     /// τ_c = 0: tags hold only the current cycle.
     no_trace: bool,
     eval_phase: Phase,
-    gen_phase: Phase,
     q_hat: Vec<f64>,
     q_taken: f64,
     /// (at baseline, at floor or ceiling) fractions of the last evaluation's counts (V6).
@@ -106,9 +96,6 @@ pub struct SpikingAgent {
     bump_rates_hz: Vec<f64>,
     tag_view: Vec<f64>,
     r: Vec<f64>,
-    target_hz: Vec<f64>,
-    scratch: Vec<f64>,
-    drive_mv: Vec<f64>,
     /// Synapse monitors (`[recording.synapses]`): read-only samples at phase boundaries.
     monitor: Option<SynapseMonitor>,
 }
@@ -142,9 +129,7 @@ impl SpikingAgent {
         };
         let gating = PlaceCellGating::from_config(s.place_cells_in_generalisation, cfg.theta.evaluation_ms);
         let gen_phase = gating.bump_phase(steps(cfg.theta.generalisation_ms, s.dt_ms));
-        let cue_steps = steps(s.cue_ms, s.dt_ms).min(gen_phase.steps);
-        let cue_phase = Phase { steps: cue_steps, ..gen_phase };
-        let rest_phase = Phase { steps: gen_phase.steps - cue_steps, ..gen_phase };
+        let bump = BumpPhase::from_config(s, gen_phase, steps(s.cue_ms, s.dt_ms));
         Self {
             map_lif: LifPopulation::new(lif, n_ac),
             map_pcs: PoissonPopulation::new(n_pc),
@@ -155,14 +140,7 @@ impl SpikingAgent {
             rng: run.stream(Purpose::Spikes),
             readout_mode: s.readout,
             rho_max_hz: cfg.place_cells.rho_max_hz,
-            bump_rate_hz: s.bump_rate_hz,
-            bump_min_rate_hz: s.bump_min_rate_hz,
-            generalisation: s.generalisation,
-            ring_bias_mv: s.ring_bias_mv,
-            cue_mv: s.cue_mv,
-            cue_width_deg: s.cue_width_deg,
-            cue_phase,
-            rest_phase,
+            bump,
             t_gen_ms: cfg.theta.generalisation_ms,
             gamma: cfg.learning.gamma,
             eta: cfg.learning.eta,
@@ -170,10 +148,8 @@ impl SpikingAgent {
             calibration: Calibration::from_config(cfg),
             dopamine_delay_ms: cfg.learning.dopamine_delay_ms,
             reset_at_evaluation: s.reset_at_evaluation,
-            reset_at_generalisation: s.reset_at_generalisation,
             no_trace: cfg.learning.tau_c_ms <= 0.0,
             eval_phase,
-            gen_phase,
             q_hat: vec![0.0; n_ac],
             q_taken: 0.0,
             flatness: (0.0, 0.0),
@@ -186,9 +162,6 @@ impl SpikingAgent {
             bump_rates_hz: vec![0.0; n_ac],
             tag_view: Vec::new(),
             r: Vec::new(),
-            target_hz: Vec::new(),
-            scratch: Vec::new(),
-            drive_mv: Vec::new(),
             monitor: cfg.recording.synapses.as_ref().map(|m| SynapseMonitor::new(m, n_pc)),
             place,
             geometry,
@@ -365,47 +338,7 @@ impl Agent for SpikingAgent {
         self.net.syn.restart_post_trace(t);
         self.monitor(Boundary::GeneralisationStart);
         self.net.log_spikes = self.recording;
-        match self.generalisation {
-            Generalisation::Lateral => {
-                // The theta reset: every cell at the resting state of the bias, so the cue
-                // (not the last evaluation or a random start) decides where the bump forms.
-                if self.reset_at_generalisation {
-                    self.net.lif.reset_to_rest(self.ring_bias_mv);
-                }
-                self.net.lateral.cue_drive(
-                    &self.geometry,
-                    a_x,
-                    self.ring_bias_mv,
-                    self.cue_mv,
-                    self.cue_width_deg,
-                    &mut self.drive_mv,
-                );
-                self.net.lif.set_drive(&self.drive_mv);
-                self.net.run_phase(&self.cue_phase, &mut self.rng);
-                if self.rest_phase.steps > 0 {
-                    self.net.lif.set_uniform_drive(self.ring_bias_mv);
-                    self.net.continue_phase(&self.rest_phase, &mut self.rng);
-                }
-            }
-            Generalisation::Imposed => {
-                self.net.lateral.bump_drive(
-                    &self.geometry,
-                    &self.net.lif.params,
-                    a_x,
-                    self.bump_rate_hz,
-                    self.bump_min_rate_hz,
-                    self.gen_phase.lateral,
-                    &mut self.target_hz,
-                    &mut self.scratch,
-                    &mut self.drive_mv,
-                );
-                if self.reset_at_generalisation {
-                    self.net.lif.reset_phases_each(&self.drive_mv, &mut self.rng);
-                }
-                self.net.lif.set_drive(&self.drive_mv);
-                self.net.run_phase(&self.gen_phase, &mut self.rng);
-            }
-        }
+        self.bump.run(&mut self.net, &self.geometry, a_x, &mut self.rng);
         self.emit_spikes(rec);
         self.net.syn.flush(self.net.now_ms);
         let per_s = 1000.0 / self.t_gen_ms;

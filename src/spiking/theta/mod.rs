@@ -16,11 +16,21 @@
 //! values, not the action, and pairing them would tag every action of s (and, anti-causally,
 //! credit s′).
 //!
+//! How the bump itself is made (`[spiking] generalisation`) is one file per variant, chosen in
+//! [`BumpPhase::from_config`]: [`ring`] (the lateral ring, selected by a brief cue; the model)
+//! and [`imposed`] (a per-cell drive that imposes the profile; a control).
+//!
 //! [`network::Phase`]: super::network::Phase
 
-use super::network::Phase;
+pub mod imposed;
+pub mod ring;
+
+use super::network::{Network, Phase};
 use super::plasticity::Pairing;
-use crate::config::spiking::PlaceCellsInGeneralisation;
+use crate::cells::ActionRing;
+use crate::config::spiking::{Generalisation, PlaceCellsInGeneralisation};
+use crate::config::SpikingConfig;
+use crate::rng::SimRng;
 
 /// The place cells' part of the bump phase.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -51,5 +61,31 @@ impl PlaceCellGating {
     /// How pre and post spikes pair in the tags, for κ.
     pub fn pairing(&self) -> Pairing {
         self.pairing
+    }
+}
+
+/// The bump phase of a theta cycle: how the bump around a^x is made.
+#[derive(Debug, Clone)]
+pub enum BumpPhase {
+    Ring(ring::RingBump),
+    Imposed(imposed::ImposedBump),
+}
+
+impl BumpPhase {
+    /// The variant of `s.generalisation`, running `phase` (its place-cell gating already set);
+    /// `cue_steps` is the ring cue's share of it.
+    pub fn from_config(s: &SpikingConfig, phase: Phase, cue_steps: usize) -> Self {
+        match s.generalisation {
+            Generalisation::Lateral => Self::Ring(ring::RingBump::new(s, phase, cue_steps)),
+            Generalisation::Imposed => Self::Imposed(imposed::ImposedBump::new(s, phase)),
+        }
+    }
+
+    /// One bump phase around a^x.
+    pub fn run(&mut self, net: &mut Network, geometry: &ActionRing, a_x: f64, rng: &mut SimRng) {
+        match self {
+            Self::Ring(b) => b.run(net, geometry, a_x, rng),
+            Self::Imposed(b) => b.run(net, geometry, a_x, rng),
+        }
     }
 }
