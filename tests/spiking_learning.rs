@@ -27,7 +27,8 @@ fn spiking_agent_learns_the_task_over_twenty_seeds() {
     let late = mean(20, 30, &|t| t.latency as f64);
     let optimal = mean(20, 30, &|t| t.optimal_latency as f64);
     eprintln!("latency trials 1–3: {early:.1}, trials 20–30: {late:.1}, optimal {optimal:.1}");
-    // Measured 1.34× (9.1 vs 6.8 steps). Without the TD bootstrap (δ̂ := R, the tags alone
+    // Measured 1.25× (8.5 vs 6.8 steps; silent place cells, the default; 1.34× with
+    // spikes_without_current). Without the TD bootstrap (δ̂ := R, the tags alone
     // carrying reward back) 1.38×: in this small arena the τ_c = 448 ms tags reach most of the
     // ≈7 steps to the goal, so learning alone cannot tell the two apart;
     // `delta_hat_is_the_td_error_of_the_count_readout` does. Fixed seeds: deterministic.
