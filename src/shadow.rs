@@ -62,13 +62,15 @@ impl Agent for ShadowAgent {
         a_s
     }
 
-    fn act(&mut self, a_x: f64, rec: &mut dyn Recorder) {
-        self.spiking.act(a_x, rec);
+    fn act(&mut self, a_x: f64, rec: &mut dyn Recorder) -> f64 {
+        // The twin pairs with the action the spiking agent executed.
+        let a_x = self.spiking.act(a_x, rec);
         self.rate.act(a_x, rec);
         let s = &mut self.step_record;
         (s.q_rate, s.q_spiking) = (self.rate.q_taken(), self.spiking.q_taken());
         let trace = self.rate.trace();
         s.corr_tag_trace = correlation(self.spiking.tags(), &trace);
+        a_x
     }
 
     fn learn(&mut self, outcome: &Outcome, rec: &mut dyn Recorder) -> f64 {

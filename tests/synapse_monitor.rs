@@ -53,9 +53,10 @@ impl Agent for Observer {
         self.look(0, false);
         a
     }
-    fn act(&mut self, a_x: f64, rec: &mut dyn Recorder) {
-        self.inner.act(a_x, rec);
+    fn act(&mut self, a_x: f64, rec: &mut dyn Recorder) -> f64 {
+        let a = self.inner.act(a_x, rec);
         self.look(1, false);
+        a
     }
     fn learn(&mut self, outcome: &Outcome, rec: &mut dyn Recorder) -> f64 {
         let d = self.inner.learn(outcome, rec);

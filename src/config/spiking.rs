@@ -31,6 +31,21 @@ fn default_tau_rise_ms() -> f64 {
 }
 
 /// What shapes the generalisation-phase activity bump (docs/model.md §4).
+/// Which action the agent executes after the bump phase (`[spiking] executed_action`); the
+/// engine's side is `spiking::theta::executed`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum ExecutedAction {
+    /// The cued a^x (greedy or exploratory), whatever the bump did: the paper's algorithm.
+    #[default]
+    Cued,
+    /// The population vector of the bump's spike counts (Vasilaki et al. 2009, Frémaux et al.
+    /// 2013 read the action from the ring): where learned PC→AC drive pulls the bump
+    /// (`place_cells_in_generalisation = "current"`), the agent goes there, so the tags credit
+    /// the action taken. a^x when the bump phase has no spike.
+    Bump,
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Generalisation {
@@ -112,6 +127,9 @@ pub struct SpikingConfig {
     pub place_cells_in_generalisation: PlaceCellsInGeneralisation,
     /// What makes the generalisation bump: the ring (attractor) or an imposed profile.
     pub generalisation: Generalisation,
+    /// Which action is executed: the cued a^x or the bump's population vector.
+    #[serde(default)]
+    pub executed_action: ExecutedAction,
     /// Ring mode: uniform drive of every action cell in the bump phase (mV), below rheobase so
     /// that the ring rests without a cue.
     pub ring_bias_mv: f64,

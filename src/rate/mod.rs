@@ -218,13 +218,14 @@ impl Agent for RateAgent {
         self.ring.population_vector(self.q.as_slice())
     }
 
-    fn act(&mut self, a_x: f64, _rec: &mut dyn Recorder) {
+    fn act(&mut self, a_x: f64, _rec: &mut dyn Recorder) -> f64 {
         self.q_taken = self.ring.interpolate(self.q.as_slice(), a_x);
         self.ring.profile_into(a_x, &mut self.profile);
         match self.rise {
             None => update_trace(&mut self.p, self.alpha, &self.profile, &self.r),
             Some(t) => update_trace_rise_decay(&mut self.p, &mut self.e, &t, &self.profile, &self.r),
         }
+        a_x
     }
 
     fn learn(&mut self, outcome: &Outcome, _rec: &mut dyn Recorder) -> f64 {

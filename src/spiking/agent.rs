@@ -31,6 +31,7 @@ use super::network::{frozen_evaluation, Network, Phase};
 use super::plasticity::StdpParams;
 use super::poisson::{Background, PoissonPopulation};
 use super::readout::Readout;
+use super::theta::executed::Executed;
 use super::theta::{BumpPhase, PlaceCellGating};
 use crate::cells::{ActionRing, PlaceCells};
 use crate::config::spiking::ReadoutMode;
@@ -68,6 +69,8 @@ pub struct SpikingAgent {
     rho_max_hz: f64,
     /// The bump phase: how the bump around a^x is made (`generalisation`), one file per variant.
     bump: BumpPhase,
+    /// Which action is executed after the bump phase (`executed_action`).
+    executed: Executed,
     t_gen_ms: f64,
     /// How pre and post spikes pair in the bump phase (place cells silent or not), for κ.
     gamma: f64,
@@ -141,6 +144,7 @@ impl SpikingAgent {
             readout_mode: s.readout,
             rho_max_hz: cfg.place_cells.rho_max_hz,
             bump,
+            executed: Executed::from_config(s.executed_action),
             t_gen_ms: cfg.theta.generalisation_ms,
             gamma: cfg.learning.gamma,
             eta: cfg.learning.eta,
@@ -328,7 +332,7 @@ impl Agent for SpikingAgent {
         a_o
     }
 
-    fn act(&mut self, a_x: f64, rec: &mut dyn Recorder) {
+    fn act(&mut self, a_x: f64, rec: &mut dyn Recorder) -> f64 {
         self.q_taken = self.geometry.interpolate(&self.q_hat, a_x);
         let t = self.net.now_ms;
         (self.step_record.q_taken, self.step_record.generalisation_start_ms) = (self.q_taken, t);
@@ -344,10 +348,16 @@ impl Agent for SpikingAgent {
         let per_s = 1000.0 / self.t_gen_ms;
         self.bump_rates_hz.clear();
         self.bump_rates_hz.extend(self.net.counts.iter().map(|&c| c as f64 * per_s));
+        let a_exec = self.executed.action(&self.geometry, &self.bump_rates_hz, a_x);
+        if a_exec != a_x {
+            self.q_taken = self.geometry.interpolate(&self.q_hat, a_exec);
+            self.step_record.q_taken = self.q_taken;
+        }
         self.gen_end_ms = self.net.now_ms;
         self.step_record.cycle_end_ms = self.gen_end_ms;
         rec.spiking_step(&self.step_record);
         self.monitor(Boundary::GeneralisationEnd);
+        a_exec
     }
 
     fn learn(&mut self, outcome: &Outcome, rec: &mut dyn Recorder) -> f64 {

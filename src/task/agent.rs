@@ -34,8 +34,10 @@ pub trait Agent {
     /// Evaluate the actions at `position`; return the greedy direction a^o (rad).
     fn evaluate(&mut self, position: [f64; 2], rec: &mut dyn Recorder) -> Option<f64>;
 
-    /// The executed action a^x (rad) of this step.
-    fn act(&mut self, a_x: f64, rec: &mut dyn Recorder);
+    /// Act on the chosen action a^x (rad) of this step; return the action actually executed,
+    /// along which the agent moves (a^x itself, except for the spiking model with
+    /// `executed_action = "bump"`, which moves where its bump went).
+    fn act(&mut self, a_x: f64, rec: &mut dyn Recorder) -> f64;
 
     /// Learn from the outcome of the move; return the TD error δ (δ̂ for the spiking model).
     /// With a reward delay (docs/model.md §9) the dopamine of δ may reach the weights later.

@@ -170,7 +170,7 @@ pub fn run_trials_until(
             let a_o = greedy.unwrap_or_else(|| policy.gen::<f64>() * TAU);
             let epsilon = schedule.epsilon();
             let a_x = if policy.gen::<f64>() < epsilon { policy.gen::<f64>() * TAU } else { a_o };
-            agent.act(a_x, rec);
+            let a_x = agent.act(a_x, rec);
             let mv = arena.step(pos, a_x);
             steps += 1;
             wall_hits += u32::from(mv.hit_wall);

@@ -18,10 +18,13 @@
 //!
 //! How the bump itself is made (`[spiking] generalisation`) is one file per variant, chosen in
 //! [`BumpPhase::from_config`]: [`ring`] (the lateral ring, selected by a brief cue; the model)
-//! and [`imposed`] (a per-cell drive that imposes the profile; a control).
+//! and [`imposed`] (a per-cell drive that imposes the profile; a control). Which action is then
+//! executed (`[spiking] executed_action`: the cued a^x, or the bump's population vector) is
+//! [`executed`].
 //!
 //! [`network::Phase`]: super::network::Phase
 
+pub mod executed;
 pub mod imposed;
 pub mod ring;
 
