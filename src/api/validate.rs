@@ -5,6 +5,7 @@ use crate::config::{ModelConfig, ModelKind};
 use crate::rng::RunId;
 use crate::simulation::{run_model, Shadow};
 use crate::task::NullRecorder;
+use crate::validate::mutations::{mutation_table, MutationTable};
 use crate::validate::{output, ValidationPlan, ValidationReport, ValidationSeries};
 use anyhow::Result;
 use std::path::Path;
@@ -57,16 +58,60 @@ pub fn validate(
     threads: usize,
     stage: impl FnMut(&str),
 ) -> Result<ValidationOutcome> {
+    validate_seeded(path, overrides, quick, None, threads, stage)
+}
+
+/// The plan (quick or full), with its base seed replaced by `seed` when given.
+fn plan_for(quick: bool, seed: Option<u64>) -> ValidationPlan {
+    let mut plan = if quick { ValidationPlan::quick() } else { ValidationPlan::full() };
+    if let Some(s) = seed {
+        plan.seed = s;
+    }
+    plan
+}
+
+/// The spiking model of `path`, checked against the budget of `plan` and pre-flown.
+fn checked_model(path: &Path, overrides: &[String], plan: &ValidationPlan, threads: usize) -> Result<ModelConfig> {
     let cfg = ModelConfig::load(path, overrides)?;
     anyhow::ensure!(
         cfg.model.kind == ModelKind::Spiking,
         "{}: validate needs a spiking model (model.kind = \"spiking\")",
         path.display()
     );
-    let plan = if quick { ValidationPlan::quick() } else { ValidationPlan::full() };
     let trials = plan.v1_trials.max(plan.v2_training_trials).max(plan.v4_trials);
     crate::config::budget::check(&cfg, trials, true, threads).map_err(|e| e.in_file(path))?;
     preflight(&cfg, trials.min(PREFLIGHT_TRIALS)).map_err(|e| e.context(path.display().to_string()))?;
+    Ok(cfg)
+}
+
+/// [`validate`] with the plan's base seed `seed` (replicate r uses the streams of (seed, r);
+/// `None`: the plan's own, 2003). Other seeds measure the figures' spread over replicates.
+pub fn validate_seeded(
+    path: &Path,
+    overrides: &[String],
+    quick: bool,
+    seed: Option<u64>,
+    threads: usize,
+    stage: impl FnMut(&str),
+) -> Result<ValidationOutcome> {
+    let plan = plan_for(quick, seed);
+    let cfg = checked_model(path, overrides, &plan, threads)?;
     let (report, series) = crate::validate::validate(&cfg, &plan, stage)?;
     Ok(ValidationOutcome { model: cfg, quick, report, series })
+}
+
+/// The mutation table (`crate::validate::mutations`): the model of `path` and each of the
+/// mutations `names` (every one when empty) of its spiking side through the same plan.
+pub fn validate_mutations(
+    path: &Path,
+    overrides: &[String],
+    quick: bool,
+    seed: Option<u64>,
+    names: &[String],
+    threads: usize,
+    stage: impl FnMut(&str),
+) -> Result<MutationTable> {
+    let plan = plan_for(quick, seed);
+    let cfg = checked_model(path, overrides, &plan, threads)?;
+    mutation_table(&cfg, names, &plan, stage)
 }

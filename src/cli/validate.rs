@@ -1,5 +1,7 @@
-//! `spikenav validate [--quick] [--out FILE.h5]`: V1–V5 as a table with tolerances; exit status
-//! non-zero when a figure is outside its tolerance.
+//! `spikenav validate [--quick] [--seed S] [--out FILE.h5]`: V1–V6 as a table with tolerances;
+//! exit status non-zero when a figure is outside its tolerance. `--mutations`: the mutation
+//! table (the shipped model and each broken model of `validate::mutations`); exit status
+//! non-zero unless the shipped model passes every figure and every mutation fails one.
 
 use crate::api;
 use anyhow::Result;
@@ -15,7 +17,16 @@ pub struct ValidateArgs {
     /// The reduced plan that fits in a minute (part of the test suite).
     #[arg(long)]
     pub quick: bool,
-    /// Write the figures and series to this HDF5 file.
+    /// Base seed of the plan (replicate r uses the streams of (seed, r)); default 2003.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Run the mutation table instead: the model and each broken model through the same plan.
+    #[arg(long)]
+    pub mutations: bool,
+    /// With --mutations: only this mutation (repeatable; default every one).
+    #[arg(long = "mutation", value_name = "NAME", requires = "mutations")]
+    pub mutation: Vec<String>,
+    /// Write the figures and series (or the mutation table) to this HDF5 file.
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Override a model parameter (repeatable).
@@ -23,22 +34,38 @@ pub struct ValidateArgs {
     pub set: Vec<String>,
 }
 
-/// Returns whether every figure passed.
+/// Returns whether every figure passed (with --mutations: whether the table tells every
+/// mutation from the shipped model).
 pub fn run(a: ValidateArgs) -> Result<bool> {
     if let Some(out) = &a.out {
         crate::record::lock::check_output_path(out, "--out")?;
     }
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let t0 = Instant::now();
-    let outcome = api::validate(&a.model, &a.set, a.quick, threads, |stage| {
-        eprintln!("[{:6.1} s] {stage}", t0.elapsed().as_secs_f64())
-    })?;
-    println!(
-        "validation ({}) of {} in {:.1} s",
-        if a.quick { "quick" } else { "full" },
-        a.model.display(),
-        t0.elapsed().as_secs_f64()
-    );
+    let plan = if a.quick { "quick" } else { "full" };
+    let progress = |stage: &str| eprintln!("[{:6.1} s] {stage}", t0.elapsed().as_secs_f64());
+    if a.mutations {
+        let table = api::validate_mutations(&a.model, &a.set, a.quick, a.seed, &a.mutation, threads, progress)?;
+        println!("mutation table ({plan}) of {} in {:.1} s", a.model.display(), t0.elapsed().as_secs_f64());
+        print!("{}", table.markdown());
+        if let Some(out) = &a.out {
+            let cfg = crate::config::ModelConfig::load(&a.model, &a.set)?;
+            crate::validate::output::write_mutations(out, &table, &cfg, a.quick)?;
+            println!("wrote {}", out.display());
+        }
+        let ok = table.tells_every_mutation();
+        println!(
+            "{}",
+            if ok {
+                "every mutation fails a figure, the model passes all"
+            } else {
+                "THE TABLE DOES NOT TELL EVERY MUTATION"
+            }
+        );
+        return Ok(ok);
+    }
+    let outcome = api::validate_seeded(&a.model, &a.set, a.quick, a.seed, threads, progress)?;
+    println!("validation ({plan}) of {} in {:.1} s", a.model.display(), t0.elapsed().as_secs_f64());
     print!("{}", outcome.report.table());
     if let Some(out) = &a.out {
         outcome.save(out)?;

@@ -39,6 +39,16 @@ impl BumpProfile {
         centre
     }
 
+    /// Add another profile's phases (same ring).
+    pub fn merge(&mut self, other: &BumpProfile) {
+        for (a, b) in self.sum.iter_mut().zip(&other.sum) {
+            *a += b;
+        }
+        for (a, b) in self.count.iter_mut().zip(&other.count) {
+            *a += b;
+        }
+    }
+
     /// The offset (deg) of each bin from a^x.
     pub fn offsets_deg(&self) -> Vec<f64> {
         let bin = self.bin_rad();

@@ -1,13 +1,16 @@
 //! V4–V6: both models learning on paired seeds — trials to criterion, latency, map error and
 //! the read-out's flatness.
 
-use super::plan::{jobs, stage_plan, ValidationPlan};
+use super::mutations::AgentEdit;
+use super::plan::ValidationPlan;
 use crate::config::{ModelConfig, ModelKind};
-use crate::experiment::config::RecordingOptions;
-use crate::experiment::run_in_memory;
+use crate::rng::RunId;
+use crate::simulation::{build_agent, run_agent, spiking_agent, Shadow};
 use crate::stats::mean;
+use crate::task::Agent;
 use crate::task::{MemoryRecorder, NavigationMap, TrialSummary};
 use anyhow::Result;
+use rayon::prelude::*;
 
 /// One learning run: its trials, its final navigation map and its read-out tallies.
 pub type LearningRun = (TrialSummary, NavigationMap, ReadoutTally);
@@ -66,23 +69,46 @@ pub fn v6_blocks(runs: &[LearningRun], trials: usize, block: usize) -> Vec<(f64,
 
 /// V4/V5: both models learning over seeds, with maps after the trials of `plan.v5_trials`;
 /// each run's final navigation map comes along. Replicate r of both models shares the streams
-/// of (`plan.seed`, r): paired seeds.
+/// of (`plan.seed`, r): paired seeds. The rate model is `cfg` run as a rate model.
 pub fn v4_learning(cfg: &ModelConfig, plan: &ValidationPlan) -> Result<(Vec<LearningRun>, Vec<LearningRun>)> {
-    let recording = RecordingOptions {
-        map_trials: Some(plan.v5_trials.to_vec()),
-        spike_trials: Some(Vec::new()),
-        spike_all_trials: Some(false),
+    v4_learning_against(cfg, cfg, AgentEdit::default(), plan)
+}
+
+/// [`v4_learning`] with the rate model taken from `twin` and the spiking agent seen through
+/// `edit` (a mutated spiking model against the rate model it should implement). Each run is
+/// what `spikenav run` does with its streams (`simulation::run_agent`), on the global pool.
+pub fn v4_learning_against(
+    cfg: &ModelConfig,
+    twin: &ModelConfig,
+    edit: AgentEdit,
+    plan: &ValidationPlan,
+) -> Result<(Vec<LearningRun>, Vec<LearningRun>)> {
+    let with_maps = |c: &ModelConfig, kind: ModelKind| {
+        let mut c = c.clone();
+        c.model.kind = kind;
+        c.recording.map_trials = plan.v5_trials.to_vec();
+        c.recording.spike_trials = Vec::new();
+        c.recording.spike_all_trials = false;
+        c.recording.synapses = None;
+        c
     };
-    let models = [("rate", ModelKind::Rate, false), ("spiking", ModelKind::Spiking, false)];
-    let stage = stage_plan(cfg, plan, &models, (plan.v4_seeds, plan.v4_trials, 0), recording)?;
+    let (rate_cfg, spiking_cfg) = (with_maps(twin, ModelKind::Rate), with_maps(cfg, ModelKind::Spiking));
     let trials = plan.v4_trials;
-    let results = run_in_memory(&stage, jobs(), |run, mut out| {
-        let map = out.recorder.maps.remove(&None).expect("run_trials records the final map");
-        let tally = ReadoutTally::from_recorder(&out.recorder, trials);
-        Ok((run.model == 1, (out.summary, map, tally)))
-    })?;
-    let (spiking, rate): (Vec<_>, Vec<_>) = results.into_iter().partition(|(s, _)| *s);
-    Ok((rate.into_iter().map(|r| r.1).collect(), spiking.into_iter().map(|r| r.1).collect()))
+    let one = |spiking: bool, r: u64| -> Result<LearningRun> {
+        let run = RunId::new(plan.seed, r);
+        let (c, mut agent): (&ModelConfig, Box<dyn Agent>) = if spiking {
+            (&spiking_cfg, Box::new(edit.apply(spiking_agent(&spiking_cfg, run)?)))
+        } else {
+            (&rate_cfg, build_agent(&rate_cfg, run, Shadow::Off)?)
+        };
+        let mut rec = MemoryRecorder::new();
+        let summary = run_agent(agent.as_mut(), c, run, trials, &mut rec, |_| {})?;
+        let map = rec.maps.remove(&None).expect("run_trials records the final map");
+        let tally = ReadoutTally::from_recorder(&rec, trials);
+        Ok((summary, map, tally))
+    };
+    let runs = |spiking: bool| (0..plan.v4_seeds).into_par_iter().map(|r| one(spiking, r)).collect::<Result<Vec<_>>>();
+    Ok((runs(false)?, runs(true)?))
 }
 
 /// Mean latency over runs and trials `lo..=hi` (1-based) divided by the mean optimal latency.
@@ -105,4 +131,14 @@ pub(crate) fn map_error_after(runs: &[LearningRun], trial: usize) -> f64 {
             .filter_map(|(r, _, _)| r.map_errors_deg.iter().find(|(k, _)| *k == trial).map(|x| x.1))
             .collect::<Vec<_>>(),
     )
+}
+
+/// Per run: mean latency over trials `lo..=hi` (1-based) divided by the mean optimal latency.
+pub fn latency_ratio_per_run(runs: &[LearningRun], lo: usize, hi: usize) -> Vec<f64> {
+    runs.iter().map(|r| latency_ratio(std::slice::from_ref(r), lo, hi)).collect()
+}
+
+/// Per run: the map error (deg) after `trial` (NaN where it was not recorded).
+pub fn map_error_per_run(runs: &[LearningRun], trial: usize) -> Vec<f64> {
+    runs.iter().map(|(r, _, _)| r.map_errors_deg.iter().find(|(k, _)| *k == trial).map_or(f64::NAN, |x| x.1)).collect()
 }

@@ -3,6 +3,7 @@
 //! temporary name and renamed when complete.
 
 use super::figures::trials_to_criterion_text;
+use super::mutations::MutationTable;
 use super::{ValidationReport, ValidationSeries};
 use crate::config::ModelConfig;
 use crate::record::h5::{
@@ -32,13 +33,24 @@ pub fn write(
         write_attr(&v, "v5_after_trial", s.v5_after_trial as u64)?;
         write_str_attr(&v, "v4_criterion", &trials_to_criterion_text())?;
         let g1 = ensure_group(f, "validation/v1")?;
-        write_vec(&g1, "corr", &s.v1_corr)?;
-        write_vec(&g1, "trial", &s.v1_trial)?;
+        for (name, data) in [
+            ("corr", &s.v1.corr),
+            ("trial", &s.v1.trial),
+            ("credit_ratio", &s.v1.credit_ratio),
+            ("profile_offset_deg", &s.v1.offset_deg),
+            ("profile_tag", &s.v1.profile_tag),
+            ("profile_trace", &s.v1.profile_trace),
+            ("profile_centre_err_deg", &s.v1.centre_err_deg),
+        ] {
+            write_vec(&g1, name, data)?;
+        }
         write_vec(&ensure_group(f, "validation/v2")?, "angle_deg", &s.v2_angle_deg)?;
         let g3 = ensure_group(f, "validation/v3")?;
         write_vec(&g3, "offset_deg", &s.v3_offset_deg)?;
         write_vec(&g3, "rate_hz", &s.v3_rate_hz)?;
         write_vec(&g3, "centre_err_deg", &s.v3_centre_err_deg)?;
+        write_vec(&g3, "cue_width_deg", &s.v3_cue_width_deg)?;
+        write_vec(&g3, "cue_sigma_deg", &s.v3_cue_sigma_deg)?;
         let g4 = ensure_group(f, "validation/v4")?;
         let (rows, cols) = s.v4_shape;
         for (name, data) in [
@@ -49,6 +61,16 @@ pub fn write(
             write_matrix(&g4, name, rows, cols, data)?;
         }
         write_vec(&g4, "ttc_difference", &s.v4_ttc_difference)?;
+        write_vec(&g4, "latency_spiking_over_rate", &s.v4_latency_ratio)?;
+        let g5 = ensure_group(f, "validation/v5")?;
+        write_vec(&g5, "map_err_trials", &s.v5_trials.iter().map(|&k| k as f64).collect::<Vec<_>>())?;
+        write_matrix(
+            &g5,
+            "map_err_difference_deg",
+            2,
+            s.v5_map_err_difference[0].len(),
+            &s.v5_map_err_difference.concat(),
+        )?;
         let g6 = ensure_group(f, "validation/v6")?;
         write_vec(&g6, "block_first_trial", &s.v6_block_first_trial)?;
         write_vec(&g6, "undefined_rate", &s.v6_undefined_rate)?;
@@ -58,6 +80,30 @@ pub fn write(
         for (name, map) in [("map_rate", &s.v5_map_rate), ("map_spiking", &s.v5_map_spiking)] {
             if let Some(m) = map {
                 write_map(f, &format!("validation/v5/{name}"), m)?;
+            }
+        }
+        Ok(())
+    })
+}
+
+/// `spikenav validate --mutations --out FILE.h5`: per row of the table a group
+/// `/mutations/NAME` (the shipped model is `shipped`) with every figure as an attribute, its
+/// `all_pass`, `what` and `how`; the Markdown table as `/mutations@table`.
+pub fn write_mutations(path: &Path, table: &MutationTable, cfg: &ModelConfig, quick: bool) -> Result<()> {
+    write_file(path, |f| {
+        write_str_attr(f, root::SPIKENAV_VERSION, env!("CARGO_PKG_VERSION"))?;
+        write_str_attr(f, root::MODEL, &cfg.to_toml_string())?;
+        let m = f.create_group("mutations")?;
+        write_attr(&m, "quick", u8::from(quick))?;
+        write_attr(&m, "tells_every_mutation", u8::from(table.tells_every_mutation()))?;
+        write_str_attr(&m, "table", &table.markdown())?;
+        for row in &table.rows {
+            let g = m.create_group(&row.name)?;
+            write_attr(&g, "all_pass", u8::from(row.report.all_pass()))?;
+            write_str_attr(&g, "what", &row.what)?;
+            write_str_attr(&g, "how", &row.how)?;
+            for fig in &row.report.figures {
+                write_attr(&g, &fig.key, fig.value)?;
             }
         }
         Ok(())

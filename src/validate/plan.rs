@@ -56,17 +56,16 @@ impl ValidationPlan {
     }
 }
 
-/// One validation stage as an experiment plan: `models` (name, the kind `cfg` is run as, shadow)
-/// of `cfg`, replicates r = 0..`seeds` with the streams of (`plan.seed`, `first_run_index` + r),
+/// One validation stage as an experiment plan: `models` (name, model, the kind it is run as,
+/// shadow), replicates r = 0..`seeds` with the streams of (`plan.seed`, `first_run_index` + r),
 /// `trials` each, `recording` applied as an experiment's `[recording]`.
 pub(crate) fn stage_plan(
-    cfg: &ModelConfig,
     plan: &ValidationPlan,
-    models: &[(&str, ModelKind, bool)],
+    models: &[(&str, &ModelConfig, ModelKind, bool)],
     (seeds, trials, first_run_index): (u64, usize, u64),
     recording: RecordingOptions,
 ) -> Result<Plan> {
-    let entries = models.iter().map(|&(name, kind, shadow)| {
+    let entries = models.iter().map(|&(name, cfg, kind, shadow)| {
         let mut m = cfg.clone();
         m.model.kind = kind;
         let entry = ModelEntry {

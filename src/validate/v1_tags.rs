@@ -1,30 +1,194 @@
-//! V1: the tags c against the rate model's trace p along the spiking agent's own trajectories
-//! (shadow mode).
+//! V1: the tags c against the rate model's trace p along the spiking agent's own trajectories.
+//!
+//! The spiking agent and its rate twin run side by side as in shadow mode (`crate::shadow`): the
+//! spiking agent decides (its a^o, its δ̂), the twin sees the same positions, executed actions
+//! a^x and rewards, and both learn. Around each generalisation phase V1 reads both eligibility
+//! traces and measures three things:
+//! - the Pearson correlation of the N_AC × N_PC matrices c and p after the phase (as
+//!   `/shadow/corr_tag_trace` of a run file);
+//! - the **credit ratio** of the step: the weight change per unit of δ this step's pairing adds,
+//!   spiking over rate, `η_s·ΣΔc / (η·ΣΔp)` summed over the matrix, with Δc the tags after the
+//!   phase minus the tags before it carried to the same time, Δp = p − α·p_before (= ²r_i·r_j).
+//!   1 when η_s = η/κ is calibrated; a mis-normalised kernel moves it;
+//! - the **action-cell profile** of the increments summed over the place cells, aligned on a^x
+//!   (Σ_j Δc_ij against ²r_i·Σ_j r_j): where the credit goes on the ring and how wide it is.
+//!
+//! The rate twin is built from its own model (`twin`), normally the spiking model itself: a
+//! mutation of the validation (`super::mutations`) changes the spiking side only.
 
-use super::plan::{jobs, stage_plan, ValidationPlan};
-use crate::config::{ModelConfig, ModelKind};
-use crate::experiment::config::RecordingOptions;
-use crate::experiment::run_in_memory;
+use super::bump_fit::BumpProfile;
+use super::mutations::AgentEdit;
+use super::plan::ValidationPlan;
+use crate::config::ModelConfig;
+use crate::rate::RateAgent;
+use crate::rng::RunId;
+use crate::simulation::{run_agent, spiking_agent};
+use crate::spiking::SpikingAgent;
+use crate::stats::correlation;
+use crate::task::{Agent, NullRecorder, Outcome, Recorder, WeightsView};
 use anyhow::Result;
+use rayon::prelude::*;
 
-/// V1: correlation of tags and traces along the spiking agent's own trajectories.
-/// Returns (correlation, trial) per step with a finite correlation.
-pub fn v1_tags_vs_traces(cfg: &ModelConfig, plan: &ValidationPlan) -> Result<(Vec<f64>, Vec<f64>)> {
-    let stage = stage_plan(
-        cfg,
-        plan,
-        &[("spiking", ModelKind::Spiking, true)],
-        (plan.v1_seeds, plan.v1_trials, 0),
-        RecordingOptions::default(),
-    )?;
-    let per_seed = run_in_memory(&stage, jobs(), |_, out| {
-        let rec = &out.recorder;
-        Ok(rec
-            .shadow_steps
-            .iter()
-            .zip(&rec.steps)
-            .map(|(sh, s)| (sh.corr_tag_trace, s.trial as f64))
-            .collect::<Vec<_>>())
-    })?;
-    Ok(per_seed.into_iter().flatten().filter(|c| c.0.is_finite()).unzip())
+/// V1's per-step series and the aligned increment profiles.
+#[derive(Debug, Clone, Default)]
+pub struct V1Series {
+    /// Tag–trace correlation per step (finite ones only), and the step's trial.
+    pub corr: Vec<f64>,
+    pub trial: Vec<f64>,
+    /// Credit ratio η_s·ΣΔc / (η·ΣΔp) per step (steps with ΣΔp > 0).
+    pub credit_ratio: Vec<f64>,
+    /// Offsets (deg) from a^x, and the mean per-step increment summed over place cells per
+    /// offset bin: tags (in units of the trace: ×η_s/η) and trace.
+    pub offset_deg: Vec<f64>,
+    pub profile_tag: Vec<f64>,
+    pub profile_trace: Vec<f64>,
+    /// Per step: centre of the tag increment's profile (population vector) vs a^x (deg).
+    pub centre_err_deg: Vec<f64>,
+}
+
+/// The spiking agent with its rate twin, measuring V1 around each generalisation phase.
+struct Probe {
+    spiking: SpikingAgent,
+    rate: RateAgent,
+    edit: AgentEdit,
+    /// η_s / η for a pulse at the end of the generalisation phase (delay 0).
+    credit_scale: f64,
+    t_gen_ms: f64,
+    trial: usize,
+    tags_before: Vec<f64>,
+    corr: Vec<(f64, f64)>,
+    ratio: Vec<f64>,
+    tag_profile: BumpProfile,
+    trace_profile: BumpProfile,
+    scratch: Vec<f64>,
+}
+
+impl Probe {
+    fn new(spiking: SpikingAgent, rate: RateAgent, eta: f64, t_gen_ms: f64, edit: AgentEdit) -> Self {
+        let n_ac = spiking.ring().len();
+        Self {
+            credit_scale: spiking.eta_s(0.0) / eta,
+            spiking,
+            rate,
+            edit,
+            t_gen_ms,
+            trial: 0,
+            tags_before: Vec::new(),
+            corr: Vec::new(),
+            ratio: Vec::new(),
+            tag_profile: BumpProfile::new(n_ac),
+            trace_profile: BumpProfile::new(n_ac),
+            scratch: Vec::new(),
+        }
+    }
+
+    /// Sum of each row (action cell) of a row-major N_AC × N_PC matrix, into `out`.
+    fn row_sums(m: &[f64], n_ac: usize, out: &mut Vec<f64>) {
+        let n_pc = m.len() / n_ac;
+        out.clear();
+        out.extend(m.chunks(n_pc).map(|row| row.iter().sum::<f64>()));
+    }
+}
+
+impl Agent for Probe {
+    fn begin_trial(&mut self, trial: usize, record_spikes: bool, rec: &mut dyn Recorder) {
+        self.trial = trial;
+        self.spiking.begin_trial(trial, record_spikes, rec);
+        self.rate.begin_trial(trial, false, rec);
+    }
+
+    fn evaluate(&mut self, position: [f64; 2], rec: &mut dyn Recorder) -> Option<f64> {
+        let a = self.spiking.evaluate(position, rec);
+        self.rate.evaluate(position, rec);
+        a
+    }
+
+    fn act(&mut self, a_x: f64, rec: &mut dyn Recorder) {
+        // The tags before the phase, carried (read only) to its end as the engine decays them.
+        let end = self.spiking.now_ms() + self.t_gen_ms;
+        self.tags_before.clear();
+        self.tags_before.extend_from_slice(self.spiking.tags_at(end));
+        let p_before = self.rate.trace();
+        self.spiking.act(a_x, rec);
+        self.rate.act(a_x, rec);
+        let p = self.rate.trace();
+        let alpha = self.rate.alpha();
+        let n_ac = self.spiking.ring().len();
+        let c = self.spiking.tags();
+        self.corr.push((correlation(c, &p), self.trial as f64));
+        let scale = self.credit_scale;
+        let dc: Vec<f64> = c.iter().zip(&self.tags_before).map(|(a, b)| scale * (a - b)).collect();
+        let dp: Vec<f64> = p.iter().zip(&p_before).map(|(a, b)| a - alpha * b).collect();
+        let (sc, sp) = (dc.iter().sum::<f64>(), dp.iter().sum::<f64>());
+        if sp > 0.0 {
+            self.ratio.push(sc / sp);
+        }
+        Self::row_sums(&dc, n_ac, &mut self.scratch);
+        self.tag_profile.add(self.spiking.ring(), &self.scratch, a_x);
+        Self::row_sums(&dp, n_ac, &mut self.scratch);
+        self.trace_profile.add(self.rate.ring(), &self.scratch, a_x);
+    }
+
+    fn learn(&mut self, outcome: &Outcome, rec: &mut dyn Recorder) -> f64 {
+        let delta = self.spiking.learn(&self.edit.outcome(outcome), rec);
+        self.rate.learn(outcome, rec);
+        delta
+    }
+
+    fn end_trial(&mut self, rec: &mut dyn Recorder) {
+        self.spiking.end_trial(rec);
+        self.rate.end_trial(rec);
+    }
+
+    fn greedy_direction(&mut self, position: [f64; 2]) -> Option<f64> {
+        self.spiking.greedy_direction(position)
+    }
+
+    fn weights(&self) -> WeightsView<'_> {
+        self.spiking.weights()
+    }
+}
+
+/// V1 over `plan.v1_seeds` replicates (streams of (`plan.seed`, r), the same trajectories as
+/// `spikenav run --shadow` with those streams), `plan.v1_trials` each; `twin` is the rate
+/// model the spiking model `cfg` is measured against, `edit` how the spiking agent is driven.
+pub fn v1_tags_vs_traces(
+    cfg: &ModelConfig,
+    twin: &ModelConfig,
+    edit: AgentEdit,
+    plan: &ValidationPlan,
+) -> Result<V1Series> {
+    let mut rate_cfg = twin.clone();
+    rate_cfg.model.kind = crate::config::ModelKind::Rate;
+    let runs: Vec<Probe> = (0..plan.v1_seeds)
+        .into_par_iter()
+        .map(|r| -> Result<Probe> {
+            let run = RunId::new(plan.seed, r);
+            let mut probe = Probe::new(
+                spiking_agent(cfg, run)?,
+                RateAgent::new(&rate_cfg, run),
+                twin.learning.eta,
+                cfg.theta.generalisation_ms,
+                edit,
+            );
+            run_agent(&mut probe, cfg, run, plan.v1_trials, &mut NullRecorder, |_| {})?;
+            Ok(probe)
+        })
+        .collect::<Result<_>>()?;
+    let mut s = V1Series::default();
+    let n_ac = cfg.action_cells.n_ac;
+    let (mut tag, mut trace) = (BumpProfile::new(n_ac), BumpProfile::new(n_ac));
+    for p in runs {
+        let (c, t): (Vec<f64>, Vec<f64>) = p.corr.into_iter().filter(|c| c.0.is_finite()).unzip();
+        s.corr.extend(c);
+        s.trial.extend(t);
+        s.credit_ratio.extend(p.ratio);
+        s.centre_err_deg.extend(&p.tag_profile.centre_err_deg);
+        tag.merge(&p.tag_profile);
+        trace.merge(&p.trace_profile);
+    }
+    s.offset_deg = tag.offsets_deg();
+    s.profile_tag = tag.profile();
+    s.profile_trace = trace.profile();
+    Ok(s)
 }

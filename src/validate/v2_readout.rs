@@ -12,14 +12,13 @@ use anyhow::Result;
 
 /// V2: the same rate-trained weights frozen into both models; angle between their greedy
 /// directions over the navigation-map grid. The training runs are replicates 1000… (streams
-/// of their own).
-pub fn v2_readout(cfg: &ModelConfig, plan: &ValidationPlan) -> Result<Vec<f64>> {
+/// of their own) of the rate twin `twin`.
+pub fn v2_readout(cfg: &ModelConfig, twin: &ModelConfig, plan: &ValidationPlan) -> Result<Vec<f64>> {
     let arena = Arena::new(&cfg.task);
     let points = sample_points(&arena, cfg.navigation_map.n_per_side);
     let stage = stage_plan(
-        cfg,
         plan,
-        &[("rate", ModelKind::Rate, false)],
+        &[("rate", twin, ModelKind::Rate, false)],
         (plan.v2_seeds, plan.v2_training_trials, 1000),
         RecordingOptions::default(),
     )?;

@@ -1,6 +1,6 @@
 //! V3: the generalisation bump of the spiking agent, sampled at random positions and a^x.
 
-use super::bump_fit::BumpProfile;
+use super::bump_fit::{fit_gaussian, BumpProfile};
 use super::plan::ValidationPlan;
 use crate::config::ModelConfig;
 use crate::rng::{Purpose, RunId};
@@ -8,6 +8,7 @@ use crate::simulation::spiking_agent;
 use crate::task::{Agent, Arena, NullRecorder};
 use anyhow::Result;
 use rand::Rng;
+use rayon::prelude::*;
 use std::f64::consts::TAU;
 
 /// V3: the generalisation bump. Returns (offsets deg, mean rate Hz per offset bin, per-sample
@@ -30,4 +31,21 @@ pub fn v3_bump(cfg: &ModelConfig, plan: &ValidationPlan) -> Result<(Vec<f64>, Ve
         bump.add(&ring, agent.last_bump_rates(), a_x);
     }
     Ok((bump.offsets_deg(), bump.profile(), bump.centre_err_deg))
+}
+
+/// V3 across cue widths: the fitted σ (deg) of the mean bump with `spiking.cue_width_deg` at
+/// each of `widths_deg` (the ring, not the cue, should set it). Each width is its own V3 run
+/// (same streams as [`v3_bump`]).
+pub fn v3_cue_widths(cfg: &ModelConfig, plan: &ValidationPlan, widths_deg: &[f64]) -> Result<Vec<f64>> {
+    widths_deg
+        .par_iter()
+        .map(|&w| {
+            let mut c = cfg.clone();
+            if let Some(s) = c.spiking.as_mut() {
+                s.cue_width_deg = w;
+            }
+            let (off, prof, _) = v3_bump(&c, plan)?;
+            Ok(fit_gaussian(&off, &prof).0)
+        })
+        .collect()
 }

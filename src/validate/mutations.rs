@@ -1,0 +1,235 @@
+//! The mutation table: broken spiking models that validation must tell from the shipped one.
+//!
+//! Each mutation changes the spiking model only and is validated against the rate model it
+//! should still implement (the shipped model as a rate model, `super::validate_against`).
+//! Where an existing model key expresses the break, the mutation is that `--set`; the one break
+//! no key expresses (tags kept on a direct reward) is an [`AgentEdit`] on the spiking agent,
+//! seen through the [`Agent`] trait like every other validation read-out.
+
+use super::figures::ValidationReport;
+use super::plan::ValidationPlan;
+use super::validate_against;
+use crate::config::ModelConfig;
+use crate::task::{Agent, Outcome, Recorder, WeightsView};
+use anyhow::Result;
+
+/// A change to how the spiking agent is driven, for breaks no model key expresses.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct AgentEdit {
+    /// Tell the spiking agent no reward was direct: the agent clears its tags on a direct
+    /// reward (goal or wall) and uses the flag for nothing else, so this keeps the tags.
+    pub keep_tags_on_direct_reward: bool,
+}
+
+impl AgentEdit {
+    /// The outcome as the edited agent sees it.
+    pub fn outcome(self, o: &Outcome) -> Outcome {
+        Outcome { direct_reward: o.direct_reward && !self.keep_tags_on_direct_reward, ..*o }
+    }
+
+    /// `agent` seen through this edit.
+    pub fn apply<A: Agent>(self, agent: A) -> Edited<A> {
+        Edited { agent, edit: self }
+    }
+}
+
+/// An agent seen through an [`AgentEdit`].
+pub struct Edited<A> {
+    pub agent: A,
+    edit: AgentEdit,
+}
+
+impl<A: Agent> Agent for Edited<A> {
+    fn begin_trial(&mut self, trial: usize, record_spikes: bool, rec: &mut dyn Recorder) {
+        self.agent.begin_trial(trial, record_spikes, rec)
+    }
+    fn evaluate(&mut self, position: [f64; 2], rec: &mut dyn Recorder) -> Option<f64> {
+        self.agent.evaluate(position, rec)
+    }
+    fn act(&mut self, a_x: f64, rec: &mut dyn Recorder) {
+        self.agent.act(a_x, rec)
+    }
+    fn learn(&mut self, outcome: &Outcome, rec: &mut dyn Recorder) -> f64 {
+        self.agent.learn(&self.edit.outcome(outcome), rec)
+    }
+    fn end_trial(&mut self, rec: &mut dyn Recorder) {
+        self.agent.end_trial(rec)
+    }
+    fn greedy_direction(&mut self, position: [f64; 2]) -> Option<f64> {
+        self.agent.greedy_direction(position)
+    }
+    fn weights(&self) -> WeightsView<'_> {
+        self.agent.weights()
+    }
+    fn finish(&mut self, rec: &mut dyn Recorder) {
+        self.agent.finish(rec)
+    }
+}
+
+/// One broken model of the table.
+#[derive(Debug, Clone, Copy)]
+pub struct Mutation {
+    pub name: &'static str,
+    /// What is broken, in the issue's words.
+    pub what: &'static str,
+    /// `--set` overrides of the spiking model (the rate twin keeps the shipped values).
+    pub set: &'static [&'static str],
+    pub edit: AgentEdit,
+}
+
+const NO_EDIT: AgentEdit = AgentEdit { keep_tags_on_direct_reward: false };
+
+/// The table of issue 19, in its order.
+pub const MUTATIONS: &[Mutation] = &[
+    Mutation {
+        name: "ring_off",
+        what: "ring weights 0",
+        set: &["spiking.ring_excitation_mv=0", "spiking.ring_inhibition_mv=0"],
+        edit: NO_EDIT,
+    },
+    Mutation {
+        // η_s = η/κ with the spiking model's η ×4, the twin's η unchanged: η_s ×4 exactly.
+        name: "eta_s_x4",
+        what: "η_s × 4 (a mis-normalised kernel)",
+        set: &["learning.eta=0.12"],
+        edit: NO_EDIT,
+    },
+    Mutation {
+        // A rise–decay tag whose kernel peaks one theta cycle (one move, 100 ms) after the
+        // pairing: τ_c τ_r/(τ_c − τ_r)·ln(τ_c/τ_r) = 100.6 ms for τ_c = 448 ms, τ_r = 37 ms. η_s
+        // is calibrated by its credit as for any kernel; the rate twin keeps the exponential p.
+        name: "credit_one_move_late",
+        what: "a tag kernel whose credit lands one move late",
+        set: &["spiking.tag_kernel=rise_decay", "spiking.tau_rise_ms=37"],
+        edit: NO_EDIT,
+    },
+    Mutation {
+        // The cue (38 mV on the 16 mV bias: 54 mV, above the 20 mV rheobase) for the whole
+        // 50 ms generalisation phase: the cue, not the ring, makes the bump.
+        name: "cue_tonic",
+        what: "the cue tonic and supra-rheobase for the whole phase",
+        set: &["spiking.cue_ms=50"],
+        edit: NO_EDIT,
+    },
+    Mutation {
+        name: "analytic_readout",
+        what: "Q̂ := Σ w r (analytic read-out)",
+        set: &["spiking.readout=analytic"],
+        edit: NO_EDIT,
+    },
+    Mutation {
+        name: "tags_kept_on_direct_reward",
+        what: "tags not cleared on direct reward",
+        set: &[],
+        edit: AgentEdit { keep_tags_on_direct_reward: true },
+    },
+];
+
+/// The mutation called `name`.
+pub fn by_name(name: &str) -> Option<&'static Mutation> {
+    MUTATIONS.iter().find(|m| m.name == name)
+}
+
+/// Validate the shipped model `cfg` with `mutation` applied to its spiking side.
+pub fn validate_mutation(
+    cfg: &ModelConfig,
+    mutation: &Mutation,
+    plan: &ValidationPlan,
+    progress: impl FnMut(&str),
+) -> Result<ValidationReport> {
+    let overrides: Vec<String> = mutation.set.iter().map(|s| s.to_string()).collect();
+    let mutated = ModelConfig::from_toml_str(&cfg.to_toml_string(), &overrides)?;
+    Ok(validate_against(&mutated, cfg, mutation.edit, plan, progress)?.0)
+}
+
+/// The figures a report fails (their keys).
+pub fn failed_keys(report: &ValidationReport) -> Vec<String> {
+    report.figures.iter().filter(|f| !f.passes()).map(|f| f.key.clone()).collect()
+}
+
+/// One row of the table: a model (the shipped one or a mutation) and its validation.
+#[derive(Debug, Clone)]
+pub struct MutationRow {
+    pub name: String,
+    pub what: String,
+    /// How to reproduce it (`--set` overrides, or the edit's name).
+    pub how: String,
+    pub report: ValidationReport,
+}
+
+impl MutationRow {
+    /// Whether V`k` (1–6) fails: any of its judged figures outside its tolerance.
+    pub fn v_fails(&self, k: usize) -> bool {
+        let prefix = format!("v{k}_");
+        self.report.figures.iter().any(|f| f.key.starts_with(&prefix) && !f.passes())
+    }
+}
+
+/// The shipped model (first row) and every mutation.
+#[derive(Debug, Clone, Default)]
+pub struct MutationTable {
+    pub rows: Vec<MutationRow>,
+}
+
+impl MutationTable {
+    /// The table as Markdown: per row V1–V6 pass or FAIL, and the failing figures.
+    pub fn markdown(&self) -> String {
+        let mut s = String::from("| model | how | V1 | V2 | V3 | V4 | V5 | V6 | failing figures |\n");
+        s.push_str("|---|---|---|---|---|---|---|---|---|\n");
+        for r in &self.rows {
+            let marks: Vec<&str> = (1..=6).map(|k| if r.v_fails(k) { "**FAIL**" } else { "pass" }).collect();
+            let failed = failed_keys(&r.report);
+            let failed = if failed.is_empty() { "—".to_string() } else { failed.join(", ") };
+            s.push_str(&format!("| {} | {} | {} | {failed} |\n", r.what, r.how, marks.join(" | ")));
+        }
+        s
+    }
+
+    /// Every mutation fails at least one figure and the shipped model (row 0) none.
+    pub fn tells_every_mutation(&self) -> bool {
+        self.rows.first().is_some_and(|r| r.report.all_pass()) && self.rows[1..].iter().all(|r| !r.report.all_pass())
+    }
+}
+
+/// The shipped model `cfg` and the mutations `names` (all when empty) through validation.
+pub fn mutation_table(
+    cfg: &ModelConfig,
+    names: &[String],
+    plan: &ValidationPlan,
+    mut progress: impl FnMut(&str),
+) -> Result<MutationTable> {
+    let chosen: Vec<&Mutation> = if names.is_empty() {
+        MUTATIONS.iter().collect()
+    } else {
+        names
+            .iter()
+            .map(|n| {
+                by_name(n).ok_or_else(|| {
+                    let known: Vec<&str> = MUTATIONS.iter().map(|m| m.name).collect();
+                    anyhow::anyhow!("--mutation {n}: no such mutation (known: {})", known.join(", "))
+                })
+            })
+            .collect::<Result<_>>()?
+    };
+    progress("shipped model");
+    let shipped = super::validate(cfg, plan, |_| {})?.0;
+    let mut table = MutationTable {
+        rows: vec![MutationRow {
+            name: "shipped".into(),
+            what: "shipped model".into(),
+            how: "—".into(),
+            report: shipped,
+        }],
+    };
+    for m in chosen {
+        progress(&format!("mutation {}: {}", m.name, m.what));
+        let how = if m.edit.keep_tags_on_direct_reward {
+            "`AgentEdit::keep_tags_on_direct_reward`".to_string()
+        } else {
+            m.set.iter().map(|s| format!("`--set {s}`")).collect::<Vec<_>>().join(" ")
+        };
+        let report = validate_mutation(cfg, m, plan, |_| {})?;
+        table.rows.push(MutationRow { name: m.name.into(), what: m.what.into(), how, report });
+    }
+    Ok(table)
+}

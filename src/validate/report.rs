@@ -1,0 +1,233 @@
+//! The judged figures of V1–V6 from the series of a validation, each with its tolerance
+//! (`super::tolerances`, where each bound comes from).
+
+use super::bump_fit::{fit_gaussian, profile_shape};
+use super::figures::{Figure, ValidationReport};
+use super::learning::{latency_ratio, map_error_after, v6_blocks, LearningRun};
+use super::plan::ValidationPlan;
+use super::tolerances as tol;
+use super::ValidationSeries;
+use crate::config::ModelConfig;
+use crate::stats::{mean, mean_ci, quantile, std_dev};
+
+/// The learning runs of V4–V6 and their trials to criterion per seed.
+pub struct Learned<'a> {
+    pub rate: &'a [LearningRun],
+    pub spiking: &'a [LearningRun],
+    pub ttc_rate: &'a [f64],
+    pub ttc_spiking: &'a [f64],
+}
+
+/// The signed centre (deg) of a profile over offsets from a^x: the direction of its population
+/// vector.
+pub fn profile_centre_deg(offsets_deg: &[f64], values: &[f64]) -> f64 {
+    let (mut x, mut y) = (0.0, 0.0);
+    for (d, v) in offsets_deg.iter().zip(values) {
+        x += v * d.to_radians().cos();
+        y += v * d.to_radians().sin();
+    }
+    y.atan2(x).to_degrees()
+}
+
+/// ²r = exp(−Δ²/2σ_AC²) at `offsets_deg`.
+fn gaussian(offsets_deg: &[f64], sigma_deg: f64) -> Vec<f64> {
+    offsets_deg.iter().map(|d| (-d * d / (2.0 * sigma_deg * sigma_deg)).exp()).collect()
+}
+
+/// A figure judged by its 95 % interval: the interval's ends, each inside `[lo, hi]`.
+fn interval(key: &str, label: &str, xs: &[f64], lo: f64, hi: f64) -> [Figure; 3] {
+    let (m, h) = mean_ci(xs);
+    [
+        Figure::report(key, label, m),
+        Figure::within(&format!("{key}_ci_lo"), &format!("{label}, 95 % low"), m - h, lo, hi),
+        Figure::within(&format!("{key}_ci_hi"), &format!("{label}, 95 % high"), m + h, lo, hi),
+    ]
+}
+
+fn v1(s: &ValidationSeries) -> Vec<Figure> {
+    let v = &s.v1;
+    let (tag, trace) = (profile_shape(&v.offset_deg, &v.profile_tag), profile_shape(&v.offset_deg, &v.profile_trace));
+    vec![
+        Figure::at_least("v1_corr_mean", "V1 tag–trace correlation, mean", mean(&v.corr), tol::V1_CORR_MEAN),
+        Figure::at_least(
+            "v1_corr_p5",
+            "V1 tag–trace correlation, 5th percentile",
+            quantile(&v.corr, 0.05),
+            tol::V1_CORR_P5,
+        ),
+        Figure::within(
+            "v1_credit_ratio_mean",
+            "V1 credit η_s·ΣΔc / η·ΣΔp, mean",
+            mean(&v.credit_ratio),
+            tol::V1_CREDIT_RATIO.0,
+            tol::V1_CREDIT_RATIO.1,
+        ),
+        Figure::report("v1_credit_ratio_sd", "V1 credit ratio, s.d. over steps", std_dev(&v.credit_ratio)),
+        Figure::within(
+            "v1_profile_width_ratio",
+            "V1 increment profile s.d. / ²r's",
+            tag.sd_deg / trace.sd_deg,
+            tol::V1_PROFILE_WIDTH_RATIO.0,
+            tol::V1_PROFILE_WIDTH_RATIO.1,
+        ),
+        Figure::within(
+            "v1_profile_centre_deg",
+            "V1 increment profile centre vs a^x (deg)",
+            profile_centre_deg(&v.offset_deg, &v.profile_tag),
+            -tol::V1_PROFILE_CENTRE_DEG,
+            tol::V1_PROFILE_CENTRE_DEG,
+        ),
+    ]
+}
+
+fn v2(s: &ValidationSeries) -> Vec<Figure> {
+    let (lo, hi) = tol::V2_ANGLE_MEAN_DEG;
+    vec![
+        // Two-sided: count noise must show (an analytic Σ w r in place of counts gives 0).
+        Figure::within("v2_angle_mean_deg", "V2 read-out angle, mean (deg)", mean(&s.v2_angle_deg), lo, hi),
+        Figure::at_most(
+            "v2_angle_p95_deg",
+            "V2 read-out angle, 95th pct (deg)",
+            quantile(&s.v2_angle_deg, 0.95),
+            tol::V2_ANGLE_P95_DEG,
+        ),
+    ]
+}
+
+fn v3(cfg: &ModelConfig, s: &ValidationSeries) -> Vec<Figure> {
+    let sigma_ac = cfg.action_cells.sigma_ac_deg;
+    let (sigma, baseline, amplitude) = fit_gaussian(&s.v3_offset_deg, &s.v3_rate_hz);
+    let bump = profile_shape(&s.v3_offset_deg, &s.v3_rate_hz);
+    let target = profile_shape(&s.v3_offset_deg, &gaussian(&s.v3_offset_deg, sigma_ac));
+    let within = |key: &str, label: &str, v: f64, b: tol::Band| Figure::within(key, label, v, b.0, b.1);
+    let mut f = vec![
+        within("v3_width_ratio", "V3 fitted bump width / σ_AC", sigma / sigma_ac, tol::V3_WIDTH_RATIO),
+        Figure::report("v3_fit_baseline_hz", "V3 fit baseline b (Hz)", baseline),
+        Figure::report("v3_fit_amplitude_hz", "V3 fit amplitude A (Hz)", amplitude),
+        within("v3_sd_ratio", "V3 bump s.d. / ²r's", bump.sd_deg / target.sd_deg, tol::V3_SD_RATIO),
+        Figure::report("v3_mass_beyond_60", "V3 bump mass beyond 60°", bump.mass_beyond_60),
+        Figure::report("v3_mass_beyond_60_target", "V3 ²r mass beyond 60°", target.mass_beyond_60),
+        within(
+            "v3_mass_beyond_60_ratio",
+            "V3 mass beyond 60°, bump / ²r",
+            bump.mass_beyond_60 / target.mass_beyond_60,
+            tol::V3_MASS_BEYOND_60_RATIO,
+        ),
+        within(
+            "v3_half_width_5pct_ratio",
+            "V3 half-width at 5 % of peak, bump / ²r",
+            bump.half_width_5pct_deg / target.half_width_5pct_deg,
+            tol::V3_HALF_WIDTH_5PCT_RATIO,
+        ),
+        Figure::at_most(
+            "v3_centre_err_deg",
+            "V3 bump centre error, mean (deg)",
+            mean(&s.v3_centre_err_deg),
+            tol::V3_CENTRE_ERR_DEG,
+        ),
+    ];
+    let reference = s.v3_cue_width_deg.iter().position(|&w| w == cfg_cue_width(cfg)).unwrap_or(1);
+    let mut spread: f64 = 0.0;
+    for (w, sg) in s.v3_cue_width_deg.iter().zip(&s.v3_cue_sigma_deg) {
+        f.push(Figure::report(&format!("v3_cue_{w}_sigma_deg"), &format!("V3 fitted σ with a {w}° cue (deg)"), *sg));
+        spread = spread.max((sg / s.v3_cue_sigma_deg[reference] - 1.0).abs());
+    }
+    f.push(Figure::at_most(
+        "v3_cue_width_spread",
+        "V3 max |σ(cue)/σ(shipped cue) − 1|",
+        spread,
+        tol::V3_CUE_WIDTH_SPREAD,
+    ));
+    f
+}
+
+fn cfg_cue_width(cfg: &ModelConfig) -> f64 {
+    cfg.spiking.as_ref().map_or(f64::NAN, |s| s.cue_width_deg)
+}
+
+fn v4_v5(plan: &ValidationPlan, s: &ValidationSeries, l: &Learned) -> Vec<Figure> {
+    let quick = plan.v4_seeds < ValidationPlan::full().v4_seeds;
+    let m = if quick { tol::V4_TTC_MARGIN_QUICK } else { tol::V4_TTC_MARGIN_FULL };
+    let lm = tol::V4_LATENCY_RATIO_MARGIN;
+    let mut f = vec![
+        Figure::report("v4_trials_to_criterion_rate", "V4 trials to criterion, rate", mean(l.ttc_rate)),
+        Figure::report("v4_trials_to_criterion_spiking", "V4 trials to criterion, spiking", mean(l.ttc_spiking)),
+    ];
+    f.extend(interval("v4_ttc_difference", "V4 trials to criterion, spiking − rate", &s.v4_ttc_difference, -m, m));
+    f.push(Figure::report(
+        "v4_latency_ratio_rate",
+        "V4 latency / optimal, trials 21-30, rate",
+        latency_ratio(l.rate, 21, 30),
+    ));
+    f.push(Figure::report(
+        "v4_latency_ratio_spiking",
+        "V4 latency / optimal, trials 21-30, spiking",
+        latency_ratio(l.spiking, 21, 30),
+    ));
+    f.extend(interval(
+        "v4_latency_spiking_over_rate",
+        "V4 latency 21-30, spiking / rate",
+        &s.v4_latency_ratio,
+        1.0 - lm,
+        1.0 + lm,
+    ));
+    for (k, &trial) in plan.v5_trials.iter().enumerate() {
+        let mk = tol::V5_MAP_ERR_MARGIN_DEG[k];
+        f.push(Figure::report(
+            &format!("v5_map_err_rate_deg_{trial}"),
+            &format!("V5 map error after {trial}, rate (deg)"),
+            map_error_after(l.rate, trial),
+        ));
+        f.push(Figure::report(
+            &format!("v5_map_err_spiking_deg_{trial}"),
+            &format!("V5 map error after {trial}, spiking (deg)"),
+            map_error_after(l.spiking, trial),
+        ));
+        f.extend(interval(
+            &format!("v5_map_err_difference_deg_{trial}"),
+            &format!("V5 map error after {trial}, spiking − rate"),
+            &s.v5_map_err_difference[k],
+            -mk,
+            mk,
+        ));
+    }
+    f
+}
+
+fn v6(plan: &ValidationPlan, s: &ValidationSeries, l: &Learned) -> Vec<Figure> {
+    let t = plan.v4_trials;
+    let all = v6_blocks(l.spiking, t, t)[0];
+    let last = s.v6_undefined_spiking.len() - 1;
+    vec![
+        Figure::report("v6_undefined_rate_first", "V6 undefined a^o, trials 1-5, rate", s.v6_undefined_rate[0]),
+        Figure::at_most(
+            "v6_undefined_spiking_first",
+            "V6 undefined a^o, trials 1-5, spiking",
+            s.v6_undefined_spiking[0],
+            tol::V6_UNDEFINED,
+        ),
+        Figure::at_most(
+            "v6_undefined_spiking_last",
+            &format!("V6 undefined a^o, trials {}-{t}, spiking", s.v6_block_first_trial[last]),
+            s.v6_undefined_spiking[last],
+            tol::V6_UNDEFINED,
+        ),
+        Figure::report("v6_at_baseline", "V6 cells at exactly baseline count, spiking", all.2),
+        Figure::at_most(
+            "v6_floor_or_ceiling",
+            "V6 cells at floor or ceiling, spiking",
+            all.3,
+            tol::V6_FLOOR_OR_CEILING,
+        ),
+    ]
+}
+
+/// Every figure of V1–V6 with its tolerance.
+pub fn figures(cfg: &ModelConfig, plan: &ValidationPlan, s: &ValidationSeries, l: &Learned) -> ValidationReport {
+    let mut f = v1(s);
+    f.extend(v2(s));
+    f.extend(v3(cfg, s));
+    f.extend(v4_v5(plan, s, l));
+    f.extend(v6(plan, s, l));
+    ValidationReport::new(f)
+}
