@@ -25,9 +25,18 @@ Expected layout (also in analysis/VALIDATION_LAYOUT.md; float64 unless stated):
 /validation/v5/map_rate/{x_cm,y_cm,angle_rad}     (points,) each, navigation map, rate model
 /validation/v5/map_spiking/{x_cm,y_cm,angle_rad}  (points,) each, spiking model
 
+Optional (drawn when present; `spikenav validate` writes them):
+/validation/v1/credit_ratio             (steps,)  V1 η_s·ΣΔc / η·ΣΔp per step
+/validation/v1/profile_{offset_deg,tag,trace}  (n_ac,) V1 increments summed over place cells, aligned on aˣ
+/validation/v3/{offset_deg,rate_hz}     (n_ac,)  V3 mean bump aligned on aˣ
+/validation/v3/{cue_width_deg,cue_sigma_deg}  (k,) V3 fitted σ at each cue width
+(with the attributes /validation@sigma_ac_deg or the model text's σ_AC for ²r)
+
 Draws: (a) V4 latency curves with 95 % bands, (b, c) V5 maps side by side, (d) V1's distribution
 over steps per trial (median, 25–75 %, 5–95 %),
-(e) V2 histogram, (f) table of the headline numbers (incl. V3).
+(e) V2 histogram, (f) table of the headline numbers (incl. V3); (g) V4's paired difference,
+(h, i) V6; (j) V1's credit ratio, (k) V1's increment profile against ²r, (l) V3's bump against
+²r with the fitted σ per cue width.
 """
 
 from __future__ import annotations
@@ -102,6 +111,13 @@ def load(path: Path) -> dict:
             d["v6"] = {n: np.asarray(v[f"v6/{n}"][()], float) for n in V6}
             if len({x.shape for x in d["v6"].values()}) != 1:
                 raise sio.LayoutError(f"{path}: /validation/v6/* differ in length")
+        d["shape"] = None
+        shape = ["v1/credit_ratio", "v1/profile_offset_deg", "v1/profile_tag", "v1/profile_trace",
+                 "v3/offset_deg", "v3/rate_hz", "v3/cue_width_deg", "v3/cue_sigma_deg"]
+        if all(n in v for n in shape):
+            d["shape"] = {n: np.asarray(v[n][()], float) for n in shape}
+            d["shape"]["sigma_ac_deg"] = sigma_ac_deg(sio.attr_str(f.attrs["model"]) if "model" in f.attrs else "")
+            d["shape"]["attrs"] = {k: float(v.attrs[k]) for k in v.attrs if k.startswith(("v1_", "v3_"))}
         if "task" in f:
             d["task"] = {k: float(f["task"].attrs.get(k, DEFAULT_TASK[k])) for k in DEFAULT_TASK}
         else:
@@ -126,9 +142,10 @@ def main(argv=None) -> int:
     sio.paper_style()
     import matplotlib.pyplot as plt
 
-    extra_row = d["v4_diff"] is not None or d["v6"] is not None
-    fig, axs = plt.subplots(3 if extra_row else 2, 3, figsize=(11.5, 10.6 if extra_row else 7.2),
-                            layout="constrained")
+    extra_row = d["v4_diff"] is not None or d["v6"] is not None or d["shape"] is not None
+    shape_row = d["shape"] is not None
+    rows = 2 + int(extra_row) + int(shape_row)
+    fig, axs = plt.subplots(rows, 3, figsize=(11.5, 3.55 * rows), layout="constrained")
     after = f" after trial {d['after']}" if d["after"] is not None else ""
 
     # (a) V4 latency curves
@@ -225,6 +242,8 @@ def main(argv=None) -> int:
     if extra_row:
         draw_v4_difference(axs[2, 0], d["v4_diff"])
         draw_v6(axs[2, 1], axs[2, 2], d["v6"])
+    if shape_row:
+        draw_shape(axs[3], d["shape"])
 
     fig.suptitle(f"Spiking vs rate model: validation ({a.validation.name})", fontsize=11)
     fig.savefig(a.out)
@@ -281,6 +300,65 @@ def draw_v6(ax_dir, ax_cells, v6) -> None:
     ax_cells.set_ylim(0, 100)
     ax_cells.set_title("V6 spiking read-out")
     ax_cells.legend(frameon=False)
+
+
+def sigma_ac_deg(model_text: str) -> float:
+    """σ_AC (deg) from the model text stored with the file (30° if it cannot be read)."""
+    import tomllib
+
+    try:
+        return float(tomllib.loads(model_text)["action_cells"]["sigma_ac_deg"])
+    except (tomllib.TOMLDecodeError, KeyError, TypeError, ValueError):
+        return 30.0
+
+
+def draw_shape(axs, sh) -> None:
+    """(j) V1 credit ratio per step; (k) V1 increment profile vs ²r; (l) V3 bump vs ²r, σ per cue."""
+    for ax, label in zip(axs, "jkl"):
+        sio.panel_label(ax, label)
+    at = sh["attrs"]
+    ax = axs[0]
+    r = sh["v1/credit_ratio"]
+    r = r[np.isfinite(r)]
+    ax.hist(r, bins=40, color="#2a8a3e", alpha=0.8, ec="white", lw=0.5)
+    ax.axvline(1.0, color="k", lw=0.8, label="calibrated (1)")
+    if "v1_credit_ratio_mean" in at:
+        ax.axvline(at["v1_credit_ratio_mean"], color="#c0392b", lw=1.4,
+                   label=f"mean {at['v1_credit_ratio_mean']:.3f}, s.d. {at.get('v1_credit_ratio_sd', float('nan')):.3f}")
+    ax.set_xlabel("credit per step, spiking / rate (η_s·ΣΔc / η·ΣΔp)")
+    ax.set_ylabel("steps")
+    ax.set_title("V1 credit ratio")
+    ax.legend(frameon=False, fontsize=7.5)
+
+    sig = sh["sigma_ac_deg"]
+    for ax, (x, y, ylab, title, key) in zip(axs[1:], [
+        (sh["v1/profile_offset_deg"], sh["v1/profile_tag"], "increment (peak = 1)", "V1 credit on the ring",
+         "v1_profile_width_ratio"),
+        (sh["v3/offset_deg"], sh["v3/rate_hz"], "rate (peak = 1)", "V3 bump shape", "v3_sd_ratio"),
+    ]):
+        order = np.argsort(x)
+        x, y = x[order], y[order]
+        peak = np.max(y) if np.max(y) > 0 else 1.0
+        ax.plot(x, y / peak, "o-", ms=2.5, lw=1.2, color=sio.kind_colour("spiking"), label="spiking")
+        fine = np.linspace(-180, 180, 721)
+        ax.plot(fine, np.exp(-fine ** 2 / (2 * sig ** 2)), color=sio.kind_colour("rate"), lw=1.2,
+                label=f"²r (σ_AC = {sig:g}°)")
+        if key in at:
+            ax.text(0.02, 0.95, f"s.d. ratio {at[key]:.3f}", transform=ax.transAxes, fontsize=7.5, va="top")
+        ax.set_xlim(-120, 120)
+        ax.set_xlabel("offset from aˣ (°)")
+        ax.set_ylabel(ylab)
+        ax.set_title(title)
+        ax.legend(frameon=False, fontsize=7.5, loc="upper right")
+    ax = axs[2]
+    ins = ax.inset_axes([0.03, 0.35, 0.3, 0.35])
+    ins.plot(sh["v3/cue_width_deg"], sh["v3/cue_sigma_deg"], "o-", ms=3, color="0.3")
+    ins.axhline(sig, color=sio.kind_colour("rate"), lw=0.8)
+    ins.set_xlabel("cue width (°)", fontsize=6.5)
+    ins.set_ylabel("fitted σ (°)", fontsize=6.5)
+    ins.tick_params(labelsize=6)
+    if "v3_cue_width_spread" in at:
+        ins.set_title(f"spread {at['v3_cue_width_spread']:.2f}", fontsize=6.5)
 
 
 if __name__ == "__main__":

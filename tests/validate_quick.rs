@@ -28,19 +28,45 @@ fn quick_validation_passes_and_writes_every_figure() {
     for key in [
         "v1_corr_mean",
         "v1_corr_p5",
+        "v1_credit_ratio_mean",
+        "v1_profile_width_ratio",
+        "v1_profile_centre_deg",
         "v2_angle_mean_deg",
         "v2_angle_p95_deg",
         "v3_width_ratio",
         "v3_centre_err_deg",
+        "v3_sd_ratio",
+        "v3_mass_beyond_60_ratio",
+        "v3_half_width_5pct_ratio",
+        "v3_fit_baseline_hz",
+        "v3_cue_width_spread",
         "v4_trials_to_criterion_rate",
         "v4_trials_to_criterion_spiking",
+        "v4_ttc_difference_ci_lo",
+        "v4_ttc_difference_ci_hi",
+        "v4_latency_spiking_over_rate_ci_lo",
+        "v4_latency_spiking_over_rate_ci_hi",
+        "v5_map_err_difference_deg_10_ci_lo",
+        "v5_map_err_difference_deg_50_ci_hi",
         "v5_map_err_rate_deg",
         "v5_map_err_spiking_deg",
     ] {
         let x: f64 = v.attr(key).unwrap_or_else(|_| panic!("missing /validation@{key}")).read_scalar().unwrap();
         assert!(x.is_finite(), "{key} = {x}");
     }
-    for d in ["v1/corr", "v2/angle_deg", "v4/latency_rate", "v4/latency_spiking", "v5/map_rate/angle_rad"] {
+    for d in [
+        "v1/corr",
+        "v1/credit_ratio",
+        "v1/profile_tag",
+        "v1/profile_trace",
+        "v3/cue_sigma_deg",
+        "v4/latency_spiking_over_rate",
+        "v5/map_err_difference_deg",
+        "v2/angle_deg",
+        "v4/latency_rate",
+        "v4/latency_spiking",
+        "v5/map_rate/angle_rad",
+    ] {
         assert!(v.dataset(d).is_ok(), "missing /validation/{d}");
     }
 }

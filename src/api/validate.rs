@@ -101,17 +101,20 @@ pub fn validate_seeded(
 }
 
 /// The mutation table (`crate::validate::mutations`): the model of `path` and each of the
-/// mutations `names` (every one when empty) of its spiking side through the same plan.
+/// mutations `names` (every one when empty) of its spiking side through the same plan; with
+/// `fail_fast` each mutation only up to its first failing stage.
+#[allow(clippy::too_many_arguments)]
 pub fn validate_mutations(
     path: &Path,
     overrides: &[String],
     quick: bool,
     seed: Option<u64>,
     names: &[String],
+    fail_fast: bool,
     threads: usize,
     stage: impl FnMut(&str),
 ) -> Result<MutationTable> {
     let plan = plan_for(quick, seed);
     let cfg = checked_model(path, overrides, &plan, threads)?;
-    mutation_table(&cfg, names, &plan, stage)
+    mutation_table(&cfg, names, &plan, fail_fast, stage)
 }

@@ -26,6 +26,10 @@ pub struct ValidateArgs {
     /// With --mutations: only this mutation (repeatable; default every one).
     #[arg(long = "mutation", value_name = "NAME", requires = "mutations")]
     pub mutation: Vec<String>,
+    /// With --mutations: stop each mutation at its first failing stage (cheap stages V2, V3
+    /// first, then V1, then V4–V6); the table then says "not run" for the rest.
+    #[arg(long, requires = "mutations")]
+    pub fail_fast: bool,
     /// Write the figures and series (or the mutation table) to this HDF5 file.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -45,7 +49,8 @@ pub fn run(a: ValidateArgs) -> Result<bool> {
     let plan = if a.quick { "quick" } else { "full" };
     let progress = |stage: &str| eprintln!("[{:6.1} s] {stage}", t0.elapsed().as_secs_f64());
     if a.mutations {
-        let table = api::validate_mutations(&a.model, &a.set, a.quick, a.seed, &a.mutation, threads, progress)?;
+        let table =
+            api::validate_mutations(&a.model, &a.set, a.quick, a.seed, &a.mutation, a.fail_fast, threads, progress)?;
         println!("mutation table ({plan}) of {} in {:.1} s", a.model.display(), t0.elapsed().as_secs_f64());
         print!("{}", table.markdown());
         if let Some(out) = &a.out {

@@ -8,6 +8,9 @@ pub enum Tolerance {
     AtLeast(f64),
     AtMost(f64),
     Within(f64, f64),
+    /// A goal the model is measured against but not judged by (at most this): the table marks
+    /// it "goal not met" when missed, `all_pass` ignores it.
+    Goal(f64),
     /// Reported, not judged.
     None,
 }
@@ -31,18 +34,29 @@ impl Figure {
     pub fn within(key: &str, label: &str, value: f64, lo: f64, hi: f64) -> Self {
         Self { key: key.into(), label: label.into(), value, tolerance: Tolerance::Within(lo, hi) }
     }
+    pub fn goal(key: &str, label: &str, value: f64, max: f64) -> Self {
+        Self { key: key.into(), label: label.into(), value, tolerance: Tolerance::Goal(max) }
+    }
     pub fn report(key: &str, label: &str, value: f64) -> Self {
         Self { key: key.into(), label: label.into(), value, tolerance: Tolerance::None }
     }
 
-    /// Within tolerance (a NaN never is).
+    /// Within tolerance (a NaN never is); a goal or a reported figure always passes.
     pub fn passes(&self) -> bool {
         let v = self.value;
         match self.tolerance {
             Tolerance::AtLeast(m) => v >= m,
             Tolerance::AtMost(m) => v <= m,
             Tolerance::Within(lo, hi) => (lo..=hi).contains(&v),
-            Tolerance::None => true,
+            Tolerance::Goal(_) | Tolerance::None => true,
+        }
+    }
+
+    /// A goal that is met (a NaN never is); `None` for a figure that is not a goal.
+    pub fn meets_goal(&self) -> Option<bool> {
+        match self.tolerance {
+            Tolerance::Goal(m) => Some(self.value <= m),
+            _ => None,
         }
     }
 
@@ -51,6 +65,7 @@ impl Figure {
             Tolerance::AtLeast(m) => format!("≥ {m}"),
             Tolerance::AtMost(m) => format!("≤ {m}"),
             Tolerance::Within(lo, hi) => format!("in [{lo}, {hi}]"),
+            Tolerance::Goal(m) => format!("goal ≤ {m}"),
             Tolerance::None => "(reported)".into(),
         }
     }
@@ -76,14 +91,16 @@ impl ValidationReport {
 
     /// The table `spikenav validate` prints.
     pub fn table(&self) -> String {
-        let mut s = format!("{:<44} {:>10}  {:<14} {}\n", "figure", "value", "tolerance", "");
+        let mut s = format!("{:<46} {:>10}  {:<16} {}\n", "figure", "value", "tolerance", "");
         for f in &self.figures {
-            let mark = match (f.tolerance, f.passes()) {
-                (Tolerance::None, _) => "",
-                (_, true) => "pass",
-                (_, false) => "FAIL",
+            let mark = match (f.tolerance, f.passes(), f.meets_goal()) {
+                (Tolerance::None, _, _) => "",
+                (_, _, Some(true)) => "goal met",
+                (_, _, Some(false)) => "goal NOT met",
+                (_, true, _) => "pass",
+                (_, false, _) => "FAIL",
             };
-            s.push_str(&format!("{:<44} {:>10.3}  {:<14} {}\n", f.label, f.value, f.tolerance_text(), mark));
+            s.push_str(&format!("{:<46} {:>10.3}  {:<16} {}\n", f.label, f.value, f.tolerance_text(), mark));
         }
         s
     }

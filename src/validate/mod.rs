@@ -85,30 +85,45 @@ pub fn validate(
     plan: &ValidationPlan,
     progress: impl FnMut(&str),
 ) -> Result<(ValidationReport, ValidationSeries)> {
-    validate_against(cfg, cfg, AgentEdit::default(), plan, progress)
+    validate_against(cfg, cfg, AgentEdit::default(), plan, false, progress)
 }
 
 /// [`validate`] with the rate twin taken from `twin` and the spiking agent seen through `edit`:
 /// a mutation of [`mutations`] changes the spiking model only, and is measured against the rate
-/// model it should still implement.
+/// model it should still implement. The cheap stages (V2, V3) run first; with `fail_fast` the
+/// validation stops after the first stage with a figure outside its tolerance and reports only
+/// the figures computed so far (the mutation test's shortcut).
 pub fn validate_against(
     cfg: &ModelConfig,
     twin: &ModelConfig,
     edit: AgentEdit,
     plan: &ValidationPlan,
+    fail_fast: bool,
     mut progress: impl FnMut(&str),
 ) -> Result<(ValidationReport, ValidationSeries)> {
-    let mut s = ValidationSeries::default();
-    progress("V1 tags vs traces");
-    s.v1 = v1_tags_vs_traces(cfg, twin, edit, plan)?;
-    s.v5_after_trial = plan.v5_trials[1];
-    s.v5_trials = plan.v5_trials;
+    let mut s = ValidationSeries { v5_after_trial: plan.v5_trials[1], v5_trials: plan.v5_trials, ..Default::default() };
+    let mut so_far = Vec::new();
+    let mut stop = |figures: Vec<Figure>| {
+        so_far.extend(figures);
+        fail_fast && so_far.iter().any(|f| !f.passes())
+    };
     progress("V2 read-out");
     s.v2_angle_deg = v2_readout(cfg, twin, plan)?;
+    if stop(report::v2(&s)) {
+        return Ok((ValidationReport::new(so_far), s));
+    }
     progress("V3 bump");
     (s.v3_offset_deg, s.v3_rate_hz, s.v3_centre_err_deg) = v3_bump(cfg, plan)?;
     s.v3_cue_width_deg = tolerances::V3_CUE_WIDTHS_DEG.to_vec();
     s.v3_cue_sigma_deg = v3_cue_widths(cfg, plan, &s.v3_cue_width_deg)?;
+    if stop(report::v3(cfg, &s)) {
+        return Ok((ValidationReport::new(so_far), s));
+    }
+    progress("V1 tags vs traces");
+    s.v1 = v1_tags_vs_traces(cfg, twin, edit, plan)?;
+    if stop(report::v1(&s)) {
+        return Ok((ValidationReport::new(so_far), s));
+    }
     progress("V4/V5 learning");
     let (rate, spiking) = v4_learning_against(cfg, twin, edit, plan)?;
     let t = plan.v4_trials;

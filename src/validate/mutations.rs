@@ -130,16 +130,18 @@ pub fn by_name(name: &str) -> Option<&'static Mutation> {
     MUTATIONS.iter().find(|m| m.name == name)
 }
 
-/// Validate the shipped model `cfg` with `mutation` applied to its spiking side.
+/// Validate the shipped model `cfg` with `mutation` applied to its spiking side (with
+/// `fail_fast`, only up to the first stage that fails).
 pub fn validate_mutation(
     cfg: &ModelConfig,
     mutation: &Mutation,
     plan: &ValidationPlan,
+    fail_fast: bool,
     progress: impl FnMut(&str),
 ) -> Result<ValidationReport> {
     let overrides: Vec<String> = mutation.set.iter().map(|s| s.to_string()).collect();
     let mutated = ModelConfig::from_toml_str(&cfg.to_toml_string(), &overrides)?;
-    Ok(validate_against(&mutated, cfg, mutation.edit, plan, progress)?.0)
+    Ok(validate_against(&mutated, cfg, mutation.edit, plan, fail_fast, progress)?.0)
 }
 
 /// The figures a report fails (their keys).
@@ -158,10 +160,13 @@ pub struct MutationRow {
 }
 
 impl MutationRow {
-    /// Whether V`k` (1–6) fails: any of its judged figures outside its tolerance.
-    pub fn v_fails(&self, k: usize) -> bool {
+    /// Whether V`k` (1–6) fails: any of its judged figures outside its tolerance; `None` when
+    /// it was not run (a fail-fast row stops at its first failing stage).
+    pub fn v_fails(&self, k: usize) -> Option<bool> {
         let prefix = format!("v{k}_");
-        self.report.figures.iter().any(|f| f.key.starts_with(&prefix) && !f.passes())
+        let mut of_v = self.report.figures.iter().filter(|f| f.key.starts_with(&prefix)).peekable();
+        of_v.peek()?;
+        Some(of_v.any(|f| !f.passes()))
     }
 }
 
@@ -177,9 +182,20 @@ impl MutationTable {
         let mut s = String::from("| model | how | V1 | V2 | V3 | V4 | V5 | V6 | failing figures |\n");
         s.push_str("|---|---|---|---|---|---|---|---|---|\n");
         for r in &self.rows {
-            let marks: Vec<&str> = (1..=6).map(|k| if r.v_fails(k) { "**FAIL**" } else { "pass" }).collect();
+            let marks: Vec<&str> = (1..=6)
+                .map(|k| match r.v_fails(k) {
+                    Some(true) => "**FAIL**",
+                    Some(false) => "pass",
+                    None => "not run",
+                })
+                .collect();
             let failed = failed_keys(&r.report);
-            let failed = if failed.is_empty() { "—".to_string() } else { failed.join(", ") };
+            let missed: Vec<String> =
+                r.report.figures.iter().filter(|f| f.meets_goal() == Some(false)).map(|f| f.key.clone()).collect();
+            let mut failed = if failed.is_empty() { "—".to_string() } else { failed.join(", ") };
+            if !missed.is_empty() {
+                failed.push_str(&format!(" (goal not met: {})", missed.join(", ")));
+            }
             s.push_str(&format!("| {} | {} | {} | {failed} |\n", r.what, r.how, marks.join(" | ")));
         }
         s
@@ -191,11 +207,14 @@ impl MutationTable {
     }
 }
 
-/// The shipped model `cfg` and the mutations `names` (all when empty) through validation.
+/// The shipped model `cfg` and the mutations `names` (all when empty) through validation; with
+/// `fail_fast` each mutation only up to its first failing stage (the shipped model always in
+/// full).
 pub fn mutation_table(
     cfg: &ModelConfig,
     names: &[String],
     plan: &ValidationPlan,
+    fail_fast: bool,
     mut progress: impl FnMut(&str),
 ) -> Result<MutationTable> {
     let chosen: Vec<&Mutation> = if names.is_empty() {
@@ -228,7 +247,7 @@ pub fn mutation_table(
         } else {
             m.set.iter().map(|s| format!("`--set {s}`")).collect::<Vec<_>>().join(" ")
         };
-        let report = validate_mutation(cfg, m, plan, |_| {})?;
+        let report = validate_mutation(cfg, m, plan, fail_fast, |_| {})?;
         table.rows.push(MutationRow { name: m.name.into(), what: m.what.into(), how, report });
     }
     Ok(table)

@@ -44,7 +44,7 @@ fn interval(key: &str, label: &str, xs: &[f64], lo: f64, hi: f64) -> [Figure; 3]
     ]
 }
 
-fn v1(s: &ValidationSeries) -> Vec<Figure> {
+pub fn v1(s: &ValidationSeries) -> Vec<Figure> {
     let v = &s.v1;
     let (tag, trace) = (profile_shape(&v.offset_deg, &v.profile_tag), profile_shape(&v.offset_deg, &v.profile_trace));
     vec![
@@ -80,7 +80,7 @@ fn v1(s: &ValidationSeries) -> Vec<Figure> {
     ]
 }
 
-fn v2(s: &ValidationSeries) -> Vec<Figure> {
+pub fn v2(s: &ValidationSeries) -> Vec<Figure> {
     let (lo, hi) = tol::V2_ANGLE_MEAN_DEG;
     vec![
         // Two-sided: count noise must show (an analytic Σ w r in place of counts gives 0).
@@ -94,7 +94,7 @@ fn v2(s: &ValidationSeries) -> Vec<Figure> {
     ]
 }
 
-fn v3(cfg: &ModelConfig, s: &ValidationSeries) -> Vec<Figure> {
+pub fn v3(cfg: &ModelConfig, s: &ValidationSeries) -> Vec<Figure> {
     let sigma_ac = cfg.action_cells.sigma_ac_deg;
     let (sigma, baseline, amplitude) = fit_gaussian(&s.v3_offset_deg, &s.v3_rate_hz);
     let bump = profile_shape(&s.v3_offset_deg, &s.v3_rate_hz);
@@ -138,6 +138,12 @@ fn v3(cfg: &ModelConfig, s: &ValidationSeries) -> Vec<Figure> {
         spread,
         tol::V3_CUE_WIDTH_SPREAD,
     ));
+    f.push(Figure::goal(
+        "v3_cue_width_spread_goal",
+        "V3 the same, against the ±10 % goal",
+        spread,
+        tol::V3_CUE_WIDTH_GOAL,
+    ));
     f
 }
 
@@ -147,8 +153,11 @@ fn cfg_cue_width(cfg: &ModelConfig) -> f64 {
 
 fn v4_v5(plan: &ValidationPlan, s: &ValidationSeries, l: &Learned) -> Vec<Figure> {
     let quick = plan.v4_seeds < ValidationPlan::full().v4_seeds;
-    let m = if quick { tol::V4_TTC_MARGIN_QUICK } else { tol::V4_TTC_MARGIN_FULL };
-    let lm = tol::V4_LATENCY_RATIO_MARGIN;
+    let (m, lm, map_margin) = if quick {
+        (tol::V4_TTC_MARGIN_QUICK, tol::V4_LATENCY_RATIO_MARGIN_QUICK, tol::V5_MAP_ERR_MARGIN_DEG_QUICK)
+    } else {
+        (tol::V4_TTC_MARGIN_FULL, tol::V4_LATENCY_RATIO_MARGIN_FULL, tol::V5_MAP_ERR_MARGIN_DEG_FULL)
+    };
     let mut f = vec![
         Figure::report("v4_trials_to_criterion_rate", "V4 trials to criterion, rate", mean(l.ttc_rate)),
         Figure::report("v4_trials_to_criterion_spiking", "V4 trials to criterion, spiking", mean(l.ttc_spiking)),
@@ -172,14 +181,16 @@ fn v4_v5(plan: &ValidationPlan, s: &ValidationSeries, l: &Learned) -> Vec<Figure
         1.0 + lm,
     ));
     for (k, &trial) in plan.v5_trials.iter().enumerate() {
-        let mk = tol::V5_MAP_ERR_MARGIN_DEG[k];
+        let mk = map_margin[k];
+        // The last judged trial's keys carry no suffix (the layout's `v5_map_err_rate_deg`).
+        let suffix = if k + 1 == plan.v5_trials.len() { String::new() } else { format!("_{trial}") };
         f.push(Figure::report(
-            &format!("v5_map_err_rate_deg_{trial}"),
+            &format!("v5_map_err_rate_deg{suffix}"),
             &format!("V5 map error after {trial}, rate (deg)"),
             map_error_after(l.rate, trial),
         ));
         f.push(Figure::report(
-            &format!("v5_map_err_spiking_deg_{trial}"),
+            &format!("v5_map_err_spiking_deg{suffix}"),
             &format!("V5 map error after {trial}, spiking (deg)"),
             map_error_after(l.spiking, trial),
         ));

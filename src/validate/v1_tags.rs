@@ -13,8 +13,9 @@
 //! - the **action-cell profile** of the increments summed over the place cells, aligned on a^x
 //!   (Σ_j Δc_ij against ²r_i·Σ_j r_j): where the credit goes on the ring and how wide it is.
 //!
-//! The rate twin is built from its own model (`twin`), normally the spiking model itself: a
-//! mutation of the validation (`super::mutations`) changes the spiking side only.
+//! The rate twin is built from its own model (`twin`), normally the spiking model itself, with
+//! that model's trace weights as shadow mode gives them (`Calibration::rate_trace`): a mutation
+//! of the validation (`super::mutations`) changes the spiking side only.
 
 use super::bump_fit::BumpProfile;
 use super::mutations::AgentEdit;
@@ -23,6 +24,7 @@ use crate::config::ModelConfig;
 use crate::rate::RateAgent;
 use crate::rng::RunId;
 use crate::simulation::{run_agent, spiking_agent};
+use crate::spiking::calibration::Calibration;
 use crate::spiking::SpikingAgent;
 use crate::stats::correlation;
 use crate::task::{Agent, NullRecorder, Outcome, Recorder, WeightsView};
@@ -166,7 +168,7 @@ pub fn v1_tags_vs_traces(
             let run = RunId::new(plan.seed, r);
             let mut probe = Probe::new(
                 spiking_agent(cfg, run)?,
-                RateAgent::new(&rate_cfg, run),
+                RateAgent::with_trace(&rate_cfg, run, Calibration::from_config(twin).rate_trace()),
                 twin.learning.eta,
                 cfg.theta.generalisation_ms,
                 edit,

@@ -1,0 +1,40 @@
+//! The mutation table's quick plan tells broken spiking models from the shipped one: the ring
+//! weights at 0 and η_s × 4 each fail at least one figure, the shipped model passes every one
+//! (`spikenav validate --quick --mutations`). The full table: `docs/validation.md`. Costs three
+//! quick validations (≈1.5 min on two idle cores).
+
+mod common;
+
+use common::scratch;
+use std::path::Path;
+use std::process::Command;
+
+#[test]
+fn quick_plan_fails_ring_off_and_eta_s_x4_and_passes_the_shipped_model() {
+    let out = scratch("validate-mutations").join("mutations.h5");
+    let st = Command::new(env!("CARGO_BIN_EXE_spikenav"))
+        .current_dir(Path::new(env!("CARGO_MANIFEST_DIR")))
+        .args([
+            "validate",
+            "--quick",
+            "--mutations",
+            "--mutation",
+            "ring_off",
+            "--mutation",
+            "eta_s_x4",
+            "--fail-fast",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&st.stdout);
+    eprintln!("{stdout}");
+    assert!(st.status.success(), "the table does not tell:\n{stdout}\n{}", String::from_utf8_lossy(&st.stderr));
+    let f = hdf5::File::open(&out).unwrap();
+    let m = f.group("mutations").unwrap();
+    let pass = |name: &str| -> u8 { m.group(name).unwrap().attr("all_pass").unwrap().read_scalar().unwrap() };
+    assert_eq!(pass("shipped"), 1, "the shipped model fails a figure");
+    assert_eq!(pass("ring_off"), 0, "ring weights 0 pass every figure");
+    assert_eq!(pass("eta_s_x4"), 0, "η_s × 4 passes every figure");
+}
