@@ -351,7 +351,7 @@ def draw_shape(axs, sh) -> None:
         ax.set_title(title)
         ax.legend(frameon=False, fontsize=7.5, loc="upper right")
     ax = axs[2]
-    ins = ax.inset_axes([0.03, 0.35, 0.3, 0.35])
+    ins = ax.inset_axes([0.1, 0.45, 0.22, 0.3])
     ins.plot(sh["v3/cue_width_deg"], sh["v3/cue_sigma_deg"], "o-", ms=3, color="0.3")
     ins.axhline(sig, color=sio.kind_colour("rate"), lw=0.8)
     ins.set_xlabel("cue width (°)", fontsize=6.5)

@@ -37,6 +37,7 @@ pub fn write(
             ("corr", &s.v1.corr),
             ("trial", &s.v1.trial),
             ("credit_ratio", &s.v1.credit_ratio),
+            ("corr_after_direct_reward", &s.v1.corr_after_direct_reward),
             ("profile_offset_deg", &s.v1.offset_deg),
             ("profile_tag", &s.v1.profile_tag),
             ("profile_trace", &s.v1.profile_trace),

@@ -55,6 +55,12 @@ pub fn v1(s: &ValidationSeries) -> Vec<Figure> {
             quantile(&v.corr, 0.05),
             tol::V1_CORR_P5,
         ),
+        Figure::at_least(
+            "v1_corr_after_direct_reward",
+            "V1 correlation after a direct reward, mean",
+            mean(&v.corr_after_direct_reward),
+            tol::V1_CORR_AFTER_DIRECT_REWARD,
+        ),
         Figure::within(
             "v1_credit_ratio_mean",
             "V1 credit η_s·ΣΔc / η·ΣΔp, mean",

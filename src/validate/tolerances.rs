@@ -1,8 +1,8 @@
 //! Every judged figure's tolerance, and where it came from (the measurements are in
 //! `docs/validation.md`, "How the tolerances were set").
 //!
-//! The shipped model (`models/spiking.toml`) was validated with the quick plan on six base
-//! seeds (`spikenav validate --quick --seed S`, S = 1…5 and 2003; `analysis/validation_spread.py`
+//! The shipped model (`models/spiking.toml`, place cells silent in the bump phase) was validated
+//! with the quick plan on six base seeds (`spikenav validate --quick --seed S`, S = 1…5 and 2003; `analysis/validation_spread.py`
 //! gives mean m and s.d. s of each figure over them). The rule, the same for every figure:
 //! - a figure with a target (1 for a ratio to the rate model or to ²r, 0 for a centre):
 //!   the band from the target to the shipped value, widened on both sides by 3·s_eff:
@@ -24,9 +24,11 @@ pub type Band = (f64, f64);
 
 /// V1, tag–trace correlation: mean over steps, 5th percentile (at least).
 pub const V1_CORR_MEAN: f64 = 0.85;
-pub const V1_CORR_P5: f64 = 0.76;
+pub const V1_CORR_P5: f64 = 0.78;
+/// V1, mean tag–trace correlation on the steps after a direct reward (at least).
+pub const V1_CORR_AFTER_DIRECT_REWARD: f64 = 0.76;
 /// V1, credit ratio η_s·ΣΔc / (η·ΣΔp), mean over steps (target 1).
-pub const V1_CREDIT_RATIO: Band = (0.97, 1.14);
+pub const V1_CREDIT_RATIO: Band = (0.97, 1.04);
 /// V1, s.d. of the tag increment's action-cell profile / that of ²r (target 1).
 pub const V1_PROFILE_WIDTH_RATIO: Band = (0.97, 1.05);
 /// V1, |centre| of the aligned tag-increment profile (deg; target 0).
@@ -57,15 +59,15 @@ pub const V3_CUE_WIDTH_GOAL: f64 = 0.10;
 
 /// V4, paired spiking − rate trials to criterion: both ends of the 95 % interval inside ±margin.
 pub const V4_TTC_MARGIN_FULL: f64 = 10.0;
-pub const V4_TTC_MARGIN_QUICK: f64 = 19.0;
+pub const V4_TTC_MARGIN_QUICK: f64 = 20.0;
 /// V4, latency over trials 21–30, spiking / rate per seed: the 95 % interval inside 1 ± margin.
-pub const V4_LATENCY_RATIO_MARGIN_FULL: f64 = 0.11;
-pub const V4_LATENCY_RATIO_MARGIN_QUICK: f64 = 0.22;
+pub const V4_LATENCY_RATIO_MARGIN_FULL: f64 = 0.08;
+pub const V4_LATENCY_RATIO_MARGIN_QUICK: f64 = 0.20;
 
 /// V5, paired spiking − rate map error (deg) after 10 and after 50 trials: the 95 % interval
 /// inside ±margin.
-pub const V5_MAP_ERR_MARGIN_DEG_FULL: [f64; 2] = [11.0, 5.0];
-pub const V5_MAP_ERR_MARGIN_DEG_QUICK: [f64; 2] = [15.0, 12.0];
+pub const V5_MAP_ERR_MARGIN_DEG_FULL: [f64; 2] = [11.0, 7.0];
+pub const V5_MAP_ERR_MARGIN_DEG_QUICK: [f64; 2] = [18.0, 13.0];
 
 /// V6 (unchanged): undefined a^o fraction and read-out at floor or ceiling, at most.
 pub const V6_UNDEFINED: f64 = 0.01;

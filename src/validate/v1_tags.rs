@@ -37,6 +37,10 @@ pub struct V1Series {
     /// Tag–trace correlation per step (finite ones only), and the step's trial.
     pub corr: Vec<f64>,
     pub trial: Vec<f64>,
+    /// The correlation of the steps that follow a direct reward (a wall; the goal ends the
+    /// trial) within a trial: both traces were cleared by it, so c and p hold this step's
+    /// pairing only (tags kept across the reward would show here).
+    pub corr_after_direct_reward: Vec<f64>,
     /// Credit ratio η_s·ΣΔc / (η·ΣΔp) per step (steps with ΣΔp > 0).
     pub credit_ratio: Vec<f64>,
     /// Offsets (deg) from a^x, and the mean per-step increment summed over place cells per
@@ -57,8 +61,11 @@ struct Probe {
     credit_scale: f64,
     t_gen_ms: f64,
     trial: usize,
+    /// The last outcome was a direct reward (this step follows it).
+    after_direct_reward: bool,
     tags_before: Vec<f64>,
     corr: Vec<(f64, f64)>,
+    corr_after_direct_reward: Vec<f64>,
     ratio: Vec<f64>,
     tag_profile: BumpProfile,
     trace_profile: BumpProfile,
@@ -75,8 +82,10 @@ impl Probe {
             edit,
             t_gen_ms,
             trial: 0,
+            after_direct_reward: false,
             tags_before: Vec::new(),
             corr: Vec::new(),
+            corr_after_direct_reward: Vec::new(),
             ratio: Vec::new(),
             tag_profile: BumpProfile::new(n_ac),
             trace_profile: BumpProfile::new(n_ac),
@@ -95,6 +104,7 @@ impl Probe {
 impl Agent for Probe {
     fn begin_trial(&mut self, trial: usize, record_spikes: bool, rec: &mut dyn Recorder) {
         self.trial = trial;
+        self.after_direct_reward = false;
         self.spiking.begin_trial(trial, record_spikes, rec);
         self.rate.begin_trial(trial, false, rec);
     }
@@ -117,7 +127,11 @@ impl Agent for Probe {
         let alpha = self.rate.alpha();
         let n_ac = self.spiking.ring().len();
         let c = self.spiking.tags();
-        self.corr.push((correlation(c, &p), self.trial as f64));
+        let r = correlation(c, &p);
+        self.corr.push((r, self.trial as f64));
+        if self.after_direct_reward && r.is_finite() {
+            self.corr_after_direct_reward.push(r);
+        }
         let scale = self.credit_scale;
         let dc: Vec<f64> = c.iter().zip(&self.tags_before).map(|(a, b)| scale * (a - b)).collect();
         let dp: Vec<f64> = p.iter().zip(&p_before).map(|(a, b)| a - alpha * b).collect();
@@ -132,6 +146,7 @@ impl Agent for Probe {
     }
 
     fn learn(&mut self, outcome: &Outcome, rec: &mut dyn Recorder) -> f64 {
+        self.after_direct_reward = outcome.direct_reward;
         let delta = self.spiking.learn(&self.edit.outcome(outcome), rec);
         self.rate.learn(outcome, rec);
         delta
@@ -185,6 +200,7 @@ pub fn v1_tags_vs_traces(
         s.corr.extend(c);
         s.trial.extend(t);
         s.credit_ratio.extend(p.ratio);
+        s.corr_after_direct_reward.extend(p.corr_after_direct_reward);
         s.centre_err_deg.extend(&p.tag_profile.centre_err_deg);
         tag.merge(&p.tag_profile);
         trace.merge(&p.trace_profile);
