@@ -46,4 +46,4 @@ pub use experiment::{experiment, ExperimentOptions, ExperimentOutcome, Experimen
 pub use model::{Model, ModelError};
 pub use protocol::{protocol, ProtocolResult};
 pub use run::{read_run, run, run_to_file, Progress, RunOptions, RunResult, SpikeTrain, SpikeTrials};
-pub use validate::{validate, validate_mutations, validate_seeded, ValidationOutcome};
+pub use validate::{save_mutations, validate, validate_mutations, validate_seeded, ValidationOutcome};

@@ -118,3 +118,10 @@ pub fn validate_mutations(
     let cfg = checked_model(path, overrides, &plan, threads)?;
     mutation_table(&cfg, names, &plan, fail_fast, stage)
 }
+
+/// Write a mutation table of the model `path` (with `overrides`) to the HDF5 file `out`
+/// (layout: `analysis/VALIDATION_LAYOUT.md`).
+pub fn save_mutations(out: &Path, table: &MutationTable, path: &Path, overrides: &[String], quick: bool) -> Result<()> {
+    let cfg = ModelConfig::load(path, overrides)?;
+    output::write_mutations(out, table, &cfg, quick)
+}

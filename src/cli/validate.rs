@@ -54,8 +54,7 @@ pub fn run(a: ValidateArgs) -> Result<bool> {
         println!("mutation table ({plan}) of {} in {:.1} s", a.model.display(), t0.elapsed().as_secs_f64());
         print!("{}", table.markdown());
         if let Some(out) = &a.out {
-            let cfg = crate::config::ModelConfig::load(&a.model, &a.set)?;
-            crate::validate::output::write_mutations(out, &table, &cfg, a.quick)?;
+            api::save_mutations(out, &table, &a.model, &a.set, a.quick)?;
             println!("wrote {}", out.display());
         }
         let ok = table.tells_every_mutation();
