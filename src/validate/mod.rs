@@ -1,14 +1,16 @@
-//! Validation of the spiking model against the rate model it implements (docs/model.md §4, V1–V5).
-//! Each figure is computed from real runs, printed beside its tolerance and stored as an
+//! Validation of the spiking model against the rate model it implements (docs/model.md §5,
+//! V1–V6; every figure and tolerance in docs/validation.md). Each figure is computed from real
+//! runs, printed beside its tolerance (`tolerances`, with where each came from) and stored as an
 //! attribute of `/validation`, with the curves and per-step series as datasets (layout in
-//! `analysis/VALIDATION_LAYOUT.md`).
+//! `analysis/VALIDATION_LAYOUT.md`). `mutations` holds the broken models it must tell.
 //!
-//! It reaches the models through their public interface only: the [`crate::task::Agent`] trait, the
-//! shadow pair and the spiking agent's read-outs (tags, bump rates, frozen weights). Its
-//! sweeps (V1's shadow runs, V2's training runs, V4/V5's learning runs) are experiment plans
-//! run in memory by the experiment engine ([`crate::experiment::run_in_memory`]); agents
-//! outside a sweep (V2's frozen spiking agents, V3's) come from the same builder
-//! ([`crate::simulation`]).
+//! It reaches the models through their public interface only: the [`crate::task::Agent`]
+//! trait, the spiking agent's read-outs (tags, bump rates, frozen weights, η_s) and the rate
+//! agent's trace. V2's training runs are an experiment plan run in memory by the experiment
+//! engine ([`crate::experiment::run_in_memory`]); V1's shadow pair (`v1_tags`) and V4's
+//! learning runs (`learning`) are driven by the trial loop ([`crate::simulation::run_agent`])
+//! with the streams of (seed, r), as `spikenav run` does, so that a mutation can change the
+//! spiking side alone; every agent comes from the same builder ([`crate::simulation`]).
 
 pub mod figures;
 pub mod output;
