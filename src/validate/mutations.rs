@@ -46,7 +46,7 @@ impl<A: Agent> Agent for Edited<A> {
     fn evaluate(&mut self, position: [f64; 2], rec: &mut dyn Recorder) -> Option<f64> {
         self.agent.evaluate(position, rec)
     }
-    fn act(&mut self, a_x: f64, rec: &mut dyn Recorder) {
+    fn act(&mut self, a_x: f64, rec: &mut dyn Recorder) -> f64 {
         self.agent.act(a_x, rec)
     }
     fn learn(&mut self, outcome: &Outcome, rec: &mut dyn Recorder) -> f64 {

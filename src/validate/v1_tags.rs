@@ -115,13 +115,13 @@ impl Agent for Probe {
         a
     }
 
-    fn act(&mut self, a_x: f64, rec: &mut dyn Recorder) {
+    fn act(&mut self, a_x: f64, rec: &mut dyn Recorder) -> f64 {
         // The tags before the phase, carried (read only) to its end as the engine decays them.
         let end = self.spiking.now_ms() + self.t_gen_ms;
         self.tags_before.clear();
         self.tags_before.extend_from_slice(self.spiking.tags_at(end));
         let p_before = self.rate.trace();
-        self.spiking.act(a_x, rec);
+        let a_x = self.spiking.act(a_x, rec);
         self.rate.act(a_x, rec);
         let p = self.rate.trace();
         let alpha = self.rate.alpha();
@@ -143,6 +143,7 @@ impl Agent for Probe {
         self.tag_profile.add(self.spiking.ring(), &self.scratch, a_x);
         Self::row_sums(&dp, n_ac, &mut self.scratch);
         self.trace_profile.add(self.rate.ring(), &self.scratch, a_x);
+        a_x
     }
 
     fn learn(&mut self, outcome: &Outcome, rec: &mut dyn Recorder) -> f64 {
