@@ -4,7 +4,7 @@ use super::ConfigError;
 
 /// Set `key.path` in a parsed TOML document to `value` (parsed as a TOML value; bare words
 /// become strings). The key must already exist, so a typo is an error rather than a silent
-/// no-op (naming the nearest key, [`nearest`]); a table of [`OPTIONAL_TABLES`] absent from the
+/// no-op (naming the nearest key, `nearest`); a table of `OPTIONAL_TABLES` absent from the
 /// file is added with its defaults first.
 pub fn apply_override(doc: &mut toml::Value, assignment: &str) -> Result<(), ConfigError> {
     let (path, raw) = assignment

@@ -21,7 +21,7 @@
 //!
 //! The sum is closed form: κ is a sum over the kernel's exponential components, each ∝ e^{−d/τ_m}
 //! in the delay, so `Σ_n κ_m(d + nT) = κ_m(d)/(1 − e^{−T/τ_m})` — the existing per-instant κ with
-//! a weight per component ([`StdpParams::per_unit`]).
+//! a weight per component (`StdpParams::per_unit`).
 //!
 //! The rate twin (shadow mode) gets the same profile: its trace weights h_n = k_n/η are the
 //! kernel sampled at the pulse times of an ordinary move (d = T_eval, the evaluation at s' runs

@@ -16,14 +16,14 @@
 //!
 //! Two ways to drive the bump phase (`[spiking] generalisation`):
 //!
-//! - **ring** (default, [`Ring::cue_drive`]): every cell gets the same subthreshold bias plus a
+//! - **ring** (default, [`LateralRing::cue_drive`]): every cell gets the same subthreshold bias plus a
 //!   weak Gaussian cue centred on a^x, broader than σ_AC. Alone (ring weights 0) the cue gives
 //!   a low, wide profile; the ring's local excitation recruits the cells near the cue's peak,
 //!   its broad inhibition silences the rest, and the bump that results has the width the
 //!   connectivity sets (tuned to σ_AC by measurement) and outlives the cue (an attractor: the
 //!   bias is subthreshold, so the uniform silent state is stable too and only a cue starts a
 //!   bump).
-//! - **imposed** ([`Ring::bump_drive`]): the bump is asked to have the rates
+//! - **imposed** ([`LateralRing::bump_drive`]): the bump is asked to have the rates
 //!   `f_i = f_bump · ²r_i`; each cell gets the inverse f–I drive μ_i = F⁻¹(f_i) minus the
 //!   ring's mean supply `Σ_k W_ik f_k τ_syn`. The profile is then imposed cell by cell and the
 //!   ring does no work (ring weights 0 give the same bump); kept as a reference.
