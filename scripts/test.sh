@@ -11,6 +11,6 @@ scripts/ensure-system.sh
 py=$(scripts/ensure-venv.sh)
 cargo fmt --check
 cargo clippy --release --all-targets -- -D warnings
-RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --quiet  # no broken link in the API docs
+RUSTDOCFLAGS="-D warnings" cargo doc --release --no-deps --quiet  # no broken link in the API docs
 cargo test --release -- --include-ignored
 "$py" -m pytest -q
