@@ -103,3 +103,56 @@ fn shards_and_resume_give_the_same_summaries() {
     ]));
     assert!(out.contains("fixed in every cell"), "{out}");
 }
+
+#[test]
+fn a_diverging_candidate_counts_as_not_reached_instead_of_stopping_the_experiment() {
+    let dir = scratch("tune_diverge");
+    // η × 1e300 makes δ NaN within a few steps: that candidate diverges on every selection seed.
+    let text = format!(
+        r#"name = "tuned_diverging"
+models = ["{}"]
+seed = 7
+seeds = 2
+trials = 4
+
+[set]
+task.max_steps = 300
+
+[tune]
+key = "learning.eta"
+factors = [1.0, 1e300]
+selection_seeds = 2
+"#,
+        rate_model()
+    );
+    let exp = dir.join("diverging.toml");
+    std::fs::write(&exp, text).unwrap();
+    let out = dir.join("out");
+    let printed = common::stdout(&run_ok(&["experiment", s(&exp), "--out", s(&out), "--jobs", "1"]));
+    assert!(printed.contains("(0/2 2d)") && printed.contains("(2 in all)"), "{printed}");
+    let runs: Vec<String> = std::fs::read_dir(out.join("selection/runs"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    for r in ["rate_p000_t1_s000", "rate_p000_t1_s001"] {
+        assert!(runs.contains(&format!("{r}.diverged.toml")), "{r}: {runs:?}");
+        assert!(!runs.contains(&format!("{r}.h5")), "{r}: a diverged run has no finished run file");
+    }
+    let f = hdf5::File::open(out.join("report/summary.h5")).unwrap();
+    let diverged: Vec<u32> = f.dataset("tune/selection_diverged").unwrap().read_raw().unwrap();
+    assert_eq!(diverged, vec![0, 2]);
+    let reached: Vec<u32> = f.dataset("tune/selection_reached").unwrap().read_raw().unwrap();
+    assert_eq!(reached[1], 0, "a diverged run never reaches the criterion");
+    let chosen: Vec<f64> = f.dataset("tune/chosen_factor").unwrap().read_raw().unwrap();
+    assert_eq!(chosen, vec![1.0]);
+    let sel = hdf5::File::open(out.join("selection/summary.h5")).unwrap();
+    let div_trial: Vec<u32> = sel.dataset("runs/diverged_in_trial").unwrap().read_raw().unwrap();
+    assert_eq!(&div_trial[..2], &[0, 0]);
+    assert!(div_trial[2..].iter().all(|&k| k == 1), "{div_trial:?}");
+    // --resume takes the markers for finished runs: nothing is redone, the summaries are the same.
+    let kept = dir.join("selection_before.h5");
+    std::fs::copy(out.join("selection/summary.h5"), &kept).unwrap();
+    let printed = common::stdout(&run_ok(&["experiment", s(&exp), "--out", s(&out), "--jobs", "1", "--resume"]));
+    assert!(printed.contains("4 runs in the slice, 4 already finished, 0 run"), "{printed}");
+    assert_same_summary(&kept, &out.join("selection/summary.h5"));
+}

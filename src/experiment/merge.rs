@@ -2,6 +2,7 @@
 //! as `spikenav merge DIR` after the shards of a cluster job. The plan comes from the stored
 //! `DIR/experiment.toml`, so merge needs neither the experiment file nor the model files.
 
+use super::diverged;
 use super::plan::{Plan, PlannedRun};
 use super::runner::{stored_experiment, EXPERIMENT_FILE};
 use super::summary::{read_run, RunResult, Summary, TuneTable};
@@ -28,14 +29,7 @@ pub fn collect(plan: &Plan, dir: &Path) -> (Vec<Option<RunResult>>, Vec<MissingR
     let mut results = Vec::with_capacity(plan.runs.len());
     let mut missing = Vec::new();
     for run in &plan.runs {
-        let path = run.path(dir);
-        let r = if path.exists() {
-            plan.config(run)
-                .map_err(anyhow::Error::from)
-                .and_then(|cfg| read_run(&path, &cfg, run, plan.experiment.file.trials))
-        } else {
-            Err(anyhow!("no file {}", path.display()))
-        };
+        let r = read_result(plan, run, dir);
         match r {
             Ok(x) => results.push(Some(x)),
             Err(e) => {
@@ -45,6 +39,21 @@ pub fn collect(plan: &Plan, dir: &Path) -> (Vec<Option<RunResult>>, Vec<MissingR
         }
     }
     (results, missing)
+}
+
+/// The summary's row of one planned run: its finished run file or, in a tuned stage, its
+/// divergence marker ([`super::diverged`]); an error naming what is missing or wrong.
+pub fn read_result(plan: &Plan, run: &PlannedRun, dir: &Path) -> Result<RunResult> {
+    let (path, marker) = (run.path(dir), diverged::marker_path(run, dir));
+    let cfg = plan.config(run)?;
+    let trials = plan.experiment.file.trials;
+    if path.exists() {
+        read_run(&path, &cfg, run, trials)
+    } else if plan.experiment.file.tune.is_some() && marker.exists() {
+        diverged::read(&marker, &cfg, run, trials)
+    } else {
+        Err(anyhow!("no file {}", path.display()))
+    }
 }
 
 /// Write `dir/summary.h5` from all run files; an error listing the missing runs if any is

@@ -2,10 +2,12 @@
 //! trials; [`plan`] turns it into an ordered list of runs, [`runner`] runs (a shard of) them in
 //! parallel into one run file each, [`summary`] reduces the run files in plan order, and
 //! [`merge`] does that for the shards of a cluster job. [`compare`] checks two summaries
-//! dataset by dataset. [`tune`] chooses a model value (η) per cell on selection seeds.
+//! dataset by dataset. [`tune`] chooses a model value (η) per cell on selection seeds, where a candidate that
+//! diverges counts as not reached ([`diverged`]).
 
 pub mod compare;
 pub mod config;
+pub mod diverged;
 pub mod merge;
 pub mod plan;
 pub mod runner;

@@ -30,11 +30,10 @@
 
 use super::config::Experiment;
 use super::plan::{Plan, PlannedRun, Shard, RUNS_DIR};
-use super::summary::read_run;
 use crate::record::RunFile;
-use crate::simulation::{build_agent, run_agent, run_agent_until};
+use crate::simulation::{build_agent, run_agent};
+use crate::task::{run_trials_until, Control, TrialSummary};
 use crate::task::{Agent, MemoryRecorder, Recorder};
-use crate::task::{Control, TrialSummary};
 use anyhow::{anyhow, bail, Context, Result};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -263,10 +262,10 @@ fn sibling_temp(dir: &Path) -> PathBuf {
     dir.with_file_name(name)
 }
 
-/// Whether `run` has a finished, matching run file in `dir`.
+/// Whether `run` has a finished, matching run file in `dir`
+/// (or, in a tuned stage, a matching divergence marker: [`super::diverged`]).
 pub fn is_finished(plan: &Plan, run: &PlannedRun, dir: &Path) -> bool {
-    let path = run.path(dir);
-    path.exists() && plan.config(run).is_ok_and(|cfg| read_run(&path, &cfg, run, plan.experiment.file.trials).is_ok())
+    super::merge::read_result(plan, run, dir).is_ok()
 }
 
 /// Simulate one run of the plan into `rec`: its model at its point, built by
@@ -328,11 +327,28 @@ fn run_one(
 ) -> Result<()> {
     let cfg = plan.config(run)?;
     let path = run.path(dir);
+    // In a tuned stage a divergence is a result ([`super::diverged`]); a marker left from an
+    // earlier, different attempt must not outlive this one.
+    let tuned = plan.experiment.file.tune.is_some();
+    let marker = super::diverged::marker_path(run, dir);
+    if tuned && marker.exists() {
+        std::fs::remove_file(&marker).with_context(|| format!("removing {}", marker.display()))?;
+    }
     let mut file = RunFile::create(&path, &cfg, run.run_id.seed, run.run_id.run_index)?;
-    let simulated = build_agent(&cfg, run.run_id, plan.shadow(run)).and_then(|mut agent| {
-        run_agent_until(agent.as_mut(), &cfg, run.run_id, plan.experiment.file.trials, &mut file, trial_done, stop)
-    });
-    if let Err(e) = simulated {
+    let trials = plan.experiment.file.trials;
+    let simulated = build_agent(&cfg, run.run_id, plan.shadow(run))
+        .map(|mut agent| run_trials_until(&cfg, run.run_id, trials, agent.as_mut(), &mut file, trial_done, stop));
+    let summary = match simulated {
+        Ok(summary) if tuned && summary.stopped_in_trial.is_none() && summary.diverged.is_some() => {
+            let d = summary.diverged.as_ref().expect("diverged");
+            super::diverged::write(run, dir, &cfg, &summary, d)?;
+            file.abandon();
+            return Ok(());
+        }
+        Ok(summary) => summary.into_result(),
+        Err(e) => Err(e),
+    };
+    if let Err(e) = summary {
         let tmp = file.abandon();
         return Err(e.context(format!("run {} ({} left unfinished)", run.name, tmp.display())));
     }

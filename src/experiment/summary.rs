@@ -22,8 +22,10 @@
 //!   `/groups/tune_factor` and `/groups/tuned_value`; in the report stage `/groups/tuned_value`
 //!   (the chosen value per cell) and `/tune/{key, factors, selection_seeds,
 //!   selection_first_run_index, chosen_index, chosen_factor, chosen_value (groups),
-//!   selection_value, selection_criterion_mean, selection_criterion_ci95, selection_reached
-//!   (groups × candidates)}`: the whole selection table.
+//!   selection_value, selection_criterion_mean, selection_criterion_ci95, selection_reached,
+//!   selection_diverged (groups × candidates)}`: the whole selection table; in both stages
+//!   `/groups/diverged` and `/runs/diverged_in_trial` (0: did not diverge) for the runs that
+//!   diverged, which count as not reached ([`super::diverged`]).
 
 use super::config::tuned_value;
 use super::plan::{Plan, PlannedRun};
@@ -49,6 +51,9 @@ pub struct RunResult {
     /// (trial, error in deg) of the maps recorded after trials.
     pub map_errors_deg: Vec<(usize, f64)>,
     pub final_map_error_deg: f64,
+    /// Tuned stages only: the trial the run diverged in ([`super::diverged`]); it never reaches
+    /// the criterion and has no map error.
+    pub diverged_in_trial: Option<usize>,
 }
 
 /// Read a finished run file and check that it is the run the plan expects: same resolved
@@ -79,6 +84,7 @@ pub fn read_run(path: &Path, cfg: &ModelConfig, run: &PlannedRun, trials: usize)
         optimal_latency: table.iter().map(|t| t.optimal_latency).collect(),
         map_errors_deg,
         final_map_error_deg,
+        diverged_in_trial: None,
     })
 }
 
@@ -135,6 +141,8 @@ pub struct GroupStats {
     pub criterion_mean: f64,
     pub criterion_ci: f64,
     pub criterion_reached: usize,
+    /// Runs that diverged (tuned stages only; counted as not reached).
+    pub diverged: usize,
     pub map_error_mean: f64,
     pub map_error_ci: f64,
 }
@@ -165,6 +173,8 @@ pub struct TuneTable {
     pub mean: Vec<Vec<f64>>,
     pub ci: Vec<Vec<f64>>,
     pub reached: Vec<Vec<usize>>,
+    /// Per cell, per candidate: selection runs that diverged (counted as not reached).
+    pub diverged: Vec<Vec<usize>>,
     /// Per cell: the chosen candidate.
     pub chosen: Vec<usize>,
 }
@@ -187,6 +197,7 @@ impl TuneTable {
             value: per(&|g| sel.tuned_value(g).unwrap_or(f64::NAN)),
             ci: per(&|g| g.criterion_ci),
             reached: cells.iter().map(|c| c.iter().map(|g| g.criterion_reached).collect()).collect(),
+            diverged: cells.iter().map(|c| c.iter().map(|g| g.diverged).collect()).collect(),
             chosen: mean.iter().map(|m| t.choose(m)).collect(),
             mean,
         }
@@ -201,8 +212,12 @@ impl TuneTable {
     /// candidate, the chosen one marked `*`.
     pub fn text(&self, labels: &[String]) -> String {
         let mut s = format!(
-            "selection of {} ({} seeds per candidate, run indices from {}; mean trials to criterion (reached), * = chosen):\n",
-            self.key, self.selection_seeds, self.selection_first_run_index
+            "selection of {} ({} seeds per candidate, run indices from {}; mean trials to criterion (reached), * = chosen, \
+             d = runs that diverged ({} in all), counted as not reached):\n",
+            self.key,
+            self.selection_seeds,
+            self.selection_first_run_index,
+            self.diverged.iter().flatten().sum::<usize>()
         );
         s.push_str(&format!("{:<44}", "cell"));
         for f in &self.factors {
@@ -213,7 +228,12 @@ impl TuneTable {
             s.push_str(&format!("{label:<44}"));
             for k in 0..self.factors.len() {
                 let mark = if self.chosen[c] == k { "*" } else { " " };
-                let cell = format!("{:.1} ({}/{}){mark}", self.mean[c][k], self.reached[c][k], self.selection_seeds);
+                let div = match self.diverged[c][k] {
+                    0 => String::new(),
+                    d => format!(" {d}d"),
+                };
+                let cell =
+                    format!("{:.1} ({}/{}{div}){mark}", self.mean[c][k], self.reached[c][k], self.selection_seeds);
                 s.push_str(&format!(" {cell:>16}"));
             }
             s.push('\n');
@@ -233,6 +253,7 @@ impl<'a> Summary<'a> {
                 let lat: Vec<f64> = r.latency.iter().map(|&x| x as f64).collect();
                 let opt: Vec<f64> = r.optimal_latency.iter().map(|&x| x as f64).collect();
                 trials_to_criterion(&lat, &opt, rep.criterion_window, rep.criterion_factor)
+                    .filter(|_| r.diverged_in_trial.is_none())
             })
             .collect();
         let blocks = blocks(plan);
@@ -262,6 +283,7 @@ impl<'a> Summary<'a> {
                     criterion_mean: f64::NAN,
                     criterion_ci: f64::NAN,
                     criterion_reached: 0,
+                    diverged: 0,
                     map_error_mean: f64::NAN,
                     map_error_ci: f64::NAN,
                 }),
@@ -288,7 +310,9 @@ impl<'a> Summary<'a> {
             let crit: Vec<f64> = g.runs.iter().map(|&i| criterion_value(criterion[i], n_trials)).collect();
             (g.criterion_mean, g.criterion_ci) = mean_ci(&crit);
             g.criterion_reached = g.runs.iter().filter(|&&i| criterion[i].is_some()).count();
-            let maps: Vec<f64> = rs.iter().map(|r| r.final_map_error_deg).collect();
+            g.diverged = rs.iter().filter(|r| r.diverged_in_trial.is_some()).count();
+            let maps: Vec<f64> =
+                rs.iter().filter(|r| r.diverged_in_trial.is_none()).map(|r| r.final_map_error_deg).collect();
             (g.map_error_mean, g.map_error_ci) = mean_ci(&maps);
         }
         Summary { plan, results, criterion, groups, blocks, map_trials, tune: None }
@@ -365,8 +389,14 @@ impl<'a> Summary<'a> {
             for (m, ci) in g.mean_latency.iter().zip(&g.ci_latency) {
                 line.push_str(&format!(" {:>17}", format!("{m:.1} ± {ci:.1}")));
             }
-            let crit =
-                format!("{:.1} ± {:.1} ({}/{})", g.criterion_mean, g.criterion_ci, g.criterion_reached, g.runs.len());
+            let div = if g.diverged > 0 { format!(", {} div", g.diverged) } else { String::new() };
+            let crit = format!(
+                "{:.1} ± {:.1} ({}/{}{div})",
+                g.criterion_mean,
+                g.criterion_ci,
+                g.criterion_reached,
+                g.runs.len()
+            );
             line.push_str(&format!(" {crit:>20} {:>8.2}", g.censored_fraction * 100.0));
             for &k in &self.map_trials {
                 line.push_str(&format!(" {:>8.1}", self.group_map_error(g, k)));
@@ -480,6 +510,9 @@ impl<'a> Summary<'a> {
         write_vec(&groups, "final_map_error_mean", &scalar(&|g| g.map_error_mean))?;
         write_vec(&groups, "final_map_error_ci95", &scalar(&|g| g.map_error_ci))?;
         if let Some(t) = &file.tune {
+            write_vec(&groups, "diverged", &gs.iter().map(|g| g.diverged as u32).collect::<Vec<_>>())?;
+            let div_trial = |r: &RunResult| r.diverged_in_trial.map_or(0, |k| k as u32);
+            write_vec(&runs, "diverged_in_trial", &self.results.iter().map(div_trial).collect::<Vec<_>>())?;
             write_vec(&groups, "tuned_value", &scalar(&|g| self.tuned_value(g).unwrap_or(f64::NAN)))?;
             if t.stage == Some(super::tune::Stage::Selection) {
                 let factor = |g: &GroupStats| g.candidate.map_or(f64::NAN, |k| t.factors[k]);
@@ -503,6 +536,8 @@ impl<'a> Summary<'a> {
             write_matrix(&g, "selection_criterion_ci95", n, k, &flat(&t.ci))?;
             let reached: Vec<u32> = t.reached.iter().flatten().map(|&r| r as u32).collect();
             write_matrix(&g, "selection_reached", n, k, &reached)?;
+            let diverged: Vec<u32> = t.diverged.iter().flatten().map(|&d| d as u32).collect();
+            write_matrix(&g, "selection_diverged", n, k, &diverged)?;
         }
         Ok(())
     }
