@@ -24,7 +24,10 @@ Draws, per model kind and τ_c, the mean over runs with a 95 % t confidence band
 (a) trials to criterion (a run that never meets it counts as trials + 1, so the mean is a lower
 bound there), (b) mean escape latency over all trials, and (c) the percentage of runs that meet
 the criterion at all (95 % Wilson interval). The τ_c axis is logarithmic; τ_c = 0 (no trace) is drawn at a separate
-position left of the axis break.
+position left of the axis break. Another swept key (`--param learning.gamma`) is drawn on the
+scale that suits its values (`--scale auto`): logarithmic only when its positive values span
+at least a factor 10, otherwise linear with a tick at every value (γ ∈ {0.8, 0.9, 0.95} is not
+a log axis whose only tick is "1").
 """
 
 from __future__ import annotations
@@ -90,6 +93,9 @@ def main(argv=None) -> int:
     ap.add_argument("summary", type=Path, help="DIR/summary.h5 (or DIR)")
     ap.add_argument("-o", "--out", required=True)
     ap.add_argument("--param", default="learning.tau_c_ms", help="swept key under /runs/param")
+    ap.add_argument("--scale", choices=["auto", "log", "linear"], default="auto",
+                    help="x axis: log (τ_c, 0 drawn left of a break), linear, or auto (log when the positive "
+                         "values span ≥ 10×, else linear)")
     ap.add_argument("--latency-trials", type=int, default=20,
                     help="panel b: mean latency over trials 1..N (default 20, as the paper's learning-speed measure)")
     a = ap.parse_args(argv)
@@ -105,9 +111,12 @@ def main(argv=None) -> int:
     values = np.unique(d["param"][np.isfinite(d["param"])])
     pos = values[values > 0]
     has_zero = bool(np.any(values == 0))
-    if pos.size == 0:
-        sio.die(f"{path}: /runs/param/{a.param} has no positive values to put on a log axis")
-    x_zero = pos.min() / 10 ** 0.8
+    log_x = a.scale == "log" or (
+        a.scale == "auto" and pos.size >= 2 and bool(np.all(values >= 0)) and pos.max() >= 10 * pos.min())
+    if log_x and pos.size == 0:
+        sio.die(f"{path}: /runs/param/{a.param} has no positive values to put on a log axis (try --scale linear)")
+    x_zero = pos.min() / 10 ** 0.8 if log_x else 0.0
+    span = float(values.max() - values.min()) if values.size > 1 else 1.0
     n_trials = d["latency"].shape[1]
     k = min(a.latency_trials, n_trials)
     mean_lat = np.nanmean(d["latency"][:, :k], axis=1)
@@ -124,7 +133,9 @@ def main(argv=None) -> int:
                           (axs[2], 100.0 * (~never), "runs reaching the criterion (%)")):
         for i, k in enumerate(kinds):
             c = sio.kind_colour(k, i)
-            shift = 1.0 + 0.05 * (i - (len(kinds) - 1) / 2)
+            # Side by side at each value: a factor on the log axis, a fraction of the range on the linear.
+            offset = i - (len(kinds) - 1) / 2
+            shift = 1.0 + 0.05 * offset
             stats = []
             for v in values:
                 sel = (d["kind"] == k) & (d["param"] == v)
@@ -140,15 +151,24 @@ def main(argv=None) -> int:
             if not stats:
                 continue
             s = np.array(stats)
-            p = s[s[:, 0] > 0]
-            xs = p[:, 0] * shift
+            p = s[s[:, 0] > 0] if log_x else s
+            xs = p[:, 0] * shift if log_x else p[:, 0] + 0.012 * span * offset
             label = f"{sio.kind_label(k)} (n = {int(np.median(p[:, 4])) if len(p) else int(s[0, 4])} per point)"
             ax.plot(xs, p[:, 1], "o-", color=c, ms=3.5, lw=1.3, label=label)
             ax.fill_between(xs, p[:, 2], p[:, 3], color=c, alpha=0.2, lw=0)
-            z = s[s[:, 0] == 0]
+            z = s[s[:, 0] == 0] if log_x else s[:0]
             if len(z):
                 ax.errorbar([x_zero * shift], z[:, 1], yerr=[z[:, 1] - z[:, 2], z[:, 3] - z[:, 1]],
                             fmt="s", color=c, ms=4, capsize=2.5, lw=1.0)
+        if not log_x:
+            if values.size <= 12:
+                ax.set_xticks(values, [f"{v:g}" for v in values])
+            pad = 0.06 * span if span > 0 else 0.5
+            ax.set_xlim(values.min() - pad, values.max() + pad)
+            ax.set_xlabel(xlabel)
+            ax.set_ylabel(ylabel)
+            ax.set_ylim(bottom=0)
+            continue
         ax.set_xscale("log")
         lo_dec = math.floor(math.log10(pos.min()))
         hi_dec = math.ceil(math.log10(pos.max()))
