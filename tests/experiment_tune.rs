@@ -102,6 +102,11 @@ fn shards_and_resume_give_the_same_summaries() {
         s(&dir.join("plain")),
     ]));
     assert!(out.contains("fixed in every cell"), "{out}");
+    // --fixed-eta drops [tune]: one stage at the model's η, no selection.
+    let fixed = dir.join("fixed");
+    let out = common::stdout(&run_ok(&["experiment", s(&exp), "--out", s(&fixed), "--fixed-eta"]));
+    assert!(out.contains("fixed in every cell") && !fixed.join("selection").exists(), "{out}");
+    assert!(fixed.join("summary.h5").exists());
 }
 
 #[test]

@@ -34,7 +34,8 @@ def test_experiment_summary_equals_the_cli(root, cli, tmp_path, monkeypatch):
     s = spikenav.experiment("experiments/tau_sweep.toml", out=tmp_path / "py", jobs=2, progress=False, **args)
     subprocess.run([str(cli), "experiment", "experiments/tau_sweep.toml", "--out", str(tmp_path / "cli"),
                     "--jobs", "1", "--seeds", "2", "--trials", "3", "--model", "rate"], check=True, capture_output=True)
-    assert not _same(_datasets(tmp_path / "py/summary.h5"), _datasets(tmp_path / "cli/summary.h5"))
+    # tau_sweep.toml is tuned ([tune]): its summary is that of the report stage.
+    assert not _same(_datasets(tmp_path / "py/report/summary.h5"), _datasets(tmp_path / "cli/report/summary.h5"))
     assert s.runs["latency"].shape == (8 * 2, 3)
     assert list(s.groups["n_runs"]) == [2] * 8
     frame = s.groups_frame()

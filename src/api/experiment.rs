@@ -29,12 +29,23 @@ pub struct ExperimentOptions {
     pub trials: Option<usize>,
     /// Run only these models of the experiment (by name); empty = all.
     pub models: Vec<String>,
+    /// Ignore the experiment's `[tune]`: the model's η in every cell, one stage into `out`.
+    pub fixed_eta: bool,
 }
 
 impl ExperimentOptions {
     /// The whole plan into `out` with `jobs` runs in parallel.
     pub fn new(out: impl Into<PathBuf>, jobs: usize) -> Self {
-        Self { out: out.into(), jobs, shard: Shard::ALL, resume: false, seeds: None, trials: None, models: Vec::new() }
+        Self {
+            out: out.into(),
+            jobs,
+            shard: Shard::ALL,
+            resume: false,
+            seeds: None,
+            trials: None,
+            models: Vec::new(),
+            fixed_eta: false,
+        }
     }
 }
 
@@ -90,7 +101,8 @@ pub fn experiment(
     opts: &ExperimentOptions,
     progress: impl Fn(ExperimentProgress) -> Control + Sync,
 ) -> Result<ExperimentOutcome> {
-    let cli = CliOverrides { seeds: opts.seeds, trials: opts.trials, models: opts.models.clone() };
+    let cli =
+        CliOverrides { seeds: opts.seeds, trials: opts.trials, models: opts.models.clone(), fixed_eta: opts.fixed_eta };
     let exp = Experiment::load(path, &cli)?;
     ensure!(opts.jobs >= 1, "--jobs {} is out of range: allowed ≥ 1", opts.jobs);
     let run_opts = RunOptions { dir: opts.out.clone(), jobs: opts.jobs, shard: opts.shard, resume: opts.resume };

@@ -40,6 +40,10 @@ pub struct ExperimentArgs {
     /// Run only this model of the experiment (by name, e.g. `rate`; repeatable).
     #[arg(long = "model", value_name = "NAME")]
     pub models: Vec<String>,
+    /// Ignore the experiment's [tune] section: the model's learning rate in every cell, one
+    /// stage into DIR (the comparison at a fixed η).
+    #[arg(long)]
+    pub fixed_eta: bool,
 }
 
 /// `$SLURM_CPUS_PER_TASK` when set (an error naming the variable when it is not a count ≥ 1),
@@ -70,6 +74,7 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
         seeds: a.seeds,
         trials: a.trials,
         models: a.models.clone(),
+        fixed_eta: a.fixed_eta,
     };
     let bar = progress_bar();
     let progress = |p: ExperimentProgress| {

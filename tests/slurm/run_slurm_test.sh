@@ -8,14 +8,15 @@
 # folder (docs/model.md §5 notes), and shuts everything down from an EXIT trap.
 #
 # Environment: SPIKENAV (binary; default target/release/spikenav of this repo),
-# SHARDS (array size, default 3), SPIKENAV_ARGS (default "--seeds 2 --trials 5 --model rate"),
+# SHARDS (array size, default 3), SPIKENAV_ARGS (default "--seeds 2 --trials 5 --model rate --fixed-eta": tau_sweep.toml
+# is tuned, and a tuned sweep needs two submissions, README "Learning rate as a tuned quantity"),
 # SCRATCH (default a fresh folder under /tmp; removed at exit unless KEEP_SCRATCH=1).
 set -euo pipefail
 
 REPO=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 SPIKENAV=${SPIKENAV:-$REPO/target/release/spikenav}
 SHARDS=${SHARDS:-3}
-SPIKENAV_ARGS=${SPIKENAV_ARGS:---seeds 2 --trials 5 --model rate}
+SPIKENAV_ARGS=${SPIKENAV_ARGS:---seeds 2 --trials 5 --model rate --fixed-eta}
 EXPERIMENT=$REPO/experiments/tau_sweep.toml
 SCRATCH=${SCRATCH:-$(mktemp -d /tmp/spikenav-slurm.XXXXXX)}
 mkdir -p "$SCRATCH"

@@ -189,6 +189,9 @@ pub struct CliOverrides {
     pub trials: Option<usize>,
     /// Keep only these models (by name); all when empty.
     pub models: Vec<String>,
+    /// Drop the file's `[tune]` section: the model's η in every cell, one stage (`--fixed-eta`,
+    /// the comparison at a fixed learning rate).
+    pub fixed_eta: bool,
 }
 
 /// The name of a hand-written model entry: its `name`, else its file stem.

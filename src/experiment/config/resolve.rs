@@ -27,6 +27,9 @@ impl Experiment {
         }
         file.seeds = cli.seeds.unwrap_or(file.seeds);
         file.trials = cli.trials.unwrap_or(file.trials);
+        if cli.fixed_eta {
+            file.tune = None;
+        }
         if !cli.models.is_empty() {
             let names: Vec<String> = file.models.iter().map(entry_name).collect();
             for want in &cli.models {
