@@ -15,6 +15,8 @@ Expected summary layout (the report stage's summary; `cells` = models × grid po
                                                  seeds (not reached counted as trials + 1)
 /tune/selection_criterion_ci95      (cells, k)   float, its 95 % t interval half-width
 /tune/selection_reached             (cells, k)   integer, selection runs that reached the criterion
+/tune/selection_diverged            (cells, k)   integer, selection runs that diverged (counted as
+                                                 not reached; optional, absent in older summaries)
 /tune/chosen_index                  (cells,)     integer, the candidate chosen per cell
 /tune@selection_seeds                            integer attribute
 
@@ -55,6 +57,7 @@ def load(path: Path) -> dict:
         if missing:
             raise sio.LayoutError(f"{path}: missing " + "; ".join(missing))
         d = {n: t[n][()] for n in NEEDED}
+        d["diverged"] = t["selection_diverged"][()] if "selection_diverged" in t else None
         d["key"] = sio.attr_str(sio.require_attr(t, "key"))
         d["seeds"] = int(sio.require_attr(t, "selection_seeds"))
         g = sio.require(f, "groups", "group")
@@ -69,7 +72,9 @@ def table(d: dict) -> str:
     for c, (m, p) in enumerate(zip(d["model"], d["point"])):
         cells = []
         for k in range(len(d["factors"])):
-            s = f"{d['selection_criterion_mean'][c, k]:.1f} ({d['selection_reached'][c, k]}/{d['seeds']})"
+            div = d["diverged"][c, k] if d["diverged"] is not None else 0
+            div = f", {div} diverged" if div else ""
+            s = f"{d['selection_criterion_mean'][c, k]:.1f} ({d['selection_reached'][c, k]}/{d['seeds']}{div})"
             cells.append(f"**{s}**" if k == d["chosen_index"][c] else s)
         chosen = d["selection_value"][c, d["chosen_index"][c]]
         lines.append(f"| {m} | {p} | " + " | ".join(cells) + f" | {chosen:.4g} |")

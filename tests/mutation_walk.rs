@@ -3,7 +3,8 @@
 //! tomorrow is covered the day it lands) is mutated in turn — NaN, +inf, −inf, negated, zero, a
 //! string, a huge value, an empty list, an unknown key beside it — and the binary is run on the
 //! mutated file with a small workload appended (few trials, a low step limit, unless the
-//! mutated key is that one). Each case must end in one of three ways:
+//! mutated key is that one; a tuned experiment's selection reduced to one candidate and one
+//! seed, see [`small_tuning`]). Each case must end in one of three ways:
 //!
 //! - **refused**: non-zero exit, the message names the mutated key, nothing written;
 //! - **diverged**: the run stopped with the divergence error, no finished file written;
@@ -306,6 +307,23 @@ fn check_readable(path: &Path) -> Result<(), String> {
     walk(&f).map_err(|e| format!("{}: {e}", path.display()))
 }
 
+/// A tuned experiment (`[tune]`) runs a selection stage first, candidates × selection seeds runs
+/// per cell (× 30 for the shipped files): the walk keeps both stages, so every case still goes
+/// through the selection, the choice and the report, but with one candidate (factor 1) and one
+/// selection seed, unless the mutated key is that one (then the mutated list or count is kept,
+/// with the other reduced).
+fn small_tuning(text: &str, own: &dyn Fn(&str) -> bool) -> String {
+    let mut doc: toml::Table = toml::from_str(text).unwrap();
+    let Some(tune) = doc.get_mut("tune").and_then(|t| t.as_table_mut()) else { return text.to_string() };
+    if !own("tune.factors") && tune.contains_key("factors") {
+        tune.insert("factors".into(), toml::Value::Array(vec![toml::Value::Float(1.0)]));
+    }
+    if !own("tune.selection_seeds") && tune.contains_key("selection_seeds") {
+        tune.insert("selection_seeds".into(), toml::Value::Integer(1));
+    }
+    toml::to_string(&doc).unwrap()
+}
+
 fn run_case(case: &Case, n: usize, root: &Path) -> Result<Class, String> {
     let dir = root.join(format!("case{n:05}"));
     let mutated = key_string(&case.path);
@@ -354,6 +372,9 @@ fn run_case(case: &Case, n: usize, root: &Path) -> Result<Class, String> {
             t.insert("task.max_steps".into(), toml::Value::Integer(MAX_STEPS));
         }
         text = toml::to_string(&doc).unwrap();
+    }
+    if case.kind == Kind::Experiment {
+        text = small_tuning(&text, &own);
     }
     std::fs::write(&input, &text).unwrap();
     let (code, err) = run_limited(&args)?;
