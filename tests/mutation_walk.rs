@@ -3,8 +3,8 @@
 //! tomorrow is covered the day it lands) is mutated in turn — NaN, +inf, −inf, negated, zero, a
 //! string, a huge value, an empty list, an unknown key beside it — and the binary is run on the
 //! mutated file with a small workload appended (few trials, a low step limit, unless the
-//! mutated key is that one; a tuned experiment's selection reduced to one candidate and one
-//! seed, see [`small_tuning`]). Each case must end in one of three ways:
+//! mutated key is that one; a tuned experiment's `[tune]` dropped unless the leaf is in it, and
+//! then reduced to one candidate and one selection seed, see [`small_tuning`]). Each case must end in one of three ways:
 //!
 //! - **refused**: non-zero exit, the message names the mutated key, nothing written;
 //! - **diverged**: the run stopped with the divergence error, no finished file written;
@@ -308,12 +308,20 @@ fn check_readable(path: &Path) -> Result<(), String> {
 }
 
 /// A tuned experiment (`[tune]`) runs a selection stage first, candidates × selection seeds runs
-/// per cell (× 30 for the shipped files): the walk keeps both stages, so every case still goes
-/// through the selection, the choice and the report, but with one candidate (factor 1) and one
-/// selection seed, unless the mutated key is that one (then the mutated list or count is kept,
-/// with the other reduced).
+/// per cell (× 8 for the shipped files). A mutated leaf outside `[tune]` is checked as today, on
+/// the experiment without it (the fixed-η experiment, `--fixed-eta`): the selection adds nothing
+/// to how that leaf is read or refused, and would double the walk's time. A mutated `[tune]` leaf
+/// runs the whole tuned experiment, selection, choice and report, with one candidate (factor 1)
+/// and one selection seed, unless the mutated key is that one (then the mutated list or count is
+/// kept, with the other reduced).
 fn small_tuning(text: &str, own: &dyn Fn(&str) -> bool) -> String {
     let mut doc: toml::Table = toml::from_str(text).unwrap();
+    if !own("tune") {
+        return match doc.remove("tune") {
+            Some(_) => toml::to_string(&doc).unwrap(),
+            None => text.to_string(),
+        };
+    }
     let Some(tune) = doc.get_mut("tune").and_then(|t| t.as_table_mut()) else { return text.to_string() };
     if !own("tune.factors") && tune.contains_key("factors") {
         tune.insert("factors".into(), toml::Value::Array(vec![toml::Value::Float(1.0)]));
