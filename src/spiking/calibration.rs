@@ -34,6 +34,27 @@ use super::plasticity::{Component, Pairing, StdpParams, TagKernel};
 use super::theta::PlaceCellGating;
 use crate::config::spiking::DopamineMode;
 use crate::config::ModelConfig;
+use crate::rate::RateTrace;
+
+/// The bump rate F that κ takes the bump phase's post spikes at (F·²r_i), for `pairing`.
+///
+/// - Independent trains: the pre trace is stationary through the phase, so only the number of
+///   post spikes counts: the bump's mass-equivalent rate averaged over the phase, `bump_rate_hz`.
+/// - Silent place cells: the pre trace decays from the phase start, `x(s) = X_0 e^{−s/τ_+}`, so a
+///   post spike at s counts `e^{−s/τ_+}` as much as one at the start. The ring's bump is not
+///   constant in time: the theta reset puts every cell at rest and the brief cue fires the centre
+///   in one synchronous volley ≈ 3 ms in, then the rate rings (≈ 5 ms period) down to its
+///   plateau. κ therefore takes the rate weighted by the trace's decay,
+///   `bump_rate_trace_weighted_hz = ∫ F(s) e^{−s/τ_+} ds / ∫ e^{−s/τ_+} ds` (measured 233 Hz
+///   against the phase mean 211 Hz; `tests/spiking_bump.rs` holds it to the ring). The weight
+///   in κ is `e^{−q s}`, `q = 1/τ_+ − 1/τ_c`; the τ_c part changes the weighted rate by < 2 %
+///   from τ_c 100 ms to ∞ and is neglected. Imposed by calibration, like `bump_rate_hz`.
+fn bump_rate_for(pairing: Pairing, s: &crate::config::spiking::SpikingConfig) -> f64 {
+    match pairing {
+        Pairing::Independent => s.bump_rate_hz,
+        Pairing::Silent { .. } => s.bump_rate_trace_weighted_hz,
+    }
+}
 
 /// The quantities the credit of one pulse depends on.
 #[derive(Debug, Clone, PartialEq)]
@@ -42,6 +63,7 @@ pub struct Calibration {
     /// How pre and post spikes pair in the bump phase (`place_cells_in_generalisation`).
     pairing: Pairing,
     rho_max_hz: f64,
+    /// The bump rate κ takes the post spikes at ([`bump_rate_for`]).
     f_bump_hz: f64,
     t_gen_ms: f64,
     /// Time from the end of a bump phase to the pulse of an ordinary move: the evaluation at s'.
@@ -57,11 +79,12 @@ impl Calibration {
     pub fn from_config(cfg: &ModelConfig) -> Self {
         let s = cfg.spiking.as_ref().expect("a spiking model has a [spiking] section");
         let cycle_ms = cfg.theta.cycle_ms();
+        let pairing = PlaceCellGating::from_config(s.place_cells_in_generalisation, cfg.theta.evaluation_ms).pairing();
         Self {
             rule: StdpParams::from_config(cfg),
-            pairing: PlaceCellGating::from_config(s.place_cells_in_generalisation, cfg.theta.evaluation_ms).pairing(),
+            pairing,
             rho_max_hz: cfg.place_cells.rho_max_hz,
-            f_bump_hz: s.bump_rate_hz,
+            f_bump_hz: bump_rate_for(pairing, s),
             t_gen_ms: cfg.theta.generalisation_ms,
             t_eval_ms: cfg.theta.evaluation_ms,
             cycle_ms,
@@ -152,46 +175,6 @@ impl Calibration {
                 self.dopamine_weight(c) * if is_rise(c) { 1.0 } else { 0.0 }
             });
         Some(RateTrace::new(self.alpha, (-self.cycle_ms / tau_rise_ms).exp(), a, b))
-    }
-}
-
-/// The rate twin's second-order trace: one unit of input at move t gives, at move t + n, the
-/// trace weight `h_n = A α^n + B α_rise^n` (h_0 = A + B, the current move's credit). As a
-/// recursion over a precursor e: `p ← α p + coupling · e + direct · ²r r`,
-/// `e ← α_rise e + ²r r`, with `direct = A + B` and `coupling = −B (α − α_rise)`. The part of p
-/// that decays with α_rise is `B e`, so between moves, x steps on (x ≥ 0, fractional too),
-/// `p(x) = α^x (p − B e) + α_rise^x B e` ([`Self::advance`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RateTrace {
-    pub alpha: f64,
-    pub alpha_rise: f64,
-    /// A: the weight of the α component.
-    pub decay_weight: f64,
-    /// B: the weight of the α_rise component (negative for a rising kernel).
-    pub rise_weight: f64,
-}
-
-impl RateTrace {
-    pub fn new(alpha: f64, alpha_rise: f64, decay_weight: f64, rise_weight: f64) -> Self {
-        Self { alpha, alpha_rise, decay_weight, rise_weight }
-    }
-    /// h_0 = A + B: the weight of this move's pairs in this move's update.
-    pub fn direct(&self) -> f64 {
-        self.decay_weight + self.rise_weight
-    }
-    /// −B (α − α_rise): how much of e feeds p per move.
-    pub fn coupling(&self) -> f64 {
-        -self.rise_weight * (self.alpha - self.alpha_rise)
-    }
-    /// h_n.
-    pub fn weight(&self, n: usize) -> f64 {
-        self.decay_weight * self.alpha.powi(n as i32) + self.rise_weight * self.alpha_rise.powi(n as i32)
-    }
-    /// The two coefficients (on p, on e) of the trace x moves on without new pairs:
-    /// `p(x) = α^x p + B (α_rise^x − α^x) e`.
-    pub fn advance(&self, x: f64) -> (f64, f64) {
-        let (a, r) = (self.alpha.powf(x), self.alpha_rise.powf(x));
-        (a, self.rise_weight * (r - a))
     }
 }
 
