@@ -312,9 +312,11 @@ fn check_readable(path: &Path) -> Result<(), String> {
 /// the experiment without it (the fixed-η experiment, `--fixed-eta`): the selection adds nothing
 /// to how that leaf is read or refused, and would double the walk's time. A mutated `[tune]` leaf
 /// runs the whole tuned experiment, selection, choice and report, with one candidate (factor 1)
-/// and one selection seed, unless the mutated key is that one (then the mutated list or count is
-/// kept, with the other reduced).
-fn small_tuning(text: &str, own: &dyn Fn(&str) -> bool) -> String {
+/// and one selection seed, unless the mutated key is that one (then the mutated count is kept, or
+/// of the candidates the mutated list, or the mutated element alone, with the other reduced).
+fn small_tuning(text: &str, path: &[Seg]) -> String {
+    let key = key_string(path);
+    let own = |k: &str| key == k || key.starts_with(&format!("{k}."));
     let mut doc: toml::Table = toml::from_str(text).unwrap();
     if !own("tune") {
         return match doc.remove("tune") {
@@ -323,7 +325,13 @@ fn small_tuning(text: &str, own: &dyn Fn(&str) -> bool) -> String {
         };
     }
     let Some(tune) = doc.get_mut("tune").and_then(|t| t.as_table_mut()) else { return text.to_string() };
-    if !own("tune.factors") && tune.contains_key("factors") {
+    let element = match path.last() {
+        Some(Seg::Index(i)) if own("tune.factors") => tune["factors"].as_array().and_then(|a| a.get(*i)).cloned(),
+        _ => None,
+    };
+    if let Some(x) = element {
+        tune.insert("factors".into(), toml::Value::Array(vec![x]));
+    } else if !own("tune.factors") && tune.contains_key("factors") {
         tune.insert("factors".into(), toml::Value::Array(vec![toml::Value::Float(1.0)]));
     }
     if !own("tune.selection_seeds") && tune.contains_key("selection_seeds") {
@@ -382,7 +390,7 @@ fn run_case(case: &Case, n: usize, root: &Path) -> Result<Class, String> {
         text = toml::to_string(&doc).unwrap();
     }
     if case.kind == Kind::Experiment {
-        text = small_tuning(&text, &own);
+        text = small_tuning(&text, &case.path);
     }
     std::fs::write(&input, &text).unwrap();
     let (code, err) = run_limited(&args)?;
