@@ -3,7 +3,8 @@
 //! tomorrow is covered the day it lands) is mutated in turn — NaN, +inf, −inf, negated, zero, a
 //! string, a huge value, an empty list, an unknown key beside it — and the binary is run on the
 //! mutated file with a small workload appended (few trials, a low step limit, unless the
-//! mutated key is that one). Each case must end in one of three ways:
+//! mutated key is that one; a tuned experiment's `[tune]` dropped unless the leaf is in it, and
+//! then reduced to one candidate and one selection seed, see [`small_tuning`]). Each case must end in one of three ways:
 //!
 //! - **refused**: non-zero exit, the message names the mutated key, nothing written;
 //! - **diverged**: the run stopped with the divergence error, no finished file written;
@@ -306,6 +307,39 @@ fn check_readable(path: &Path) -> Result<(), String> {
     walk(&f).map_err(|e| format!("{}: {e}", path.display()))
 }
 
+/// A tuned experiment (`[tune]`) runs a selection stage first, candidates × selection seeds runs
+/// per cell (× 8 for the shipped files). A mutated leaf outside `[tune]` is checked as today, on
+/// the experiment without it (the fixed-η experiment, `--fixed-eta`): the selection adds nothing
+/// to how that leaf is read or refused, and would double the walk's time. A mutated `[tune]` leaf
+/// runs the whole tuned experiment, selection, choice and report, with one candidate (factor 1)
+/// and one selection seed, unless the mutated key is that one (then the mutated count is kept, or
+/// of the candidates the mutated list, or the mutated element alone, with the other reduced).
+fn small_tuning(text: &str, path: &[Seg]) -> String {
+    let key = key_string(path);
+    let own = |k: &str| key == k || key.starts_with(&format!("{k}."));
+    let mut doc: toml::Table = toml::from_str(text).unwrap();
+    if !own("tune") {
+        return match doc.remove("tune") {
+            Some(_) => toml::to_string(&doc).unwrap(),
+            None => text.to_string(),
+        };
+    }
+    let Some(tune) = doc.get_mut("tune").and_then(|t| t.as_table_mut()) else { return text.to_string() };
+    let element = match path.last() {
+        Some(Seg::Index(i)) if own("tune.factors") => tune["factors"].as_array().and_then(|a| a.get(*i)).cloned(),
+        _ => None,
+    };
+    if let Some(x) = element {
+        tune.insert("factors".into(), toml::Value::Array(vec![x]));
+    } else if !own("tune.factors") && tune.contains_key("factors") {
+        tune.insert("factors".into(), toml::Value::Array(vec![toml::Value::Float(1.0)]));
+    }
+    if !own("tune.selection_seeds") && tune.contains_key("selection_seeds") {
+        tune.insert("selection_seeds".into(), toml::Value::Integer(1));
+    }
+    toml::to_string(&doc).unwrap()
+}
+
 fn run_case(case: &Case, n: usize, root: &Path) -> Result<Class, String> {
     let dir = root.join(format!("case{n:05}"));
     let mutated = key_string(&case.path);
@@ -354,6 +388,9 @@ fn run_case(case: &Case, n: usize, root: &Path) -> Result<Class, String> {
             t.insert("task.max_steps".into(), toml::Value::Integer(MAX_STEPS));
         }
         text = toml::to_string(&doc).unwrap();
+    }
+    if case.kind == Kind::Experiment {
+        text = small_tuning(&text, &case.path);
     }
     std::fs::write(&input, &text).unwrap();
     let (code, err) = run_limited(&args)?;

@@ -31,6 +31,8 @@ pub struct ExperimentOptions {
     pub models: Vec<String>,
     /// Axes added to the experiment's (`--axis KEY=V1,V2,…`, `experiment::inline`).
     pub axes: Vec<crate::experiment::config::Axis>,
+    /// Ignore the experiment's `[tune]`: the model's η in every cell, one stage into `out`.
+    pub fixed_eta: bool,
 }
 
 impl ExperimentOptions {
@@ -45,6 +47,7 @@ impl ExperimentOptions {
             trials: None,
             models: Vec::new(),
             axes: Vec::new(),
+            fixed_eta: false,
         }
     }
 }
@@ -101,8 +104,13 @@ pub fn experiment(
     opts: &ExperimentOptions,
     progress: impl Fn(ExperimentProgress) -> Control + Sync,
 ) -> Result<ExperimentOutcome> {
-    let cli =
-        CliOverrides { seeds: opts.seeds, trials: opts.trials, models: opts.models.clone(), axes: opts.axes.clone() };
+    let cli = CliOverrides {
+        seeds: opts.seeds,
+        trials: opts.trials,
+        models: opts.models.clone(),
+        axes: opts.axes.clone(),
+        fixed_eta: opts.fixed_eta,
+    };
     let exp = Experiment::load(path, &cli)?;
     ensure!(opts.jobs >= 1, "--jobs {} is out of range: allowed ≥ 1", opts.jobs);
     let run_opts = RunOptions { dir: opts.out.clone(), jobs: opts.jobs, shard: opts.shard, resume: opts.resume };

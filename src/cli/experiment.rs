@@ -45,6 +45,10 @@ pub struct ExperimentArgs {
     /// points are the product of all axes).
     #[arg(long = "axis", value_name = "KEY=V1,V2,…")]
     pub axes: Vec<String>,
+    /// Ignore the experiment's [tune] section: the model's learning rate in every cell, one
+    /// stage into DIR (the comparison at a fixed η).
+    #[arg(long)]
+    pub fixed_eta: bool,
 }
 
 /// `$SLURM_CPUS_PER_TASK` when set (an error naming the variable when it is not a count ≥ 1),
@@ -76,6 +80,7 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
         trials: a.trials,
         models: a.models.clone(),
         axes: a.axes.iter().map(|s| crate::experiment::inline::parse_axis(s)).collect::<Result<_, _>>()?,
+        fixed_eta: a.fixed_eta,
     };
     let bar = progress_bar();
     let progress = |p: ExperimentProgress| {
