@@ -45,7 +45,7 @@ pub struct ExperimentArgs {
     /// points are the product of all axes).
     #[arg(long = "axis", value_name = "KEY=V1,V2,…")]
     pub axes: Vec<String>,
-    /// Ignore the experiment's [tune] section: the model's learning rate in every cell, one
+    /// Ignore the experiment's `[tune]` section: the model's learning rate in every cell, one
     /// stage into DIR (the comparison at a fixed η).
     #[arg(long)]
     pub fixed_eta: bool,

@@ -51,7 +51,7 @@
 //! is detected instead of mixed into old results.
 //!
 //! This module is the file format (the structs serde reads, the defaults, the parse);
-//! [`axis`] turns an axis into its values, [`resolve`] embeds the models and validates the
+//! `axis.rs` turns an axis into its values, `resolve.rs` embeds the models and validates the
 //! whole experiment against them.
 
 mod axis;
