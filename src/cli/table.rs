@@ -38,14 +38,7 @@ pub fn latency_table(trials: &[TrialRecord]) -> String {
     s
 }
 
-/// `n` and `word`, plural after any count but 1: "1 run", "0 runs", "12 runs".
-pub fn plural(n: usize, word: &str) -> String {
-    if n == 1 {
-        format!("1 {word}")
-    } else {
-        format!("{n} {word}s")
-    }
-}
+pub use crate::stats::plural;
 
 #[cfg(test)]
 mod tests {

@@ -10,6 +10,15 @@ pub use criterion::{criterion_value, mean_ci, t_quantile, trials_to_criterion, C
 /// and the "interval" (`942.3 ± 2952.1`) says nothing.
 pub const MIN_N_FOR_CI: usize = 3;
 
+/// `n` and `word`, plural after any count but 1: "1 run", "0 runs", "12 runs".
+pub fn plural(n: usize, word: &str) -> String {
+    if n == 1 {
+        format!("1 {word}")
+    } else {
+        format!("{n} {word}s")
+    }
+}
+
 /// `mean ± ci` with `decimals` digits, or `mean ± n/a` below [`MIN_N_FOR_CI`] values.
 pub fn mean_pm(mean: f64, ci: f64, n: usize, decimals: usize) -> String {
     if n < MIN_N_FOR_CI {

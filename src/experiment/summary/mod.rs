@@ -30,14 +30,17 @@
 use super::config::tuned_value;
 use super::plan::{Plan, PlannedRun};
 use crate::config::ModelConfig;
-use crate::record::h5::{write_attr, write_file, write_matrix, write_str_attr, write_strings, write_vec};
 use crate::record::RunFileReader;
-use crate::stats::{criterion_value, mean_ci, trials_to_criterion, CONFIDENCE};
+use crate::stats::{criterion_value, mean_ci, plural, trials_to_criterion, CONFIDENCE};
 use crate::task::record::TrialRecord;
 use crate::task::Arena;
 use anyhow::{ensure, Result};
-use hdf5::File;
 use std::path::Path;
+
+mod tune_table;
+mod write;
+
+pub use tune_table::TuneTable;
 
 /// File name of the summary inside an experiment's output folder.
 pub const SUMMARY_FILE: &str = "summary.h5";
@@ -160,88 +163,6 @@ pub struct Summary<'a> {
     pub tune: Option<TuneTable>,
 }
 
-/// The selection table of a tuned experiment, per report group (= cell) and candidate.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TuneTable {
-    pub key: String,
-    pub factors: Vec<f64>,
-    pub selection_seeds: usize,
-    pub selection_first_run_index: u64,
-    /// Per cell, per candidate: the value of the key, mean and CI of trials to criterion,
-    /// runs that reached it.
-    pub value: Vec<Vec<f64>>,
-    pub mean: Vec<Vec<f64>>,
-    pub ci: Vec<Vec<f64>>,
-    pub reached: Vec<Vec<usize>>,
-    /// Per cell, per candidate: selection runs that diverged (counted as not reached).
-    pub diverged: Vec<Vec<usize>>,
-    /// Per cell: the chosen candidate.
-    pub chosen: Vec<usize>,
-}
-
-impl TuneTable {
-    /// The table of a complete selection stage (groups in plan order: cell, then candidate).
-    pub fn from_selection(sel: &Summary) -> Self {
-        let t = sel.plan.experiment.file.tune.as_ref().expect("a tuned experiment");
-        let k = t.factors.len();
-        let cells: Vec<&[GroupStats]> = sel.groups.chunks(k).collect();
-        let per = |f: &dyn Fn(&GroupStats) -> f64| -> Vec<Vec<f64>> {
-            cells.iter().map(|c| c.iter().map(f).collect()).collect()
-        };
-        let mean = per(&|g| g.criterion_mean);
-        TuneTable {
-            key: t.key.clone(),
-            factors: t.factors.clone(),
-            selection_seeds: t.selection_seeds,
-            selection_first_run_index: t.selection_first_run_index,
-            value: per(&|g| sel.tuned_value(g).unwrap_or(f64::NAN)),
-            ci: per(&|g| g.criterion_ci),
-            reached: cells.iter().map(|c| c.iter().map(|g| g.criterion_reached).collect()).collect(),
-            diverged: cells.iter().map(|c| c.iter().map(|g| g.diverged).collect()).collect(),
-            chosen: mean.iter().map(|m| t.choose(m)).collect(),
-            mean,
-        }
-    }
-
-    /// The chosen factor per cell (the report stage's `tune.chosen_factors`).
-    pub fn chosen_factors(&self) -> Vec<f64> {
-        self.chosen.iter().map(|&k| self.factors[k]).collect()
-    }
-
-    /// The printed selection table: one line per cell, mean trials to criterion (reached) per
-    /// candidate, the chosen one marked `*`.
-    pub fn text(&self, labels: &[String]) -> String {
-        let mut s = format!(
-            "selection of {} ({} seeds per candidate, run indices from {}; mean trials to criterion (reached), * = chosen, \
-             d = runs that diverged ({} in all), counted as not reached):\n",
-            self.key,
-            self.selection_seeds,
-            self.selection_first_run_index,
-            self.diverged.iter().flatten().sum::<usize>()
-        );
-        s.push_str(&format!("{:<44}", "cell"));
-        for f in &self.factors {
-            s.push_str(&format!(" {:>16}", format!("×{f}")));
-        }
-        s.push('\n');
-        for (c, label) in labels.iter().enumerate() {
-            s.push_str(&format!("{label:<44}"));
-            for k in 0..self.factors.len() {
-                let mark = if self.chosen[c] == k { "*" } else { " " };
-                let div = match self.diverged[c][k] {
-                    0 => String::new(),
-                    d => format!(" {d}d"),
-                };
-                let cell =
-                    format!("{:.1} ({}/{}{div}){mark}", self.mean[c][k], self.reached[c][k], self.selection_seeds);
-                s.push_str(&format!(" {cell:>16}"));
-            }
-            s.push('\n');
-        }
-        s
-    }
-}
-
 impl<'a> Summary<'a> {
     pub fn new(plan: &'a Plan, results: Vec<RunResult>) -> Self {
         assert_eq!(results.len(), plan.runs.len(), "one result per planned run");
@@ -341,13 +262,13 @@ impl<'a> Summary<'a> {
         let file = &self.plan.experiment.file;
         let pct = (CONFIDENCE * 100.0).round();
         let mut s = format!(
-            "{}: {} runs ({} seeds × {} trials); latency (steps) = mean ± {pct}% CI over seeds (n/a below 3); map errors \
+            "{}: {} ({} × {}); latency (steps) = mean ± {pct}% CI over seeds (n/a below 3); map errors \
              in degrees; criterion = first trial \
              from which every {}-trial mean latency ≤ {}× optimal (not reached counted as {})\n",
             file.name,
-            self.plan.runs.len(),
-            file.seeds,
-            file.trials,
+            plural(self.plan.runs.len(), "run"),
+            plural(file.seeds, "seed"),
+            plural(file.trials, "trial"),
             file.report.criterion_window,
             file.report.criterion_factor,
             criterion_value(None, file.trials)
@@ -405,151 +326,5 @@ impl<'a> Summary<'a> {
             s.push_str(&line);
         }
         s
-    }
-
-    /// Write `DIR/summary.h5` (as `summary.h5.tmp`, renamed when complete).
-    pub fn write(&self, dir: &Path) -> Result<()> {
-        write_file(&dir.join(SUMMARY_FILE), |f| self.write_into(f))
-    }
-
-    fn write_into(&self, f: &File) -> Result<()> {
-        let plan = self.plan;
-        let file = &plan.experiment.file;
-        write_str_attr(f, "experiment", &plan.experiment.to_toml_string())?;
-        crate::record::h5::write_provenance(f)?;
-        write_attr(f, "confidence", CONFIDENCE)?;
-        write_attr(f, "criterion_window", file.report.criterion_window as u64)?;
-        write_attr(f, "criterion_factor", file.report.criterion_factor)?;
-
-        let axes = f.create_group("axes")?;
-        let names: Vec<String> = file.axis.iter().map(|a| a.key.clone()).collect();
-        write_strings(&axes, "names", &names)?;
-
-        let runs = f.create_group("runs")?;
-        let pr = &plan.runs;
-        write_vec(&runs, "plan_index", &pr.iter().map(|r| r.index as u64).collect::<Vec<_>>())?;
-        write_strings(
-            &runs,
-            "model",
-            &pr.iter().map(|r| plan.experiment.models[r.model].name.clone()).collect::<Vec<_>>(),
-        )?;
-        let kinds =
-            pr.iter().map(|r| plan.config(r).map(|c| c.kind_name().to_string())).collect::<Result<Vec<_>, _>>()?;
-        write_strings(&runs, "model_kind", &kinds)?;
-        write_vec(&runs, "model_index", &pr.iter().map(|r| r.model as u32).collect::<Vec<_>>())?;
-        write_vec(&runs, "point_index", &pr.iter().map(|r| r.point as u32).collect::<Vec<_>>())?;
-        write_strings(&runs, "point_label", &pr.iter().map(|r| plan.point_label(r.point)).collect::<Vec<_>>())?;
-        write_vec(&runs, "replicate", &pr.iter().map(|r| r.replicate as u32).collect::<Vec<_>>())?;
-        write_vec(&runs, "seed", &pr.iter().map(|r| r.run_id.seed).collect::<Vec<_>>())?;
-        write_vec(&runs, "run_index", &pr.iter().map(|r| r.run_id.run_index).collect::<Vec<_>>())?;
-        if !names.is_empty() {
-            let params: Vec<f64> =
-                pr.iter().flat_map(|r| plan.points[r.point].iter().map(|(_, v)| numeric(v))).collect();
-            // The same values once more, one dataset per swept key (`/runs/param/learning.tau_c_ms`),
-            // so a script can ask for a parameter by the name `--set` uses.
-            let by_key = runs.create_group("param")?;
-            for (k, key) in names.iter().enumerate() {
-                write_vec(&by_key, key, &params.iter().skip(k).step_by(names.len()).copied().collect::<Vec<_>>())?;
-            }
-            write_matrix(&runs, "params", pr.len(), names.len(), &params)?;
-        }
-        let n = file.trials;
-        let flat = |g: &dyn Fn(&RunResult) -> Vec<u32>| self.results.iter().flat_map(g).collect::<Vec<u32>>();
-        write_matrix(&runs, "latency", pr.len(), n, &flat(&|r| r.latency.clone()))?;
-        write_matrix(&runs, "optimal_latency", pr.len(), n, &flat(&|r| r.optimal_latency.clone()))?;
-        let cens: Vec<bool> = self.results.iter().flat_map(|r| r.censored.iter().copied()).collect();
-        write_matrix(&runs, "censored", pr.len(), n, &cens)?;
-        write_vec(&runs, "map_trials", &self.map_trials.iter().map(|&k| k as u32).collect::<Vec<_>>())?;
-        if !self.map_trials.is_empty() {
-            let errs: Vec<f64> = self
-                .results
-                .iter()
-                .flat_map(|r| {
-                    self.map_trials
-                        .iter()
-                        .map(|&k| r.map_errors_deg.iter().find(|e| e.0 == k).map_or(f64::NAN, |e| e.1))
-                })
-                .collect();
-            write_matrix(&runs, "map_error_deg", pr.len(), self.map_trials.len(), &errs)?;
-        }
-        write_vec(
-            &runs,
-            "final_map_error_deg",
-            &self.results.iter().map(|r| r.final_map_error_deg).collect::<Vec<_>>(),
-        )?;
-        write_vec(
-            &runs,
-            "trials_to_criterion",
-            &self.criterion.iter().map(|c| c.map_or(f64::NAN, |k| k as f64)).collect::<Vec<_>>(),
-        )?;
-
-        let groups = f.create_group("groups")?;
-        let gs = &self.groups;
-        write_strings(&groups, "model", &gs.iter().map(|g| g.model.clone()).collect::<Vec<_>>())?;
-        write_vec(&groups, "point_index", &gs.iter().map(|g| g.point as u32).collect::<Vec<_>>())?;
-        write_strings(&groups, "point_label", &gs.iter().map(|g| plan.point_label(g.point)).collect::<Vec<_>>())?;
-        write_vec(&groups, "n_runs", &gs.iter().map(|g| g.runs.len() as u32).collect::<Vec<_>>())?;
-        let b = self.blocks.len();
-        write_matrix(
-            &groups,
-            "blocks",
-            b,
-            2,
-            &self.blocks.iter().flat_map(|x| [x[0] as u32, x[1] as u32]).collect::<Vec<_>>(),
-        )?;
-        let per_block =
-            |f: &dyn Fn(&GroupStats) -> &Vec<f64>| gs.iter().flat_map(|g| f(g).clone()).collect::<Vec<f64>>();
-        write_matrix(&groups, "mean_latency", gs.len(), b, &per_block(&|g| &g.mean_latency))?;
-        write_matrix(&groups, "ci95_latency", gs.len(), b, &per_block(&|g| &g.ci_latency))?;
-        write_matrix(&groups, "mean_optimal_latency", gs.len(), b, &per_block(&|g| &g.mean_optimal))?;
-        let scalar = |f: &dyn Fn(&GroupStats) -> f64| gs.iter().map(f).collect::<Vec<f64>>();
-        write_vec(&groups, "censored_fraction", &scalar(&|g| g.censored_fraction))?;
-        write_vec(&groups, "criterion_mean", &scalar(&|g| g.criterion_mean))?;
-        write_vec(&groups, "criterion_ci95", &scalar(&|g| g.criterion_ci))?;
-        write_vec(&groups, "criterion_reached", &gs.iter().map(|g| g.criterion_reached as u32).collect::<Vec<_>>())?;
-        write_vec(&groups, "final_map_error_mean", &scalar(&|g| g.map_error_mean))?;
-        write_vec(&groups, "final_map_error_ci95", &scalar(&|g| g.map_error_ci))?;
-        if let Some(t) = &file.tune {
-            write_vec(&groups, "diverged", &gs.iter().map(|g| g.diverged as u32).collect::<Vec<_>>())?;
-            let div_trial = |r: &RunResult| r.diverged_in_trial.map_or(0, |k| k as u32);
-            write_vec(&runs, "diverged_in_trial", &self.results.iter().map(div_trial).collect::<Vec<_>>())?;
-            write_vec(&groups, "tuned_value", &scalar(&|g| self.tuned_value(g).unwrap_or(f64::NAN)))?;
-            if t.stage == Some(super::tune::Stage::Selection) {
-                let factor = |g: &GroupStats| g.candidate.map_or(f64::NAN, |k| t.factors[k]);
-                write_vec(&groups, "tune_factor", &scalar(&factor))?;
-            }
-        }
-        if let Some(t) = &self.tune {
-            let g = f.create_group("tune")?;
-            write_str_attr(&g, "key", &t.key)?;
-            write_vec(&g, "factors", &t.factors)?;
-            write_attr(&g, "selection_seeds", t.selection_seeds as u64)?;
-            write_attr(&g, "selection_first_run_index", t.selection_first_run_index)?;
-            write_vec(&g, "chosen_index", &t.chosen.iter().map(|&k| k as u32).collect::<Vec<_>>())?;
-            write_vec(&g, "chosen_factor", &t.chosen_factors())?;
-            let chosen_value: Vec<f64> = t.chosen.iter().zip(&t.value).map(|(&k, v)| v[k]).collect();
-            write_vec(&g, "chosen_value", &chosen_value)?;
-            let (n, k) = (t.chosen.len(), t.factors.len());
-            let flat = |x: &[Vec<f64>]| x.iter().flatten().copied().collect::<Vec<f64>>();
-            write_matrix(&g, "selection_value", n, k, &flat(&t.value))?;
-            write_matrix(&g, "selection_criterion_mean", n, k, &flat(&t.mean))?;
-            write_matrix(&g, "selection_criterion_ci95", n, k, &flat(&t.ci))?;
-            let reached: Vec<u32> = t.reached.iter().flatten().map(|&r| r as u32).collect();
-            write_matrix(&g, "selection_reached", n, k, &reached)?;
-            let diverged: Vec<u32> = t.diverged.iter().flatten().map(|&d| d as u32).collect();
-            write_matrix(&g, "selection_diverged", n, k, &diverged)?;
-        }
-        Ok(())
-    }
-}
-
-/// A parameter value as a number for `/runs/params` (booleans 0/1, strings NaN — their
-/// labels are in `point_label`).
-fn numeric(v: &toml::Value) -> f64 {
-    match v {
-        toml::Value::Integer(i) => *i as f64,
-        toml::Value::Float(x) => *x,
-        toml::Value::Boolean(b) => f64::from(u8::from(*b)),
-        _ => f64::NAN,
     }
 }

@@ -1,0 +1,86 @@
+//! The selection table of a tuned experiment ([`super::super::tune`]): per report cell, the
+//! candidates' trials to criterion and which one was chosen, and its printed form.
+
+use super::{GroupStats, Summary};
+
+/// The selection table of a tuned experiment, per report group (= cell) and candidate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TuneTable {
+    pub key: String,
+    pub factors: Vec<f64>,
+    pub selection_seeds: usize,
+    pub selection_first_run_index: u64,
+    /// Per cell, per candidate: the value of the key, mean and CI of trials to criterion,
+    /// runs that reached it.
+    pub value: Vec<Vec<f64>>,
+    pub mean: Vec<Vec<f64>>,
+    pub ci: Vec<Vec<f64>>,
+    pub reached: Vec<Vec<usize>>,
+    /// Per cell, per candidate: selection runs that diverged (counted as not reached).
+    pub diverged: Vec<Vec<usize>>,
+    /// Per cell: the chosen candidate.
+    pub chosen: Vec<usize>,
+}
+
+impl TuneTable {
+    /// The table of a complete selection stage (groups in plan order: cell, then candidate).
+    pub fn from_selection(sel: &Summary) -> Self {
+        let t = sel.plan.experiment.file.tune.as_ref().expect("a tuned experiment");
+        let k = t.factors.len();
+        let cells: Vec<&[GroupStats]> = sel.groups.chunks(k).collect();
+        let per = |f: &dyn Fn(&GroupStats) -> f64| -> Vec<Vec<f64>> {
+            cells.iter().map(|c| c.iter().map(f).collect()).collect()
+        };
+        let mean = per(&|g| g.criterion_mean);
+        TuneTable {
+            key: t.key.clone(),
+            factors: t.factors.clone(),
+            selection_seeds: t.selection_seeds,
+            selection_first_run_index: t.selection_first_run_index,
+            value: per(&|g| sel.tuned_value(g).unwrap_or(f64::NAN)),
+            ci: per(&|g| g.criterion_ci),
+            reached: cells.iter().map(|c| c.iter().map(|g| g.criterion_reached).collect()).collect(),
+            diverged: cells.iter().map(|c| c.iter().map(|g| g.diverged).collect()).collect(),
+            chosen: mean.iter().map(|m| t.choose(m)).collect(),
+            mean,
+        }
+    }
+
+    /// The chosen factor per cell (the report stage's `tune.chosen_factors`).
+    pub fn chosen_factors(&self) -> Vec<f64> {
+        self.chosen.iter().map(|&k| self.factors[k]).collect()
+    }
+
+    /// The printed selection table: one line per cell, mean trials to criterion (reached) per
+    /// candidate, the chosen one marked `*`.
+    pub fn text(&self, labels: &[String]) -> String {
+        let mut s = format!(
+            "selection of {} ({} seeds per candidate, run indices from {}; mean trials to criterion (reached), * = chosen, \
+             d = runs that diverged ({} in all), counted as not reached):\n",
+            self.key,
+            self.selection_seeds,
+            self.selection_first_run_index,
+            self.diverged.iter().flatten().sum::<usize>()
+        );
+        s.push_str(&format!("{:<44}", "cell"));
+        for f in &self.factors {
+            s.push_str(&format!(" {:>16}", format!("×{f}")));
+        }
+        s.push('\n');
+        for (c, label) in labels.iter().enumerate() {
+            s.push_str(&format!("{label:<44}"));
+            for k in 0..self.factors.len() {
+                let mark = if self.chosen[c] == k { "*" } else { " " };
+                let div = match self.diverged[c][k] {
+                    0 => String::new(),
+                    d => format!(" {d}d"),
+                };
+                let cell =
+                    format!("{:.1} ({}/{}{div}){mark}", self.mean[c][k], self.reached[c][k], self.selection_seeds);
+                s.push_str(&format!(" {cell:>16}"));
+            }
+            s.push('\n');
+        }
+        s
+    }
+}
