@@ -12,8 +12,15 @@ use spikenav::validate::{figures::trials_to_criterion_per_run, latency_ratio, v4
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let seeds: u64 = args[0].parse()?;
-    let trials: usize = args[1].parse()?;
+    let usage = "usage: cargo run --release --example v4_difference -- SEEDS TRIALS [KEY=VALUE ...]\n\
+                 e.g. ... -- 100 30 spiking.readout=analytic (paired seeds, trials per run, --set overrides \
+                 of models/spiking.toml)";
+    let (Some(seeds), Some(trials)) = (args.first(), args.get(1)) else {
+        eprintln!("{usage}");
+        std::process::exit(2);
+    };
+    let seeds: u64 = seeds.parse().map_err(|e| anyhow::anyhow!("SEEDS {seeds:?}: {e}\n{usage}"))?;
+    let trials: usize = trials.parse().map_err(|e| anyhow::anyhow!("TRIALS {trials:?}: {e}\n{usage}"))?;
     let sets = &args[2..];
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/models/spiking.toml");
     let cfg = ModelConfig::load(std::path::Path::new(path), sets)?;
