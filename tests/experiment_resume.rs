@@ -7,6 +7,7 @@ use common::*;
 use spikenav::experiment::config::CliOverrides;
 use spikenav::experiment::runner::is_finished;
 use spikenav::experiment::{Experiment, Plan};
+use std::os::unix::process::CommandExt;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
@@ -28,7 +29,20 @@ fn interrupt(exp: &Path, out: &Path, finished: usize, resume: bool, signal: &str
     if resume {
         args.push("--resume");
     }
-    let mut child = spikenav().args(&args).spawn().unwrap();
+    let mut cmd = spikenav();
+    cmd.args(&args);
+    // A shell without job control starts background commands with SIGINT ignored, and the
+    // child would inherit that (`scripts/test.sh &` in a script: the SIGINT below then did
+    // nothing and the sweep ran to its end). The test is about what a sweep does when the
+    // signal arrives, so the child gets the default action whatever this process inherited.
+    // SAFETY: between fork and exec only the async-signal-safe `signal` is called.
+    unsafe {
+        cmd.pre_exec(|| {
+            libc::signal(libc::SIGINT, libc::SIG_DFL);
+            Ok(())
+        });
+    }
+    let mut child = cmd.spawn().unwrap();
     let t0 = Instant::now();
     while !(count(out, ".h5") >= finished && count(out, ".h5.tmp") >= 1) {
         assert!(t0.elapsed() < PATIENCE, "no run files appeared");
