@@ -55,9 +55,21 @@ fn each_cell_reports_the_eta_its_selection_seeds_chose_on_other_seeds() {
 
     let summary = spikenav::experiment::merge::merge(&sel, &out.join("selection")).unwrap();
     let table = TuneTable::from_selection(&summary);
+    // The rule, recomputed from the selection's runs: the fewest mean trials to criterion,
+    // replacing ×1 only if it beats ×1 by more than one paired standard error.
+    let base = table.factors.iter().position(|&f| f == 1.0).unwrap();
+    let k = table.factors.len();
     for (cell, means) in table.mean.iter().enumerate() {
-        let best = means.iter().cloned().fold(f64::INFINITY, f64::min);
-        assert_eq!(means[table.chosen[cell]], best, "cell {cell}: the fewest mean trials to criterion wins");
+        let trials = |cand: usize| -> Vec<f64> {
+            let g = &summary.groups[cell * k + cand];
+            g.runs.iter().map(|&i| summary.criterion[i].map_or(9.0, |t| t as f64)).collect()
+        };
+        let best = (0..k).min_by(|&a, &b| means[a].partial_cmp(&means[b]).unwrap()).unwrap();
+        let d: Vec<f64> = trials(best).iter().zip(trials(base)).map(|(x, y)| x - y).collect();
+        let m = d.iter().sum::<f64>() / 2.0;
+        let se = (((d[0] - m).powi(2) + (d[1] - m).powi(2)) / 2.0).sqrt();
+        let want = if best != base && m < -se { best } else { base };
+        assert_eq!(table.chosen[cell], want, "cell {cell}: means {means:?}, d {d:?}");
     }
     // Every report run ran with its cell's chosen η (read back from its run file's model).
     let base = common::rate_model_config(&[]).learning.eta;

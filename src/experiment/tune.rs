@@ -8,16 +8,27 @@
 //! factors = [0.25, 0.5, 1.0, 2.0, 4.0] # candidates: the model's value at the cell × each factor
 //! selection_seeds = 6                  # replicates per candidate in the selection stage
 //! selection_first_run_index = 1000     # selection replicate r runs as RunId(seed, 1000 + r)
+//! switch_margin_se = 1.0               # keep ×1 unless beaten by more than 1 paired s.e.
 //! ```
 //!
 //! A tuned experiment runs in two stages, each an ordinary experiment folder (resumable and
 //! shard-able like any other, determinism per (seed, run index) as everywhere):
 //! - `DIR/selection`: every model × grid point × candidate × selection replicate, on run
 //!   indices from `selection_first_run_index` on (disjoint from the report's 0..seeds);
-//! - `DIR/report`: every model × grid point × report replicate with the chosen factor, the one
-//!   with the fewest mean trials to criterion on the selection seeds (not reached counted as
-//!   trials + 1; a tie goes to the factor nearest 1, then the smaller). Choosing and reporting
-//!   on the same seeds would flatter every cell.
+//! - `DIR/report`: every model × grid point × report replicate with the chosen factor
+//!   ([`TuneOptions::choose`]). Choosing and reporting on the same seeds would flatter every
+//!   cell.
+//!
+//! **The choice.** The candidate with the fewest mean trials to criterion on the selection
+//! seeds (not reached counted as trials + 1; a tie goes to the factor nearest 1, then the
+//! smaller) — but it replaces the model's own value (factor 1) only when it beats it by more
+//! than `switch_margin_se` standard errors of the paired difference (the same selection seeds
+//! run every candidate, so candidate − ×1 is paired seed by seed). Why: with a few selection
+//! seeds the fewest mean often wins by luck. Measured on the shipped experiments with 2
+//! selection seeds and the plain fewest-mean rule, the chosen η was slower than the model's
+//! own on the report seeds, paired interval clear of zero, in 3 of 15 cells compared; the
+//! margin makes a switch need a consistent gain across the selection seeds. With one
+//! selection seed (no standard error) or `switch_margin_se = 0` the fewest mean wins.
 //!
 //! `DIR/report/summary.h5` is the experiment's summary, with the selection table and the
 //! chosen value per cell under `/tune` ([`super::summary`]); `DIR/selection/summary.h5` is the
@@ -46,6 +57,11 @@ pub struct TuneOptions {
     /// ≥ the experiment's `seeds`, so that no selection run shares a stream with a report run.
     #[serde(default = "default_first_run_index")]
     pub selection_first_run_index: u64,
+    /// A candidate replaces factor 1 only when its paired mean difference from factor 1 on the
+    /// selection seeds is below −`switch_margin_se` × its standard error (0: the fewest mean
+    /// wins). Ignored when `factors` has no 1.
+    #[serde(default = "default_switch_margin_se")]
+    pub switch_margin_se: f64,
     /// Which stage this (derived) experiment is; written by spikenav into `DIR/selection` and
     /// `DIR/report`, absent in a hand-written file.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -70,6 +86,13 @@ fn default_first_run_index() -> u64 {
     DEFAULT_SELECTION_FIRST_RUN_INDEX
 }
 
+/// Default [`TuneOptions::switch_margin_se`]: one standard error.
+pub const DEFAULT_SWITCH_MARGIN_SE: f64 = 1.0;
+
+fn default_switch_margin_se() -> f64 {
+    DEFAULT_SWITCH_MARGIN_SE
+}
+
 impl TuneOptions {
     /// Range checks; `seeds` is the report's number of replicates, `cells` models × points.
     pub fn validate(&self, seeds: usize, cells: usize) -> Result<(), ConfigError> {
@@ -78,6 +101,8 @@ impl TuneOptions {
             check("tune.factors", f, f > 0.0 && f.is_finite(), "factors > 0, finite")?;
         }
         check("tune.selection_seeds", self.selection_seeds as f64, self.selection_seeds >= 1, "≥ 1")?;
+        let m = self.switch_margin_se;
+        check("tune.switch_margin_se", m, m >= 0.0 && m.is_finite(), "≥ 0, finite (standard errors)")?;
         check(
             "tune.selection_first_run_index",
             self.selection_first_run_index as f64,
@@ -100,15 +125,32 @@ impl TuneOptions {
         }
     }
 
-    /// The index of the factor to choose from the selection's mean trials to criterion per
-    /// candidate (in `factors` order): the smallest mean; a tie to the factor nearest 1 (in
-    /// log), then the smaller factor.
-    pub fn choose(&self, mean_criterion: &[f64]) -> usize {
-        assert_eq!(mean_criterion.len(), self.factors.len());
-        let key = |k: usize| (mean_criterion[k], self.factors[k].ln().abs(), self.factors[k]);
-        (0..self.factors.len())
+    /// The index of the factor to choose from the selection's trials to criterion per
+    /// candidate (in `factors` order) and per selection replicate (the same replicates for
+    /// every candidate): the smallest mean, a tie to the factor nearest 1 (in log), then the
+    /// smaller factor; that candidate replaces factor 1 only when
+    /// mean(d) < −`switch_margin_se` · s.e.(d), d = its trials − factor 1's, seed by seed.
+    pub fn choose(&self, criterion: &[Vec<f64>]) -> usize {
+        assert_eq!(criterion.len(), self.factors.len());
+        let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len() as f64;
+        let key = |k: usize| (mean(&criterion[k]), self.factors[k].ln().abs(), self.factors[k]);
+        let best = (0..self.factors.len())
             .min_by(|&a, &b| key(a).partial_cmp(&key(b)).expect("criterion means are finite"))
-            .expect("at least one factor")
+            .expect("at least one factor");
+        let Some(base) = self.factors.iter().position(|&f| f == 1.0) else { return best };
+        let n = criterion[best].len();
+        if best == base || n < 2 {
+            return best;
+        }
+        assert_eq!(criterion[base].len(), n, "paired selection replicates");
+        let d: Vec<f64> = criterion[best].iter().zip(&criterion[base]).map(|(b, a)| b - a).collect();
+        let m = mean(&d);
+        let se = (d.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1) as f64 / n as f64).sqrt();
+        if m < -self.switch_margin_se * se {
+            best
+        } else {
+            base
+        }
     }
 }
 
@@ -122,17 +164,39 @@ mod tests {
             factors: factors.to_vec(),
             selection_seeds: 4,
             selection_first_run_index: 1000,
+            switch_margin_se: 0.0,
             stage: None,
             chosen_factors: vec![],
         }
     }
 
+    /// One selection replicate per candidate, from the means.
+    fn one_seed(means: &[f64]) -> Vec<Vec<f64>> {
+        means.iter().map(|&m| vec![m]).collect()
+    }
+
     #[test]
     fn the_fewest_trials_win_and_ties_go_to_the_factor_nearest_one() {
         let t = tune(&[0.25, 0.5, 1.0, 2.0, 4.0]);
-        assert_eq!(t.choose(&[12.0, 9.0, 10.0, 11.0, 31.0]), 1);
-        assert_eq!(t.choose(&[9.0, 9.0, 9.0, 9.0, 9.0]), 2);
-        assert_eq!(t.choose(&[31.0, 9.0, 20.0, 9.0, 31.0]), 1, "0.5 and 2 are as far from 1: the smaller");
+        assert_eq!(t.choose(&one_seed(&[12.0, 9.0, 10.0, 11.0, 31.0])), 1);
+        assert_eq!(t.choose(&one_seed(&[9.0, 9.0, 9.0, 9.0, 9.0])), 2);
+        assert_eq!(t.choose(&one_seed(&[31.0, 9.0, 20.0, 9.0, 31.0])), 1, "0.5 and 2 are as far from 1: the smaller");
+    }
+
+    #[test]
+    fn a_candidate_replaces_factor_one_only_by_more_than_the_margin() {
+        let mut t = tune(&[1.0 / 3.0, 1.0, 3.0]);
+        // ×1/3 wins on the mean (7 vs 9) by luck: one seed better by 8, one worse by 4.
+        let lucky = vec![vec![3.0, 11.0], vec![11.0, 7.0], vec![20.0, 20.0]];
+        assert_eq!(t.choose(&lucky), 0, "margin 0: the fewest mean wins");
+        t.switch_margin_se = 1.0;
+        assert_eq!(t.choose(&lucky), 1, "d = (−8, +4): mean −2, s.e. 6: keep ×1");
+        // Better on every seed by about as much: a consistent gain switches.
+        let steady = vec![vec![5.0, 6.0, 5.0], vec![9.0, 9.0, 10.0], vec![20.0, 20.0, 20.0]];
+        assert_eq!(t.choose(&steady), 0);
+        // Without a factor 1 there is nothing to keep: the fewest mean wins.
+        let t = TuneOptions { switch_margin_se: 1.0, ..tune(&[0.5, 2.0]) };
+        assert_eq!(t.choose(&[vec![3.0, 11.0], vec![11.0, 7.0]]), 0);
     }
 
     #[test]

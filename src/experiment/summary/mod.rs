@@ -21,7 +21,7 @@
 //! - tuned experiments ([`super::tune`]) only: in the selection stage one group per candidate,
 //!   `/groups/tune_factor` and `/groups/tuned_value`; in the report stage `/groups/tuned_value`
 //!   (the chosen value per cell) and `/tune/{key, factors, selection_seeds,
-//!   selection_first_run_index, chosen_index, chosen_factor, chosen_value (groups),
+//!   selection_first_run_index, switch_margin_se, chosen_index, chosen_factor, chosen_value (groups),
 //!   selection_value, selection_criterion_mean, selection_criterion_ci95, selection_reached,
 //!   selection_diverged (groups × candidates)}`: the whole selection table; in both stages
 //!   `/groups/diverged` and `/runs/diverged_in_trial` (0: did not diverge) for the runs that

@@ -2,6 +2,7 @@
 //! candidates' trials to criterion and which one was chosen, and its printed form.
 
 use super::{GroupStats, Summary};
+use crate::stats::criterion_value;
 
 /// The selection table of a tuned experiment, per report group (= cell) and candidate.
 #[derive(Debug, Clone, PartialEq)]
@@ -10,6 +11,8 @@ pub struct TuneTable {
     pub factors: Vec<f64>,
     pub selection_seeds: usize,
     pub selection_first_run_index: u64,
+    /// [`crate::experiment::tune::TuneOptions::switch_margin_se`].
+    pub switch_margin_se: f64,
     /// Per cell, per candidate: the value of the key, mean and CI of trials to criterion,
     /// runs that reached it.
     pub value: Vec<Vec<f64>>,
@@ -32,16 +35,28 @@ impl TuneTable {
             cells.iter().map(|c| c.iter().map(f).collect()).collect()
         };
         let mean = per(&|g| g.criterion_mean);
+        // Per cell, per candidate: trials to criterion per selection replicate (plan order
+        // within a group is replicate order, the same replicates for every candidate).
+        let n_trials = sel.plan.experiment.file.trials;
+        let per_seed: Vec<Vec<Vec<f64>>> = cells
+            .iter()
+            .map(|c| {
+                c.iter()
+                    .map(|g| g.runs.iter().map(|&i| criterion_value(sel.criterion[i], n_trials)).collect())
+                    .collect()
+            })
+            .collect();
         TuneTable {
             key: t.key.clone(),
             factors: t.factors.clone(),
             selection_seeds: t.selection_seeds,
             selection_first_run_index: t.selection_first_run_index,
+            switch_margin_se: t.switch_margin_se,
             value: per(&|g| sel.tuned_value(g).unwrap_or(f64::NAN)),
             ci: per(&|g| g.criterion_ci),
             reached: cells.iter().map(|c| c.iter().map(|g| g.criterion_reached).collect()).collect(),
             diverged: cells.iter().map(|c| c.iter().map(|g| g.diverged).collect()).collect(),
-            chosen: mean.iter().map(|m| t.choose(m)).collect(),
+            chosen: per_seed.iter().map(|c| t.choose(c)).collect(),
             mean,
         }
     }
@@ -55,11 +70,13 @@ impl TuneTable {
     /// candidate, the chosen one marked `*`.
     pub fn text(&self, labels: &[String]) -> String {
         let mut s = format!(
-            "selection of {} ({} seeds per candidate, run indices from {}; mean trials to criterion (reached), * = chosen, \
-             d = runs that diverged ({} in all), counted as not reached):\n",
+            "selection of {} ({} seeds per candidate, run indices from {}; mean trials to criterion (reached), * = chosen: \
+             the fewest, if it beats ×1 by more than {} paired s.e.; d = runs that diverged ({} in all), counted as not \
+             reached):\n",
             self.key,
             self.selection_seeds,
             self.selection_first_run_index,
+            self.switch_margin_se,
             self.diverged.iter().flatten().sum::<usize>()
         );
         s.push_str(&format!("{:<44}", "cell"));

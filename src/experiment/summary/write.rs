@@ -127,6 +127,7 @@ impl Summary<'_> {
             write_vec(&g, "factors", &t.factors)?;
             write_attr(&g, "selection_seeds", t.selection_seeds as u64)?;
             write_attr(&g, "selection_first_run_index", t.selection_first_run_index)?;
+            write_attr(&g, "switch_margin_se", t.switch_margin_se)?;
             write_vec(&g, "chosen_index", &t.chosen.iter().map(|&k| k as u32).collect::<Vec<_>>())?;
             write_vec(&g, "chosen_factor", &t.chosen_factors())?;
             let chosen_value: Vec<f64> = t.chosen.iter().zip(&t.value).map(|(&k, v)| v[k]).collect();
