@@ -18,7 +18,9 @@ grid of its own runs):
     replicates (paired seeds) are resampled with replacement, the same resample at every τ_c of
     a D, and the best τ_c recomputed each time.
 
---table prints the figures as Markdown tables (mean ± 95 % t interval, reached/n).
+--table prints the figures as Markdown tables (mean ± 95 % t interval, reached/n). A tuned
+experiment's report summary (DIR/report/summary.h5) gives each cell's chosen η
+(/groups/tuned_value) beside its count, in the figure and the table.
 """
 
 from __future__ import annotations
@@ -60,6 +62,13 @@ def load(path: Path) -> dict:
             "optimal": np.asarray(r["optimal_latency"][()], float),
             "ttc": np.asarray(r["trials_to_criterion"][()], float),
         }
+        # A tuned report: each run's η is its group's chosen value (runs are in group order).
+        n_runs = len(d["model"])
+        d["eta"] = np.full(n_runs, np.nan)
+        if "groups" in f and "tuned_value" in f["groups"]:
+            per_run = np.repeat(f["groups/tuned_value"][()], f["groups/n_runs"][()])
+            if per_run.shape == (n_runs,):
+                d["eta"] = np.asarray(per_run, float)
     n = len(d["model"])
     for k in ("kind", "rep", "D", "tau", "ttc"):
         if d[k].shape != (n,):
@@ -107,13 +116,19 @@ def grids(d: dict, model: str, first: int, last: int) -> dict:
                     t = d["ttc"][row]
                     ttc[i, j, k] = t if np.isfinite(t) else n_trials + 1
                     final[i, j, k] = lat[row] / opt[row]
+    eta = np.full((len(Ds), len(taus)), np.nan)
+    for i, D in enumerate(Ds):
+        for j, tau in enumerate(taus):
+            e = d["eta"][sel_m & (d["D"] == D) & (d["tau"] == tau)]
+            if len(e):
+                eta[i, j] = e[0]
     reached = np.sum(ttc <= n_trials, axis=2)
     n = np.sum(np.isfinite(ttc), axis=2)
     m, lo, hi, _ = sio.mean_ci(ttc, axis=2)
     fm, flo, fhi, _ = sio.mean_ci(final, axis=2)
     return {"D": Ds, "tau": taus, "ttc": ttc, "final": final, "reached": reached, "n": n,
             "ttc_mean": m, "ttc_lo": lo, "ttc_hi": hi, "final_mean": fm, "final_lo": flo, "final_hi": fhi,
-            "n_trials": n_trials}
+            "n_trials": n_trials, "eta": eta}
 
 
 def best_tau(g: dict, boot: int, seed: int = 2003):
@@ -178,7 +193,8 @@ def table(model: str, g: dict, bests) -> str:
              "|---|" + "---|" * len(g["tau"])]
     for i, D in enumerate(g["D"]):
         cells = [f"{g['ttc_mean'][i, j]:.1f} ± {(g['ttc_hi'][i, j] - g['ttc_mean'][i, j]):.1f} "
-                 f"({g['reached'][i, j]}/{g['n'][i, j]})" for j in range(len(g["tau"]))]
+                 f"({g['reached'][i, j]}/{g['n'][i, j]})"
+                 + (f", η {g['eta'][i, j]:.2g}" if np.isfinite(g['eta'][i, j]) else "") for j in range(len(g["tau"]))]
         lines.append(f"| {D:g} | " + " | ".join(cells) + " |")
     lines += [f"\n{model}: final latency / optimal (mean ± 95 % t)\n",
               "| D (ms) \\ τ_c (ms) | " + " | ".join(f"{t:g}" for t in g["tau"]) + " |",
@@ -235,8 +251,12 @@ def main(argv=None) -> int:
     for r, m in enumerate(models):
         g = gs[m]
         note = np.vectorize(lambda k, n: f"{k}/{n}")(g["reached"], g["n"])
+        tuned = np.isfinite(g["eta"]).any()
+        if tuned:  # a tuned report: the η each cell ran with
+            note = np.vectorize(lambda s_, e: f"{s_}\nη {e:.2g}")(note, g["eta"])
         ax = fig.add_subplot(grid[r, 0])
-        heat(ax, fig, g, g["ttc_mean"], f"{label(m, kinds[m])}: trials to criterion (reached/n; hatched: < half)",
+        at = ", at each cell's chosen η" if tuned else ""
+        heat(ax, fig, g, g["ttc_mean"], f"{label(m, kinds[m])}: trials to criterion{at}\n(reached/n; hatched: < half)",
              "viridis", lambda v: f"{v:.1f}", Normalize(1, vmax_ttc), hatch_fail=True, note=note)
         sio.panel_label(ax, next(letters))
         ax = fig.add_subplot(grid[r, 1])
