@@ -1,0 +1,441 @@
+#!/usr/bin/env python3
+"""Result tables generated from experiment summaries, kept in the docs as marked blocks.
+
+A generated block in README.md or docs/*.md is its command and its output:
+
+    <!-- generated: tables.py grid docs/results/delay_tau/report.h5 --fixed docs/results/delay_tau/fixed.h5 -->
+    | D (ms) \\ τ_c (ms) | 100 | … |
+    <!-- end generated -->
+
+    scripts/tables.py --write        rewrite every block of README.md, docs/*.md from its command
+    scripts/tables.py --check        exit 1 naming each block (file:line) whose text differs from
+                                     what its command prints now, or whose summary was made from
+                                     model parameters that differ from today's models/*.toml
+    scripts/tables.py KIND ARG…      print one table (the command of a block, without `tables.py`)
+
+Kinds (`scripts/tables.py KIND --help` for the options of each):
+
+    tuned REPORT FIXED…   per cell (model × axis point): trials to criterion at the fixed η and
+                          at the tuned η (mean ± 95 % t, reached/N), the paired difference
+                          tuned − fixed over the same seeds, and the η chosen
+    grid SUMMARY          a rows × columns grid of two axes per model (default D × τ_c):
+                          "mean ± ci (reached/N)"; with --fixed FIXED "fixed → tuned, η"
+    selection REPORT      the selection table of a tuned experiment (analysis/tune.py --table)
+    latency SUMMARY       latency / optimal over a block of trials, mean ± 95 % t per cell
+
+Trials to criterion count a run that never reaches the criterion as trials + 1, as the
+summary's `/groups/criterion_mean` does. Paths are relative to the repository root. Run with
+the analysis venv's python (`.venv/bin/python scripts/tables.py …`; it needs h5py and numpy).
+"""
+from __future__ import annotations
+
+import argparse
+import difflib
+import pathlib
+import re
+import shlex
+import sys
+import tomllib
+
+import h5py
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "analysis"))
+import spikenav_io as sio  # noqa: E402
+import tune  # noqa: E402  (analysis/tune.py: the selection table's reader and format)
+
+DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+BEGIN = re.compile(r"^<!-- generated: tables\.py (.+?) -->\s*$")
+END = "<!-- end generated -->"
+MINUS = "\u2212"
+
+# How an axis key is written in a table header; any other key is written as itself.
+LABELS = {
+    "learning.tau_c_ms": "τ_c (ms)",
+    "learning.dopamine_delay_ms": "D (ms)",
+    "learning.eta": "η",
+    "learning.gamma": "γ",
+    "spiking.tau_rise_ms": "τ_rise (ms)",
+}
+
+
+class TableError(Exception):
+    """A block whose command cannot be run: bad arguments, missing or mismatched summaries."""
+
+
+# ---------------------------------------------------------------------------------------------
+# Reading a summary
+
+
+def read_summary(path: str) -> dict:
+    """The parts of an experiment summary (`DIR/summary.h5`, layout in analysis/README.md) the
+    tables use: per group (model × point) its statistics, per run its outcome and pairing."""
+    p = ROOT / path
+    if not p.is_file():
+        raise TableError(f"no file {path}")
+    try:
+        with sio.open_h5(p) as f:
+            g, r = sio.require(f, "groups", "group"), sio.require(f, "runs", "group")
+            s = {
+                "path": path,
+                "experiment": sio.attr_str(sio.require_attr(f, "experiment")),
+                "axes": [sio.attr_str(x) for x in f["axes/names"][()]] if "axes/names" in f else [],
+                "model": [sio.attr_str(x) for x in g["model"][()]],
+                "point": np.asarray(g["point_index"][()], int),
+                "label": [sio.attr_str(x) for x in g["point_label"][()]],
+                "mean": np.asarray(g["criterion_mean"][()], float),
+                "ci": np.asarray(g["criterion_ci95"][()], float),
+                "reached": np.asarray(g["criterion_reached"][()], int),
+                "n": np.asarray(g["n_runs"][()], int),
+                "tuned": np.asarray(g["tuned_value"][()], float) if "tuned_value" in g else None,
+                "factor": np.asarray(f["tune/chosen_factor"][()], float) if "tune/chosen_factor" in f else None,
+                "run_model": np.array([sio.attr_str(x) for x in r["model"][()]]),
+                "run_point": np.asarray(r["point_index"][()], int),
+                "replicate": np.asarray(r["replicate"][()], int),
+                "seed": np.asarray(r["seed"][()], np.uint64),
+                "run_index": np.asarray(r["run_index"][()], np.uint64),
+                "ttc": np.asarray(r["trials_to_criterion"][()], float),
+                "latency": np.asarray(r["latency"][()], float),
+                "optimal": np.asarray(r["optimal_latency"][()], float),
+                "param": {k: np.asarray(v[()], float) for k, v in r["param"].items()} if "param" in r else {},
+            }
+    except (sio.LayoutError, KeyError, OSError) as e:
+        raise TableError(f"{path}: {e}") from None
+    s["trials"] = s["latency"].shape[1]
+    s["ttc"] = np.where(np.isfinite(s["ttc"]), s["ttc"], s["trials"] + 1)
+    return s
+
+
+def axis_value(s: dict, point: int, key: str) -> float:
+    """The value of axis `key` at grid point `point` (read from the runs of that point)."""
+    if key not in s["param"]:
+        raise TableError(f"{s['path']}: no axis {key} (axes: {', '.join(s['axes']) or 'none'})")
+    return float(s["param"][key][np.flatnonzero(s["run_point"] == point)[0]])
+
+
+def group(s: dict, model: str, point: int) -> int:
+    hit = [i for i, (m, p) in enumerate(zip(s["model"], s["point"])) if m == model and p == point]
+    if not hit:
+        raise TableError(f"{s['path']}: no group for model {model!r} at point {point}")
+    return hit[0]
+
+
+def runs_of(s: dict, model: str, point: int) -> np.ndarray:
+    """Run rows of one cell, ordered by replicate."""
+    rows = np.flatnonzero((s["run_model"] == model) & (s["run_point"] == point))
+    return rows[np.argsort(s["replicate"][rows])]
+
+
+def find_cell(s: dict, model: str, label: str):
+    """(group index, point) of the cell with this model and point label in another summary."""
+    for i, (m, lab) in enumerate(zip(s["model"], s["label"])):
+        if m == model and lab == label:
+            return i, s["point"][i]
+    return None
+
+
+# ---------------------------------------------------------------------------------------------
+# Formatting
+
+
+def signed(x: float, digits: int = 1) -> str:
+    t = f"{x:+.{digits}f}"
+    return t.replace("-", MINUS)
+
+
+def mean_ci_text(mean: float, ci: float, reached: int, n: int, digits: int = 1) -> str:
+    half = f"{ci:.{digits}f}" if np.isfinite(ci) else "n/a"
+    return f"{mean:.{digits}f} ± {half} ({reached}/{n})"
+
+
+def label(key: str) -> str:
+    return LABELS.get(key, key)
+
+
+def value_text(v: float, rounded: bool) -> str:
+    return f"{v:.0f}" if rounded else f"{v:g}"
+
+
+def markdown(head: list[str], rows: list[list[str]]) -> str:
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+# ---------------------------------------------------------------------------------------------
+# The kinds
+
+
+def paired_difference(tuned: dict, ti: int, fixed: dict, fi: int, model: str) -> str:
+    """tuned − fixed trials to criterion over the same seeds, mean [95 % t interval]."""
+    a, b = runs_of(tuned, model, tuned["point"][ti]), runs_of(fixed, model, fixed["point"][fi])
+    same = len(a) == len(b) and all(
+        np.array_equal(tuned[k][a], fixed[k][b]) for k in ("replicate", "seed", "run_index"))
+    if not same:
+        raise TableError(f"{tuned['path']} and {fixed['path']}: model {model!r} at "
+                         f"{tuned['label'][ti]} is not on the same seeds in both (no paired difference)")
+    m, lo, hi, _ = sio.mean_ci(tuned["ttc"][a] - fixed["ttc"][b])
+    return f"{signed(m)} [{signed(lo)}, {signed(hi)}]"
+
+
+def kind_tuned(a) -> str:
+    t = read_summary(a.report)
+    if t["tuned"] is None or t["factor"] is None:
+        raise TableError(f"{a.report}: no /groups/tuned_value or /tune/chosen_factor (not a tuned report)")
+    fixed = [read_summary(p) for p in a.fixed]
+    models = a.models.split(",") if a.models else list(dict.fromkeys(t["model"]))
+    base = {round(v / f, 12) for v, f in zip(t["tuned"], t["factor"])}
+    eta = f" {next(iter(base)):g}" if len(base) == 1 else ""
+    head = ["model", *(label(k) for k in t["axes"]), f"fixed η{eta}", "tuned", "tuned − fixed", "η chosen"]
+    rows = []
+    for model in models:
+        for i in [i for i, m in enumerate(t["model"]) if m == model]:
+            hit = next(((s, c) for s in fixed if (c := find_cell(s, model, t["label"][i]))), None)
+            if hit is None:
+                raise TableError(f"{model!r} at {t['label'][i]}: in none of the fixed-η summaries "
+                                 f"{', '.join(a.fixed)}")
+            s, (fi, _) = hit
+            diff = "(same runs)" if t["factor"][i] == 1.0 else paired_difference(t, i, s, fi, model)
+            rows.append([
+                model,
+                *(f"{axis_value(t, t['point'][i], k):g}" for k in t["axes"]),
+                mean_ci_text(s["mean"][fi], s["ci"][fi], s["reached"][fi], s["n"][fi]),
+                mean_ci_text(t["mean"][i], t["ci"][i], t["reached"][i], t["n"][i]),
+                diff,
+                f"{t['tuned'][i]:.2g}",
+            ])
+    return markdown(head, rows)
+
+
+def grid_cells(s: dict, model: str, rows_key: str, cols_key: str):
+    """{(row value, column value): group index} of one model, and the sorted axis values."""
+    cells = {}
+    for i, (m, p) in enumerate(zip(s["model"], s["point"])):
+        if m == model:
+            cells[(axis_value(s, p, rows_key), axis_value(s, p, cols_key))] = i
+    rv = sorted({k[0] for k in cells})
+    cv = sorted({k[1] for k in cells})
+    return cells, rv, cv
+
+
+def grid_table(s: dict, a, cell_text) -> str:
+    models = a.models.split(",") if a.models else list(dict.fromkeys(s["model"]))
+    rows, cols_seen = [], None
+    for model in models:
+        cells, rv, cv = grid_cells(s, model, a.rows, a.cols)
+        if not cells:
+            raise TableError(f"{s['path']}: no model {model!r} (has {', '.join(dict.fromkeys(s['model']))})")
+        if cols_seen not in (None, cv):
+            raise TableError(f"{s['path']}: models on different {a.cols} axes; use --models")
+        cols_seen = cv
+        for r in rv:
+            texts = [cell_text(model, cells[(r, c)]) if (r, c) in cells else "—" for c in cv]
+            rows.append(([model] if len(models) > 1 else []) + [f"{r:g}", *texts])
+    corner = f"{label(a.rows)} \\ {label(a.cols)}"
+    head = (["model"] if len(models) > 1 else []) + [corner, *(value_text(c, a.round_columns) for c in cols_seen)]
+    return markdown(head, rows)
+
+
+def kind_grid(a) -> str:
+    s = read_summary(a.summary)
+    if a.fixed is None:
+        def text(model, i):
+            t = mean_ci_text(s["mean"][i], s["ci"][i], s["reached"][i], s["n"][i])
+            if a.no_ci:
+                t = f"{s['mean'][i]:.1f} ({s['reached'][i]}/{s['n'][i]})"
+            if a.eta:
+                if s["tuned"] is None:
+                    raise TableError(f"{a.summary}: --eta needs a tuned report (no /groups/tuned_value)")
+                t += f", η {s['tuned'][i]:.3g}"
+            return t
+        return grid_table(s, a, text)
+    f = read_summary(a.fixed)
+    if s["tuned"] is None:
+        raise TableError(f"{a.summary}: --fixed needs the tuned report first (no /groups/tuned_value)")
+
+    def change(model, i):
+        hit = find_cell(f, model, s["label"][i])
+        if hit is None:
+            raise TableError(f"{a.fixed}: no {model!r} at {s['label'][i]}")
+        j, _ = hit
+        return (f"{f['mean'][j]:.1f} ({f['reached'][j]}/{f['n'][j]}) → "
+                f"{s['mean'][i]:.1f} ({s['reached'][i]}/{s['n'][i]}), η {s['tuned'][i]:.3g}")
+    return grid_table(s, a, change)
+
+
+def kind_selection(a) -> str:
+    p = ROOT / a.report
+    if not p.is_file():
+        raise TableError(f"no file {a.report}")
+    try:
+        return tune.table(tune.load(p))
+    except (sio.LayoutError, KeyError, OSError) as e:
+        raise TableError(f"{a.report}: {e}") from None
+
+
+def kind_latency(a) -> str:
+    s = read_summary(a.summary)
+    first, last = (int(x) for x in a.trials.split(":"))
+    if not 1 <= first <= last <= s["trials"]:
+        raise TableError(f"--trials {a.trials}: allowed 1 ≤ first ≤ last ≤ {s['trials']}")
+    ratio = (np.nanmean(s["latency"][:, first - 1:last], axis=1)
+             / np.nanmean(s["optimal"][:, first - 1:last], axis=1))
+
+    def text(model, i):
+        m, lo, hi, _ = sio.mean_ci(ratio[runs_of(s, model, s["point"][i])])
+        return f"{m:.2f} ± {(hi - lo) / 2:.2f}"
+    if a.rows and a.cols:
+        return grid_table(s, a, text)
+    models = a.models.split(",") if a.models else list(dict.fromkeys(s["model"]))
+    head = ["model", *(label(k) for k in s["axes"]), f"latency / optimal, trials {first}–{last}"]
+    rows = [[m, *(f"{axis_value(s, s['point'][i], k):g}" for k in s["axes"]), text(m, i)]
+            for m in models for i in [i for i, x in enumerate(s["model"]) if x == m]]
+    return markdown(head, rows)
+
+
+def parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="tables.py", description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="kind", required=True)
+    t = sub.add_parser("tuned", help="fixed vs tuned η per cell, with the paired difference")
+    t.add_argument("report", help="the tuned report's summary (DIR/report/summary.h5)")
+    t.add_argument("fixed", nargs="+", help="the fixed-η summaries on the same seeds (--fixed-eta runs)")
+    t.add_argument("--models", help="comma-separated model names (default: all, in the summary's order)")
+    t.set_defaults(run=kind_tuned)
+    for name, fn, what in [("grid", kind_grid, "trials to criterion"), ("latency", kind_latency, "latency / optimal")]:
+        g = sub.add_parser(name, help=f"{what} on a rows × columns grid of two axes")
+        g.add_argument("summary")
+        g.add_argument("--rows", default="learning.dopamine_delay_ms" if name == "grid" else None)
+        g.add_argument("--cols", default="learning.tau_c_ms" if name == "grid" else None)
+        g.add_argument("--models", help="comma-separated model names (default: all; a model column when several)")
+        g.add_argument("--round-columns", action="store_true", help="column values rounded to integers")
+        if name == "grid":
+            g.add_argument("--fixed", help="fixed-η summary: cells read 'fixed (r/N) → tuned (r/N), η chosen'")
+            g.add_argument("--no-ci", action="store_true", help="cells without the ± interval")
+            g.add_argument("--eta", action="store_true", help="append the η chosen (a tuned report)")
+        else:
+            g.add_argument("--trials", default="21:30", help="the block of trials, FIRST:LAST (1-based)")
+        g.set_defaults(run=fn)
+    s = sub.add_parser("selection", help="the selection table of a tuned report")
+    s.add_argument("report")
+    s.set_defaults(run=kind_selection)
+    return ap
+
+
+def render(command: str) -> str:
+    """The table a block's command prints (command without the leading `tables.py`)."""
+    try:
+        a = parser().parse_args(shlex.split(command))
+    except SystemExit:
+        raise TableError(f"bad command: tables.py {command}") from None
+    return a.run(a)
+
+
+# ---------------------------------------------------------------------------------------------
+# Data older than the model
+
+
+def model_drift(command: str) -> list[str]:
+    """For each summary a block reads: the models whose recorded text (the experiment attribute
+    stores each model file's text) sets a parameter differently from today's models/<kind>.toml."""
+    out = []
+    for word in shlex.split(command):
+        if not word.endswith(".h5") or not (ROOT / word).is_file():
+            continue
+        with h5py.File(ROOT / word, "r") as f:
+            exp = tomllib.loads(sio.attr_str(f.attrs["experiment"]))
+        for m in exp.get("models", []):
+            then = tomllib.loads(m["text"])
+            kind = then.get("model", {}).get("kind")
+            now_path = ROOT / "models" / f"{kind}.toml"
+            if not now_path.is_file():
+                continue
+            now = tomllib.loads(now_path.read_text())
+            diffs = [f"{k} = {a} (now {b})" for k, a, b in differences(then, now) if k != "model.description"]
+            if diffs:
+                out.append(f"{word}: model {m['name']!r} was made from a {kind} model that differs from "
+                           f"models/{kind}.toml: " + "; ".join(diffs[:6]) + (" …" if len(diffs) > 6 else ""))
+    return out
+
+
+def differences(then, now, prefix=""):
+    """(dotted key, value then, value now) wherever two parsed model files differ. A key that is
+    only in today's file is not a difference: a parameter is added with the value that keeps the
+    earlier behaviour (run files bit-identical, the project's rule), so data made before it
+    existed stands for that value. A key that is gone, or whose value changed, is."""
+    if isinstance(then, dict) and isinstance(now, dict):
+        for k in sorted(then):
+            yield from differences(then[k], now.get(k, "(no such key)"), f"{prefix}{k}.")
+    elif then != now:
+        yield prefix.rstrip("."), then, now
+
+
+# ---------------------------------------------------------------------------------------------
+# Blocks in the docs
+
+
+def blocks(path: pathlib.Path):
+    """(line of the begin marker, command, first body line index, end line index) per block;
+    markers inside code blocks are examples, not blocks."""
+    lines = path.read_text().split("\n")
+    out, i, fenced = [], 0, False
+    while i < len(lines):
+        if lines[i].lstrip().startswith("```"):
+            fenced = not fenced
+        m = None if fenced else BEGIN.match(lines[i])
+        if m:
+            j = next((j for j in range(i + 1, len(lines)) if lines[j].strip() == END), None)
+            if j is None:
+                raise TableError(f"{path.relative_to(ROOT)}:{i + 1}: no '{END}' after this block")
+            out.append((i + 1, m.group(1), i + 1, j))
+            i = j
+        i += 1
+    return lines, out
+
+
+def main() -> int:
+    if len(sys.argv) > 1 and sys.argv[1] not in ("--write", "--check"):
+        try:
+            print(render(shlex.join(sys.argv[1:])))
+        except TableError as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 2
+        return 0
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    mode = ap.add_mutually_exclusive_group(required=True)
+    mode.add_argument("--write", action="store_true", help="rewrite every block from its command")
+    mode.add_argument("--check", action="store_true", help="exit 1 naming each stale block")
+    a = ap.parse_args()
+    problems, n = [], 0
+    for doc in DOCS:
+        try:
+            lines, found = blocks(doc)
+        except TableError as e:
+            problems.append(str(e))
+            continue
+        rel = doc.relative_to(ROOT)
+        for line, command, body, end in reversed(found):
+            n += 1
+            where = f"{rel}:{line}"
+            try:
+                want = render(command).split("\n")
+            except TableError as e:
+                problems.append(f"{where}: {e}")
+                continue
+            have = lines[body:end]
+            if a.write:
+                lines[body:end] = want
+            elif have != want:
+                diff = "\n".join(difflib.unified_diff(have, want, "in the docs", "from the data", lineterm="", n=0))
+                problems.append(f"{where}: the table differs from `tables.py {command}`:\n{diff}")
+            problems += [f"{where}: data older than the model: {d}" for d in model_drift(command)]
+        if a.write:
+            doc.write_text("\n".join(lines))
+    for p in problems:
+        print("STALE", p)
+    print(f"{n} generated blocks, {len(problems)} problems")
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
