@@ -34,6 +34,7 @@ import difflib
 import pathlib
 import re
 import shlex
+import signal
 import sys
 import tomllib
 
@@ -394,6 +395,7 @@ def blocks(path: pathlib.Path):
 
 
 def main() -> int:
+    signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # `tables.py … | head` ends quietly
     if len(sys.argv) > 1 and sys.argv[1] not in ("--write", "--check"):
         try:
             print(render(shlex.join(sys.argv[1:])))

@@ -28,3 +28,78 @@ fn every_link_and_image_of_the_docs_resolves() {
     let out = Command::new("python3").arg(script("check-links.py")).output().unwrap();
     assert!(out.status.success(), "{}", describe("scripts/check-links.py", &out));
 }
+
+const REPORT: &str = "docs/results/delay_tau/report_rate.h5";
+const FIXED: &str = "docs/results/delay_tau/fixed_rate.h5";
+
+/// `tables.py ARGS…` run from the repository root: its stdout, which must be a success.
+fn tables(args: &[&str]) -> String {
+    let out = Command::new(venv_python())
+        .arg(script("tables.py"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", describe(&format!("tables.py {}", args.join(" ")), &out));
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// The body rows of a Markdown table, split into trimmed cells.
+fn rows(table: &str) -> Vec<Vec<String>> {
+    table
+        .lines()
+        .skip(2)
+        .filter(|l| l.starts_with('|'))
+        .map(|l| l.trim_matches('|').split('|').map(|c| c.trim().to_string()).collect())
+        .collect()
+}
+
+/// The leading number of a cell ("13.1 ± 4.8 (17/20)", "−6.5 [−12.4, −0.5]").
+fn lead(cell: &str) -> f64 {
+    cell.split_whitespace().next().unwrap().replace('\u{2212}', "-").parse().unwrap()
+}
+
+#[test]
+fn tuned_kind_pairs_the_same_runs_and_differences_add_up() {
+    let t = tables(&["tuned", REPORT, FIXED]);
+    let body = rows(&t);
+    assert_eq!(body.len(), 42, "6 D × 7 τ_c cells of the rate model: {t}");
+    let (mut same, mut paired) = (0, 0);
+    for r in &body {
+        let (fixed, tuned, diff) = (&r[3], &r[4], &r[5]);
+        if diff == "(same runs)" {
+            // Chosen factor 1: the report re-ran the fixed-η runs, so every figure is the same.
+            assert_eq!(fixed, tuned, "{r:?}");
+            same += 1;
+        } else {
+            // The paired mean is the difference of the two means (each rounded to 0.1).
+            assert!((lead(diff) - (lead(tuned) - lead(fixed))).abs() <= 0.1 + 1e-9, "{r:?}");
+            paired += 1;
+        }
+    }
+    assert!(same > 0 && paired > 0, "both kinds of cell occur: {t}");
+}
+
+#[test]
+fn grid_and_latency_kinds_agree_with_delay_tau_py() {
+    // analysis/delay_tau.py recomputes trials to criterion and latency / optimal from /runs;
+    // tables.py takes trials to criterion from the summary's /groups (the Rust statistics).
+    let dir = common::scratch("docs_tables_delay_tau");
+    let out = Command::new(venv_python())
+        .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/analysis/delay_tau.py"))
+        .args([FIXED, "--table", "-o"])
+        .arg(dir.join("d.png"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", describe("analysis/delay_tau.py --table", &out));
+    let text = String::from_utf8_lossy(&out.stdout);
+    let grid = tables(&["grid", FIXED]);
+    let latency = tables(&["latency", FIXED, "--rows", "learning.dopamine_delay_ms", "--cols", "learning.tau_c_ms"]);
+    for (what, table) in [("trials to criterion", &grid), ("latency / optimal", &latency)] {
+        assert!(text.contains(table.trim_end()), "{what} differs from delay_tau.py --table:\n{table}\n---\n{text}");
+    }
+    let sel = tables(&["selection", REPORT]);
+    assert_eq!(rows(&sel).len(), 42, "{sel}");
+    assert_eq!(rows(&sel).iter().filter(|r| r.iter().any(|c| c.starts_with("**"))).count(), 42, "one chosen per cell");
+}
