@@ -22,7 +22,8 @@ Expected summary layout (the report stage's summary; `cells` = models × grid po
 
 Draws one panel per model: mean trials to criterion on the selection seeds against the tuned
 value (log axis), one line per grid point, each point labelled with the selection runs that
-reached the criterion, the chosen value of each cell marked with a ring. No interval is drawn:
+reached the criterion, the chosen value of each cell marked with a ring; one legend for the grid
+points beside the panels. No interval is drawn:
 with the few selection seeds a t interval spans the whole axis (it is in the summary and in
 the `--table` output's source, `/tune/selection_criterion_ci95`).
 """
@@ -81,6 +82,22 @@ def table(d: dict) -> str:
     return "\n".join(lines)
 
 
+def legend_names(points: list[str]) -> tuple[str | None, list[str]]:
+    """Legend title and entries for grid-point labels `KEY=V KEY2=V2 …`: the keys that vary make
+    the title and their values the entries; keys with one value in every point go in brackets
+    after the title. Labels of another form (`base`) are kept as they are, untitled."""
+    pairs = [[kv.split("=", 1) for kv in p.split()] for p in points]
+    if not all(all(len(kv) == 2 for kv in ps) for ps in pairs) or len({len(ps) for ps in pairs}) != 1:
+        return None, points
+    keys = [k for k, _ in pairs[0]]
+    varying = [i for i in range(len(keys)) if len({ps[i][1] for ps in pairs}) > 1]
+    if not varying:
+        return None, points
+    fixed = [f"{keys[i]} = {pairs[0][i][1]}" for i in range(len(keys)) if i not in varying]
+    title = ", ".join(keys[i] for i in varying) + (f" ({', '.join(fixed)})" if fixed else "")
+    return title, [", ".join(ps[i][1] for i in varying) for ps in pairs]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("summary", type=Path)
@@ -100,26 +117,35 @@ def main() -> None:
 
     sio.paper_style()
     models = list(dict.fromkeys(d["model"]))
-    fig, axes = plt.subplots(1, len(models), figsize=(4.2 * len(models), 3.4), squeeze=False)
+    points = list(dict.fromkeys(d["point"]))
+    # One colour per grid point across the panels, and one legend beside them (inside a panel it
+    # covers the curves).
+    title, names = legend_names(points)
     cmap = plt.get_cmap("viridis")
+    colour = {p: cmap(i / max(1, len(points) - 1)) for i, p in enumerate(points)}
+    fig, axes = plt.subplots(1, len(models), figsize=(4.2 * len(models), 3.4), squeeze=False)
+    handles = {}
     for ax, model in zip(axes[0], models):
         cells = [c for c, m in enumerate(d["model"]) if m == model]
-        for i, c in enumerate(cells):
-            colour = cmap(i / max(1, len(cells) - 1))
+        for c in cells:
+            col = colour[d["point"][c]]
             x, y = d["selection_value"][c], d["selection_criterion_mean"][c]
-            ax.plot(x, y, color=colour, marker="o", ms=3, lw=1, label=d["point"][c])
+            (line,) = ax.plot(x, y, color=col, marker="o", ms=3, lw=1)
+            handles.setdefault(d["point"][c], line)
             for xi, yi, n in zip(x, y, d["selection_reached"][c]):
                 ax.annotate(f"{n}/{d['seeds']}", (xi, yi), textcoords="offset points", xytext=(3, 3), fontsize=6)
             k = d["chosen_index"][c]
-            ax.plot([x[k]], [y[k]], "o", ms=10, mfc="none", mec=colour, mew=1.5)
+            ax.plot([x[k]], [y[k]], "o", ms=10, mfc="none", mec=col, mew=1.5)
         ax.set_ylim(0, float(np.nanmax(d["selection_criterion_mean"])) + 2)
         ax.set_xscale("log")
         ax.set_xlabel(d["key"])
         ax.set_ylabel(f"trials to criterion (selection, {d['seeds']} seeds)")
         ax.set_title(model)
-        ax.legend(fontsize=6, frameon=False)
     fig.tight_layout()
-    fig.savefig(a.out, dpi=150)
+    fig.legend([handles[p] for p in points if p in handles], [n for p, n in zip(points, names) if p in handles],
+               loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize=7, frameon=False, title=title,
+               title_fontsize=7, ncol=1 if len(handles) <= 20 else 2)
+    fig.savefig(a.out, dpi=150, bbox_inches="tight")
     print(f"wrote {a.out}")
 
 
