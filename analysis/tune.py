@@ -31,6 +31,7 @@ the `--table` output's source, `/tune/selection_criterion_ci95`).
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 from pathlib import Path
 
@@ -104,6 +105,7 @@ def main() -> None:
     ap.add_argument("-o", "--out", type=Path, default=Path("tune.png"))
     ap.add_argument("--table", action="store_true", help="print the selection table as Markdown")
     a = ap.parse_args()
+    signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # `tune.py … --table | head` ends quietly
     try:
         d = load(a.summary)
     except sio.LayoutError as e:
