@@ -84,7 +84,7 @@ pub enum ReadoutMode {
     Counts,
     /// A control, not a model: Q̂ = Σ_j w_ij r_j computed from the weights (smoothed as the
     /// counts would be), the spikes of the evaluation phase ignored. Isolates what the
-    /// read-out's count noise does to learning (README, V4).
+    /// read-out's count noise does to learning (docs/validation.md, V4).
     Analytic,
 }
 

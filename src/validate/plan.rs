@@ -40,7 +40,7 @@ impl ValidationPlan {
         }
     }
 
-    /// What the README cites.
+    /// What docs/validation.md cites (the full plan).
     pub fn full() -> Self {
         Self {
             seed: 2003,

@@ -1,7 +1,7 @@
 //! `generalisation = "ring"`: the lateral ring makes the bump. The theta reset puts every cell at
 //! the resting state of the ring's bias (so the cue, not the last evaluation or a random start,
 //! decides where the bump forms), a brief cue at a^x selects it for `cue_ms`, and the ring alone
-//! keeps it for the rest of the phase (README "The bump is made by the ring").
+//! keeps it for the rest of the phase (docs/mechanisms.md, "The bump is made by the ring").
 
 use super::super::network::{Network, Phase};
 use crate::cells::ActionRing;
