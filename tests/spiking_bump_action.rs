@@ -6,11 +6,9 @@
 
 mod common;
 
-use rayon::prelude::*;
 use spikenav::rng::RunId;
-use spikenav::simulation::{run_model, Shadow};
 use spikenav::spiking::SpikingAgent;
-use spikenav::task::{Agent, MemoryRecorder, NullRecorder};
+use spikenav::task::{Agent, NullRecorder};
 
 /// Peak weight of the drive towards π in the capture check (learned weights of a run that broke
 /// down reach this order).
@@ -67,19 +65,7 @@ fn late_latency_ratio(mode: &str) -> f64 {
         "spiking.place_cells_in_generalisation=current",
         &exec,
     ]);
-    let runs: Vec<_> = (1..=8u64)
-        .into_par_iter()
-        .map(|seed| {
-            let mut rec = MemoryRecorder::new();
-            run_model(&cfg, RunId::new(seed, 0), 30, Shadow::Off, &mut rec, |_| {}).expect("run").trials
-        })
-        .collect();
-    let (mut lat, mut opt) = (0.0, 0.0);
-    for t in runs.iter().flat_map(|r| &r[20..30]) {
-        lat += t.latency as f64;
-        opt += t.optimal_latency as f64;
-    }
-    lat / opt
+    common::late_latency_ratio(&common::trials_of_seeds(&cfg, 1..=8, 30), 20..30)
 }
 
 #[test]

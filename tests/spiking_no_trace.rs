@@ -5,7 +5,6 @@
 
 mod common;
 
-use rayon::prelude::*;
 use spikenav::config::{ModelConfig, SynapseMonitorConfig};
 use spikenav::rng::RunId;
 use spikenav::simulation::{run_model, Shadow};
@@ -56,18 +55,10 @@ fn at_tau_c_zero_tags_hold_only_the_current_cycle() {
 #[test]
 fn spiking_model_learns_without_a_trace() {
     let cfg = common::spiking_model(&["recording.map_trials=[]", "learning.tau_c_ms=0"]);
-    let runs: Vec<_> = (1..=20u64)
-        .into_par_iter()
-        .map(|seed| {
-            let mut rec = MemoryRecorder::new();
-            run_model(&cfg, RunId::new(seed, 0), 30, Shadow::Off, &mut rec, |_| {}).expect("run").trials
-        })
-        .collect();
-    let late: Vec<_> = runs.iter().flat_map(|r| &r[20..30]).collect();
-    let latency = late.iter().map(|t| t.latency as f64).sum::<f64>();
-    let optimal = late.iter().map(|t| t.optimal_latency as f64).sum::<f64>();
+    let runs = common::trials_of_seeds(&cfg, 1..=20, 30);
+    let ratio = common::late_latency_ratio(&runs, 20..30);
     let censored = runs.iter().flatten().filter(|t| t.censored).count();
-    eprintln!("τ_c = 0: latency / optimal over trials 21–30 = {:.2}, {censored} censored", latency / optimal);
-    assert!(latency / optimal <= 1.6, "latency / optimal {:.2} over trials 21–30", latency / optimal);
+    eprintln!("τ_c = 0: latency / optimal over trials 21–30 = {ratio:.2}, {censored} censored");
+    assert!(ratio <= 1.6, "latency / optimal {ratio:.2} over trials 21–30");
     assert!(censored <= 4, "{censored} censored trials");
 }

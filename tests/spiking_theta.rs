@@ -8,29 +8,12 @@
 
 mod common;
 
-use rayon::prelude::*;
-use spikenav::rng::RunId;
-use spikenav::simulation::{run_model, Shadow};
-use spikenav::task::MemoryRecorder;
-
 /// Mean latency over trials 16–20 of seeds 1–8, over the mean optimal latency (steps capped at
 /// 300 so that a window that does not learn costs seconds, not minutes).
 fn late_latency_ratio(set: &[&str]) -> f64 {
     let base = ["recording.map_trials=[]", "task.max_steps=300", "spiking.place_cells_in_generalisation=silent"];
     let cfg = common::spiking_model(&[&base[..], set].concat());
-    let runs: Vec<_> = (1..=8u64)
-        .into_par_iter()
-        .map(|seed| {
-            let mut rec = MemoryRecorder::new();
-            run_model(&cfg, RunId::new(seed, 0), 20, Shadow::Off, &mut rec, |_| {}).expect("run").trials
-        })
-        .collect();
-    let (mut lat, mut opt) = (0.0, 0.0);
-    for t in runs.iter().flat_map(|r| &r[15..20]) {
-        lat += t.latency as f64;
-        opt += t.optimal_latency as f64;
-    }
-    lat / opt
+    common::late_latency_ratio(&common::trials_of_seeds(&cfg, 1..=8, 20), 15..20)
 }
 
 #[test]

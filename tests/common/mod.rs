@@ -118,3 +118,31 @@ pub fn venv_python() -> &'static Path {
         py
     })
 }
+
+/// The trial records of `cfg` run for `trials` trials on each of `seeds` (seeds in parallel,
+/// each on its own `RunId`, so the result does not depend on the thread count).
+pub fn trials_of_seeds(
+    cfg: &spikenav::config::ModelConfig,
+    seeds: std::ops::RangeInclusive<u64>,
+    trials: usize,
+) -> Vec<Vec<spikenav::task::record::TrialRecord>> {
+    use rayon::prelude::*;
+    use spikenav::simulation::{run_model, Shadow};
+    seeds
+        .into_par_iter()
+        .map(|seed| {
+            let mut rec = spikenav::task::MemoryRecorder::new();
+            let run = spikenav::rng::RunId::new(seed, 0);
+            run_model(cfg, run, trials, Shadow::Off, &mut rec, |_| {}).expect("run").trials
+        })
+        .collect()
+}
+
+/// Summed latency over summed optimal latency of the trials `late` (0-based indices) of every
+/// run: how far from the shortest path the agent still is once it has had time to learn.
+pub fn late_latency_ratio(runs: &[Vec<spikenav::task::record::TrialRecord>], late: std::ops::Range<usize>) -> f64 {
+    let late: Vec<_> = runs.iter().flat_map(|r| &r[late.clone()]).collect();
+    let latency: f64 = late.iter().map(|t| t.latency as f64).sum();
+    let optimal: f64 = late.iter().map(|t| t.optimal_latency as f64).sum();
+    latency / optimal
+}
