@@ -332,6 +332,19 @@ class ExperimentResult:
         return self.table
 
 
+def _axes(axes: dict[str, Sequence[Any]]) -> list[tuple[str, list[str]]]:
+    """Each axis as its key and its values as TOML literals (what `--axis KEY=V1,V2` holds)."""
+    out = []
+    for key, values in axes.items():
+        if isinstance(values, (str, bytes)) or not isinstance(values, Iterable):
+            raise TypeError(f"axes[{key!r}] = {values!r}: expected a list of values")
+        try:
+            out.append((key, [_toml_value(v) for v in values]))
+        except TypeError as e:
+            raise TypeError(f"axes[{key!r}]: {e}") from None
+    return out
+
+
 def experiment(
     path: str | Path,
     out: str | Path,
@@ -340,16 +353,24 @@ def experiment(
     seeds: int | None = None,
     trials: int | None = None,
     models: Iterable[str] = (),
+    axes: dict[str, Sequence[Any]] | None = None,
     progress: bool | Callable[[int, int], Any] = True,
 ) -> ExperimentResult:
     """Run an experiment file (experiments/*.toml) into the folder `out`, as
     `spikenav experiment PATH --out OUT --jobs JOBS`; returns its summary as arrays
     (`ExperimentResult`; `.runs_frame()` / `.groups_frame()` as pandas DataFrames). The results
     do not depend on `jobs`. Ctrl-C stops the runs in flight (their files keep a temporary name).
+
+    `axes={"learning.tau_c_ms": [100, 448]}` adds axes to the experiment's, as
+    `--axis learning.tau_c_ms=100,448` does (the same library call; a model file in place of
+    the experiment file is a one-model sweep). A key no model has, or a value out of its range,
+    raises `ModelError` naming the key.
     """
     cb, bar = _progress(progress, Path(path).stem)
     try:
-        info = _native.experiment(str(path), str(out), jobs, resume, seeds, trials, list(models), cb)
+        info = _native.experiment(
+            str(path), str(out), jobs, resume, seeds, trials, list(models), _axes(axes or {}), cb
+        )
     finally:
         if bar is not None:
             bar.close()

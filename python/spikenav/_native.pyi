@@ -46,6 +46,7 @@ def experiment(
     seeds: int | None,
     trials: int | None,
     models: list[str],
+    axes: list[tuple[str, list[str]]],
     progress: Callable[[int, int], Any] | None,
 ) -> dict[str, Any]: ...
 def protocol(path: str | Path, overrides: list[str], out: str | Path | None) -> dict[str, Any]: ...

@@ -53,3 +53,26 @@ def test_protocol_equals_the_cli(root, cli, tmp_path):
 def test_validate_refuses_a_rate_model(root):
     with pytest.raises(RuntimeError, match="validate needs a spiking model"):
         spikenav.validate(model=root / "models/rate.toml", verbose=False)
+
+
+def test_experiment_axes_equal_the_cli_axis(root, cli, tmp_path):
+    # A model file in place of the experiment file: a one-model sweep over the inline axes.
+    args = dict(seeds=2, trials=3, axes={"learning.tau_c_ms": [100, 448.142], "learning.gamma": [0.9]})
+    s = spikenav.experiment(root / "models/rate.toml", out=tmp_path / "py", jobs=2, progress=False, **args)
+    subprocess.run([str(cli), "experiment", "models/rate.toml", "--out", str(tmp_path / "cli"), "--jobs", "1",
+                    "--seeds", "2", "--trials", "3", "--axis", "learning.tau_c_ms=100,448.142",
+                    "--axis", "learning.gamma=0.9"], cwd=root, check=True, capture_output=True)
+    assert not _same(_datasets(tmp_path / "py/summary.h5"), _datasets(tmp_path / "cli/summary.h5"))
+    assert s.runs["latency"].shape == (2 * 2, 3)
+    assert list(s.groups["n_runs"]) == [2, 2]
+
+
+def test_experiment_axes_refuse_a_bad_key_or_value_naming_the_key(root, tmp_path):
+    model = root / "models/rate.toml"
+    with pytest.raises(spikenav.ModelError, match="no such key `learning.tau_c`.*did you mean `learning.tau_c_ms`"):
+        spikenav.experiment(model, out=tmp_path / "a", progress=False, axes={"learning.tau_c": [100]})
+    with pytest.raises(spikenav.ModelError, match="learning.tau_c_ms = -5 is out of range: allowed ≥ 0"):
+        spikenav.experiment(model, out=tmp_path / "b", progress=False, axes={"learning.tau_c_ms": [-5]})
+    with pytest.raises(TypeError, match="axes\\['learning.gamma'\\]"):
+        spikenav.experiment(model, out=tmp_path / "c", progress=False, axes={"learning.gamma": 0.9})
+    assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()

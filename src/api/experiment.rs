@@ -11,6 +11,7 @@ use crate::experiment::{run_plan_locked, DirLock, Experiment, Plan, RunOptions, 
 use anyhow::{ensure, Result};
 use std::path::{Path, PathBuf};
 
+pub use crate::experiment::config::Axis;
 pub use crate::experiment::PlanProgress as ExperimentProgress;
 
 /// How to run an experiment (the command line's `spikenav experiment` options).
@@ -29,8 +30,8 @@ pub struct ExperimentOptions {
     pub trials: Option<usize>,
     /// Run only these models of the experiment (by name); empty = all.
     pub models: Vec<String>,
-    /// Axes added to the experiment's (`--axis KEY=V1,V2,…`, `experiment::inline`).
-    pub axes: Vec<crate::experiment::config::Axis>,
+    /// Axes added to the experiment's (`--axis KEY=V1,V2,…`, [`axis`]).
+    pub axes: Vec<Axis>,
     /// Ignore the experiment's `[tune]`: the model's η in every cell, one stage into `out`.
     pub fixed_eta: bool,
 }
@@ -50,6 +51,14 @@ impl ExperimentOptions {
             fixed_eta: false,
         }
     }
+}
+
+/// The axis `key` over `values`, each a TOML literal (`100`, `true`, `"silent"`), as
+/// `--axis KEY=V1,V2,…` gives it ([`crate::experiment::inline::axis_of_literals`]); add it to
+/// [`ExperimentOptions::axes`]. The key and values are checked against every model when the
+/// experiment is loaded, as an axis of the file is.
+pub fn axis(key: &str, values: &[&str]) -> Result<Axis, super::ModelError> {
+    crate::experiment::inline::axis_of_literals(key, values)
 }
 
 /// What an experiment call did and, when it covered the whole plan, its summary. For a tuned

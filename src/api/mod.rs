@@ -10,7 +10,7 @@
 //! | [`run()`]`(&model, &RunOptions, progress)` | a [`RunResult`]: per-trial latencies, the step table, weights, tags, spikes, maps, synapse monitors, in memory; [`RunResult::save`] writes the run file |
 //! | [`run_to_file`]`(&model, &RunOptions, path, progress)` | the [`TrialSummary`], with the run streamed into a run file (spikes never held in memory) |
 //! | [`read_run`]`(path)` | the [`RunResult`] of an existing run file |
-//! | [`experiment()`]`(path, &ExperimentOptions, progress)` | an [`ExperimentOutcome`]: what ran and the summary as columns |
+//! | [`experiment()`]`(path, &ExperimentOptions, progress)` | an [`ExperimentOutcome`]: what ran and the summary as columns; [`axis`]`("learning.tau_c_ms", &["100", "448"])` in [`ExperimentOptions::axes`] sweeps as `--axis` does |
 //! | [`protocol()`]`(path, &overrides)` | a [`ProtocolResult`]: the trace lab's traces and Δw per variant and sweep value |
 //! | [`validate()`]`(path, &overrides, quick, threads, stage)` | a [`ValidationOutcome`]: V1–V5 figures with their tolerances |
 //!
@@ -42,7 +42,7 @@ pub mod validate;
 pub use crate::task::record::Population;
 pub use crate::task::{Control, Stopped, TrialSummary};
 pub use datasets::{Dataset, Values};
-pub use experiment::{experiment, ExperimentOptions, ExperimentOutcome, ExperimentProgress};
+pub use experiment::{axis, experiment, Axis, ExperimentOptions, ExperimentOutcome, ExperimentProgress};
 pub use model::{Model, ModelError};
 pub use protocol::{protocol, ProtocolResult};
 pub use run::{read_run, run, run_to_file, Progress, RunOptions, RunResult, SpikeTrain, SpikeTrials};

@@ -22,23 +22,31 @@ pub const MODEL_SEEDS: usize = 5;
 /// Trials per run of an experiment made of a model file, without `--trials` (as `spikenav run`).
 pub const MODEL_TRIALS: usize = 50;
 
-/// `KEY=V1,V2,…` as an axis.
+/// `KEY=V1,V2,…` as an axis: [`axis_of_literals`] of the key and the comma-separated values.
 pub fn parse_axis(spec: &str) -> Result<Axis, ConfigError> {
     let bad =
         |why: &str| ConfigError::Parse(format!("--axis {spec}: {why}, e.g. --axis learning.tau_c_ms=100,448,949"));
     let (key, values) = spec.split_once('=').ok_or_else(|| bad("expected KEY=V1,V2,…"))?;
+    let values: Vec<&str> = values.split(',').collect();
+    axis_of_literals(key, &values).map_err(|e| bad(&e.to_string()))
+}
+
+/// The axis `key` over `values`, each a TOML literal (`100`, `true`, `"silent"`): what
+/// `--axis KEY=V1,V2,…` and the Python package's `experiment(..., axes={KEY: [V1, V2]})` add.
+/// Only the literals are checked here; the key and the values are checked against every model
+/// when the experiment is resolved, as an axis of the file is.
+pub fn axis_of_literals(key: &str, values: &[&str]) -> Result<Axis, ConfigError> {
+    let key = key.trim();
     let values: Vec<toml::Value> = values
-        .split(',')
+        .iter()
         .map(|v| {
             let v = v.trim();
-            toml::from_str::<toml::Table>(&format!("v = {v}"))
-                .ok()
-                .and_then(|mut t| t.remove("v"))
-                .ok_or_else(|| bad(&format!("{v:?} is not a number, boolean or quoted string")))
+            toml::from_str::<toml::Table>(&format!("v = {v}")).ok().and_then(|mut t| t.remove("v")).ok_or_else(|| {
+                ConfigError::out_of_range(&format!("axis `{key}`"), v, "a number, boolean or quoted string")
+            })
         })
         .collect::<Result<_, _>>()?;
-    let text = format!("key = {}\nvalues = {}", toml::Value::String(key.trim().into()), toml::Value::Array(values));
-    toml::from_str(&text).map_err(|e| bad(&e.to_string()))
+    Ok(Axis { key: key.into(), values: Some(values), from: None, to: None, steps: None, scale: None })
 }
 
 /// Whether `text` is a model file (it has a `[model]` table) rather than an experiment file.
@@ -68,7 +76,13 @@ mod tests {
         let file: Axis = toml::from_str("key = \"learning.tau_c_ms\"\nvalues = [100, 448, 949.5]").unwrap();
         assert_eq!(format!("{a:?}"), format!("{file:?}"));
         assert!(parse_axis("learning.gamma").unwrap_err().to_string().contains("expected KEY=V1,V2"));
-        assert!(parse_axis("learning.gamma=0.8,[").unwrap_err().to_string().contains("\"[\""));
+        let e = parse_axis("learning.gamma=0.8,[").unwrap_err().to_string();
+        assert!(
+            e.contains("--axis learning.gamma=0.8,[") && e.contains("axis `learning.gamma` = [ is out of range"),
+            "{e}"
+        );
+        let e = axis_of_literals("learning.gamma", &["0.8", "nope"]).unwrap_err().to_string();
+        assert!(e.contains("axis `learning.gamma` = nope") && e.contains("a number, boolean or quoted string"), "{e}");
     }
 
     #[test]

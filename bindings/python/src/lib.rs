@@ -259,7 +259,7 @@ fn read_run(py: Python<'_>, path: PathBuf) -> PyResult<PyRun> {
 }
 
 #[pyfunction]
-#[pyo3(signature = (path, out, jobs, resume, seeds, trials, models, progress))]
+#[pyo3(signature = (path, out, jobs, resume, seeds, trials, models, axes, progress))]
 #[allow(clippy::too_many_arguments)]
 fn experiment<'py>(
     py: Python<'py>,
@@ -270,9 +270,15 @@ fn experiment<'py>(
     seeds: Option<usize>,
     trials: Option<usize>,
     models: Vec<String>,
+    axes: Vec<(String, Vec<String>)>,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let opts = ExperimentOptions { resume, seeds, trials, models, ..ExperimentOptions::new(out, jobs) };
+    let axes = axes
+        .iter()
+        .map(|(key, values)| api::axis(key, &values.iter().map(String::as_str).collect::<Vec<_>>()))
+        .collect::<Result<_, _>>()
+        .map_err(|e| to_py(e.into()))?;
+    let opts = ExperimentOptions { resume, seeds, trials, models, axes, ..ExperimentOptions::new(out, jobs) };
     let poller = Poller::new(progress);
     let r = py
         .detach(|| api::experiment(&path, &opts, |p| poller.poll(p.trials_done, p.trials, p.trials_done == p.trials)));
