@@ -3,11 +3,14 @@
 # work with it and with this tree's release binary, and compare the outputs dataset by dataset
 # (`spikenav compare-summaries`; every attribute too, except the root `model` text, which gains
 # new keys when parameters are added, the summary's `experiment` text, which embeds the model
-# texts, and `spikenav_version`). Each binary reads the model and experiment files of its own
-# revision. NEW (default below) names what this revision adds that main at 1497b38 did not
-# write, left out of the comparison on both sides: the provenance attribute `git_revision`, the
-# datasets' `units` / `description` / `dimensions` and the `/cells` group (empty it once REV
-# writes them too: NEW= scripts/same-runfiles.sh). Compared:
+# texts, and the provenance `spikenav_version` and `git_revision`, which name the revisions).
+# Each binary reads the model and experiment files of its own revision. NEW (default below)
+# names what main writes since 92ecab4 and older revisions did not: the `git_revision`
+# attribute, the datasets' `units` / `description` / `dimensions` and the `/cells` group. They
+# are left out only where REV's file lacks them (`compare-summaries --ignore-where-a-lacks`):
+# against an older REV they are passed over; between two revisions of main that write them
+# (any since 92ecab4) they are all compared, and one this tree stopped writing is a
+# difference. Compared:
 #   - run files of both models (with --shadow, spikes, the dopamine and trace variants);
 #   - an experiment (fig2, 2 seeds × 12 trials): its summary.h5 and every run file it wrote;
 #   - the validation output (`validate --quick --out`).
@@ -30,8 +33,9 @@ status=0
 same() {
   local label=$1 a=$2 b=$3 diffs
   if [ ! -f "$a" ] || [ ! -f "$b" ]; then echo "MISSING: $label ($a or $b)"; status=1; return; fi
-  diffs=$("$new" compare-summaries ${NEW:+--ignore "$NEW"} "$a" "$b" 2>&1 \
-    | grep -v -e '^/@model' -e '^/@experiment' -e '^/@spikenav_version' -e '^error: ' -e 'hold identical' || true)
+  diffs=$("$new" compare-summaries ${NEW:+--ignore-where-a-lacks "$NEW"} "$a" "$b" 2>&1 \
+    | grep -v -e '^/@model' -e '^/@experiment' -e '^/@spikenav_version' -e '^/@git_revision' -e '^error: ' \
+      -e 'hold identical' || true)
   if [ -n "$diffs" ]; then echo "DIFFERENT: $label"; echo "$diffs"; status=1; else echo "same: $label"; fi
 }
 

@@ -1,7 +1,7 @@
 //! `spikenav merge DIR`: the summary of a sharded experiment from all its run files, and
 //! (hidden) `spikenav compare-summaries A B` used by the reproducibility checks.
 
-use crate::experiment::compare::compare_files_except;
+use crate::experiment::compare::{compare_files_except, Ignore};
 use crate::experiment::merge::{load_plan, merge};
 use anyhow::{bail, Result};
 use clap::Args;
@@ -17,10 +17,14 @@ pub struct MergeArgs {
 pub struct CompareArgs {
     pub a: PathBuf,
     pub b: PathBuf,
-    /// Leave out attributes, groups and datasets of these names (comma-separated), e.g. those
-    /// a newer revision adds.
+    /// Leave out attributes, groups and datasets of these names (comma-separated), in both
+    /// files, wherever they stand.
     #[arg(long, value_delimiter = ',', value_name = "NAME,…")]
     pub ignore: Vec<String>,
+    /// Leave out these names (comma-separated) only where A lacks them: what a newer revision
+    /// (B) writes that an older one (A) did not is passed over, and compared where A has it.
+    #[arg(long, value_delimiter = ',', value_name = "NAME,…")]
+    pub ignore_where_a_lacks: Vec<String>,
 }
 
 pub fn run(a: MergeArgs) -> Result<()> {
@@ -34,8 +38,9 @@ pub fn run(a: MergeArgs) -> Result<()> {
 
 /// Exit non-zero (through the error) when the two files differ in any dataset or attribute.
 pub fn compare(a: CompareArgs) -> Result<()> {
-    let ignore: Vec<&str> = a.ignore.iter().map(String::as_str).collect();
-    let diffs = compare_files_except(&a.a, &a.b, &ignore)?;
+    let always: Vec<&str> = a.ignore.iter().map(String::as_str).collect();
+    let where_a_lacks: Vec<&str> = a.ignore_where_a_lacks.iter().map(String::as_str).collect();
+    let diffs = compare_files_except(&a.a, &a.b, &Ignore { always: &always, where_a_lacks: &where_a_lacks })?;
     if diffs.is_empty() {
         println!("{} and {} hold identical datasets", a.a.display(), a.b.display());
         return Ok(());

@@ -69,7 +69,7 @@ fn compare_container(what: &str, a: &Container, b: &Container, diffs: &mut Diffs
 }
 
 fn compare_attrs(path: &str, a: &hdf5::Location, b: &hdf5::Location, diffs: &mut Diffs) -> Result<()> {
-    let (mut na, mut nb) = (diffs.kept(a.attr_names()?), diffs.kept(b.attr_names()?));
+    let (mut na, mut nb) = diffs.kept(a.attr_names()?, b.attr_names()?);
     na.sort();
     nb.sort();
     if na != nb {
@@ -85,7 +85,7 @@ fn compare_attrs(path: &str, a: &hdf5::Location, b: &hdf5::Location, diffs: &mut
 
 fn compare_group(path: &str, a: &Group, b: &Group, diffs: &mut Diffs) -> Result<()> {
     compare_attrs(path, a, b, diffs)?;
-    let (mut ma, mut mb) = (diffs.kept(a.member_names()?), diffs.kept(b.member_names()?));
+    let (mut ma, mut mb) = diffs.kept(a.member_names()?, b.member_names()?);
     ma.sort();
     mb.sort();
     if ma != mb {
@@ -109,26 +109,44 @@ fn compare_group(path: &str, a: &Group, b: &Group, diffs: &mut Diffs) -> Result<
 /// The differences found so far, and the attribute and member names left out of the comparison.
 struct Diffs<'a> {
     found: Vec<String>,
-    ignore: &'a [&'a str],
+    ignore: &'a Ignore<'a>,
 }
 
 impl Diffs<'_> {
     fn push(&mut self, d: String) {
         self.found.push(d);
     }
-    fn kept(&self, names: Vec<String>) -> Vec<String> {
-        names.into_iter().filter(|n| !self.ignore.contains(&n.as_str())).collect()
+    /// The names of one place in A and in B that are compared: all but those of
+    /// [`Ignore::always`], and those of [`Ignore::where_a_lacks`] that A has.
+    fn kept(&self, a: Vec<String>, b: Vec<String>) -> (Vec<String>, Vec<String>) {
+        let left_out = |n: &String| {
+            self.ignore.always.contains(&n.as_str())
+                || (self.ignore.where_a_lacks.contains(&n.as_str()) && !a.contains(n))
+        };
+        let b = b.into_iter().filter(|n| !left_out(n)).collect();
+        let a = a.iter().filter(|n| !left_out(n)).cloned().collect();
+        (a, b)
     }
+}
+
+/// Names (of attributes, groups, datasets) a comparison leaves out.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Ignore<'a> {
+    /// Left out wherever they stand, in either file.
+    pub always: &'a [&'a str],
+    /// Left out at a place where the first file lacks them: what a newer revision (the second
+    /// file) adds is passed over against an older one that did not write it yet, and compared
+    /// against one that does (`scripts/same-runfiles.sh`).
+    pub where_a_lacks: &'a [&'a str],
 }
 
 /// The differences between two HDF5 files (empty when they hold the same data).
 pub fn compare_files(a: &Path, b: &Path) -> Result<Vec<String>> {
-    compare_files_except(a, b, &[])
+    compare_files_except(a, b, &Ignore::default())
 }
 
-/// [`compare_files`] leaving out every attribute, group and dataset named in `ignore`
-/// (`scripts/same-runfiles.sh` against a revision that did not write them yet).
-pub fn compare_files_except(a: &Path, b: &Path, ignore: &[&str]) -> Result<Vec<String>> {
+/// [`compare_files`] leaving out the names of `ignore`.
+pub fn compare_files_except(a: &Path, b: &Path, ignore: &Ignore) -> Result<Vec<String>> {
     let (fa, fb) = (open_checked(a)?, open_checked(b)?);
     let mut diffs = Diffs { found: Vec::new(), ignore };
     compare_group("/", &fa, &fb, &mut diffs)?;
