@@ -8,6 +8,10 @@
 //! executed action; the rate model's δ on the same transition. At the end it reports the rate
 //! model's weights and map ([`ShadowFinalRecord`]). Where they go in a run file:
 //! `crate::record::schema`.
+//!
+//! Validation (V1, `crate::validate::v1_tags`) drives the same pair with a [`ShadowObserver`],
+//! which sees both agents around each generalisation phase, and an [`AgentEdit`] applied to the
+//! spiking side only (the twin learns from the true outcome).
 
 use crate::cells::action::circular_distance;
 use crate::config::ModelConfig;
@@ -16,17 +20,63 @@ use crate::rng::RunId;
 use crate::spiking::calibration::Calibration;
 use crate::spiking::SpikingAgent;
 use crate::stats::correlation;
+use crate::task::edit::AgentEdit;
 use crate::task::record::{Recorder, ShadowFinalRecord, ShadowStepRecord};
 use crate::task::{Agent, Arena, NavigationMap, Outcome, WeightsView};
 
-pub struct ShadowAgent {
+/// The spiking agent with its rate twin on the same moves; `O` sees each step (`()`: no one).
+pub struct ShadowAgent<O: ShadowObserver = ()> {
     pub spiking: SpikingAgent,
     pub rate: RateAgent,
+    /// How the spiking agent is driven (the twin always sees the true outcome).
+    edit: AgentEdit,
+    pub observer: O,
     rate_greedy: Option<f64>,
     /// This step's [`ShadowStepRecord`], filled phase by phase and reported by `learn`.
     step_record: ShadowStepRecord,
     arena: Arena,
     map_n: usize,
+}
+
+/// What a caller sees of a shadow run, step by step (every method does nothing by default).
+pub trait ShadowObserver {
+    /// Trial `trial` begins.
+    fn begin_trial(&mut self, _trial: usize) {}
+    /// Before the generalisation phase: both agents as the evaluation phase left them.
+    fn before_act(&mut self, _twins: Twins<'_>) {}
+    /// After both agents paired with the executed action `a_x`: the twin's trace p
+    /// (row-major N_AC × N_PC, as [`RateAgent::trace`]) and the tag–trace correlation the
+    /// step reports (`corr_tag_trace`).
+    fn after_act(&mut self, _twins: Twins<'_>, _a_x: f64, _trace: &[f64], _corr_tag_trace: f64) {}
+    /// The step's outcome, as the twin sees it (before any [`AgentEdit`]).
+    fn outcome(&mut self, _outcome: &Outcome) {}
+}
+
+impl ShadowObserver for () {}
+
+/// Both agents, read only, for a [`ShadowObserver`].
+pub struct Twins<'a> {
+    spiking: &'a mut SpikingAgent,
+    pub rate: &'a RateAgent,
+}
+
+impl Twins<'_> {
+    /// The spiking agent's tags now ([`SpikingAgent::tags`]).
+    pub fn tags(&mut self) -> &[f64] {
+        self.spiking.tags()
+    }
+    /// The spiking agent's tags carried to `t_ms` ≥ now ([`SpikingAgent::tags_at`]).
+    pub fn tags_at(&mut self, t_ms: f64) -> &[f64] {
+        self.spiking.tags_at(t_ms)
+    }
+    /// The spiking agent's clock (ms).
+    pub fn now_ms(&self) -> f64 {
+        self.spiking.now_ms()
+    }
+    /// The spiking agent's action-cell ring.
+    pub fn ring(&self) -> &crate::cells::action::ActionRing {
+        self.spiking.ring()
+    }
 }
 
 impl ShadowAgent {
@@ -35,19 +85,31 @@ impl ShadowAgent {
     /// other than the exponential it gets that kernel's trace weights from the credit
     /// calibration ([`Calibration::rate_trace`]).
     pub fn new(cfg: &ModelConfig, run: RunId) -> Self {
+        Self::with_twin(SpikingAgent::new(cfg, run), cfg, run, AgentEdit::default(), ())
+    }
+}
+
+impl<O: ShadowObserver> ShadowAgent<O> {
+    /// `spiking` with the rate twin of the model `twin` (as [`ShadowAgent::new`] builds it from
+    /// the spiking model itself: its trace weights from `twin`'s credit calibration), the
+    /// spiking agent driven through `edit`, each step shown to `observer`.
+    pub fn with_twin(spiking: SpikingAgent, twin: &ModelConfig, run: RunId, edit: AgentEdit, observer: O) -> Self {
         Self {
-            spiking: SpikingAgent::new(cfg, run),
-            rate: RateAgent::with_trace(cfg, run, Calibration::from_config(cfg).rate_trace()),
+            spiking,
+            rate: RateAgent::with_trace(twin, run, Calibration::from_config(twin).rate_trace()),
+            edit,
+            observer,
             rate_greedy: None,
             step_record: ShadowStepRecord::default(),
-            arena: Arena::new(&cfg.task),
-            map_n: cfg.navigation_map.n_per_side,
+            arena: Arena::new(&twin.task),
+            map_n: twin.navigation_map.n_per_side,
         }
     }
 }
 
-impl Agent for ShadowAgent {
+impl<O: ShadowObserver> Agent for ShadowAgent<O> {
     fn begin_trial(&mut self, trial: usize, record_spikes: bool, rec: &mut dyn Recorder) {
+        self.observer.begin_trial(trial);
         self.spiking.begin_trial(trial, record_spikes, rec);
         self.rate.begin_trial(trial, false, rec);
     }
@@ -63,6 +125,8 @@ impl Agent for ShadowAgent {
     }
 
     fn act(&mut self, a_x: f64, rec: &mut dyn Recorder) -> f64 {
+        let twins = Twins { spiking: &mut self.spiking, rate: &self.rate };
+        self.observer.before_act(twins);
         // The twin pairs with the action the spiking agent executed.
         let a_x = self.spiking.act(a_x, rec);
         self.rate.act(a_x, rec);
@@ -70,11 +134,15 @@ impl Agent for ShadowAgent {
         (s.q_rate, s.q_spiking) = (self.rate.q_taken(), self.spiking.q_taken());
         let trace = self.rate.trace();
         s.corr_tag_trace = correlation(self.spiking.tags(), &trace);
+        let corr = s.corr_tag_trace;
+        let twins = Twins { spiking: &mut self.spiking, rate: &self.rate };
+        self.observer.after_act(twins, a_x, &trace, corr);
         a_x
     }
 
     fn learn(&mut self, outcome: &Outcome, rec: &mut dyn Recorder) -> f64 {
-        let delta = self.spiking.learn(outcome, rec);
+        self.observer.outcome(outcome);
+        let delta = self.spiking.learn(&self.edit.outcome(outcome), rec);
         self.step_record.delta_rate = self.rate.learn(outcome, rec);
         rec.shadow_step(&self.step_record);
         delta

@@ -5,6 +5,7 @@
 
 pub mod agent;
 pub mod arena;
+pub mod edit;
 pub mod map;
 pub mod memory;
 pub mod record;

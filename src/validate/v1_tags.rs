@@ -1,9 +1,9 @@
 //! V1: the tags c against the rate model's trace p along the spiking agent's own trajectories.
 //!
-//! The spiking agent and its rate twin run side by side as in shadow mode (`crate::shadow`): the
-//! spiking agent decides (its a^o, its δ̂), the twin sees the same positions, executed actions
-//! a^x and rewards, and both learn. Around each generalisation phase V1 reads both eligibility
-//! traces and measures three things:
+//! The spiking agent and its rate twin run in shadow mode ([`ShadowAgent`]): the spiking agent
+//! decides (its a^o, its δ̂), the twin sees the same positions, executed actions a^x and
+//! rewards, and both learn. Around each generalisation phase V1's [`ShadowObserver`] reads both
+//! eligibility traces and measures three things:
 //! - the Pearson correlation of the N_AC × N_PC matrices c and p after the phase (as
 //!   `/shadow/corr_tag_trace` of a run file);
 //! - the **credit ratio** of the step: the weight change per unit of δ this step's pairing adds,
@@ -21,13 +21,10 @@ use super::bump_fit::BumpProfile;
 use super::mutations::AgentEdit;
 use super::plan::ValidationPlan;
 use crate::config::ModelConfig;
-use crate::rate::RateAgent;
 use crate::rng::RunId;
+use crate::shadow::{ShadowAgent, ShadowObserver, Twins};
 use crate::simulation::{run_agent, spiking_agent};
-use crate::spiking::calibration::Calibration;
-use crate::spiking::SpikingAgent;
-use crate::stats::correlation;
-use crate::task::{Agent, NullRecorder, Outcome, Recorder, WeightsView};
+use crate::task::{NullRecorder, Outcome};
 use anyhow::Result;
 use rayon::prelude::*;
 
@@ -52,11 +49,8 @@ pub struct V1Series {
     pub centre_err_deg: Vec<f64>,
 }
 
-/// The spiking agent with its rate twin, measuring V1 around each generalisation phase.
+/// V1's measurements around each generalisation phase of a shadow run.
 struct Probe {
-    spiking: SpikingAgent,
-    rate: RateAgent,
-    edit: AgentEdit,
     /// η_s / η for a pulse at the end of the generalisation phase (delay 0).
     credit_scale: f64,
     t_gen_ms: f64,
@@ -64,6 +58,7 @@ struct Probe {
     /// The last outcome was a direct reward (this step follows it).
     after_direct_reward: bool,
     tags_before: Vec<f64>,
+    trace_before: Vec<f64>,
     corr: Vec<(f64, f64)>,
     corr_after_direct_reward: Vec<f64>,
     ratio: Vec<f64>,
@@ -73,17 +68,14 @@ struct Probe {
 }
 
 impl Probe {
-    fn new(spiking: SpikingAgent, rate: RateAgent, eta: f64, t_gen_ms: f64, edit: AgentEdit) -> Self {
-        let n_ac = spiking.ring().len();
+    fn new(n_ac: usize, credit_scale: f64, t_gen_ms: f64) -> Self {
         Self {
-            credit_scale: spiking.eta_s(0.0) / eta,
-            spiking,
-            rate,
-            edit,
+            credit_scale,
             t_gen_ms,
             trial: 0,
             after_direct_reward: false,
             tags_before: Vec::new(),
+            trace_before: Vec::new(),
             corr: Vec::new(),
             corr_after_direct_reward: Vec::new(),
             ratio: Vec::new(),
@@ -101,69 +93,43 @@ impl Probe {
     }
 }
 
-impl Agent for Probe {
-    fn begin_trial(&mut self, trial: usize, record_spikes: bool, rec: &mut dyn Recorder) {
+impl ShadowObserver for Probe {
+    fn begin_trial(&mut self, trial: usize) {
         self.trial = trial;
         self.after_direct_reward = false;
-        self.spiking.begin_trial(trial, record_spikes, rec);
-        self.rate.begin_trial(trial, false, rec);
     }
 
-    fn evaluate(&mut self, position: [f64; 2], rec: &mut dyn Recorder) -> Option<f64> {
-        let a = self.spiking.evaluate(position, rec);
-        self.rate.evaluate(position, rec);
-        a
-    }
-
-    fn act(&mut self, a_x: f64, rec: &mut dyn Recorder) -> f64 {
+    fn before_act(&mut self, mut twins: Twins<'_>) {
         // The tags before the phase, carried (read only) to its end as the engine decays them.
-        let end = self.spiking.now_ms() + self.t_gen_ms;
+        let end = twins.now_ms() + self.t_gen_ms;
         self.tags_before.clear();
-        self.tags_before.extend_from_slice(self.spiking.tags_at(end));
-        let p_before = self.rate.trace();
-        let a_x = self.spiking.act(a_x, rec);
-        self.rate.act(a_x, rec);
-        let p = self.rate.trace();
-        let alpha = self.rate.alpha();
-        let n_ac = self.spiking.ring().len();
-        let c = self.spiking.tags();
-        let r = correlation(c, &p);
+        self.tags_before.extend_from_slice(twins.tags_at(end));
+        self.trace_before = twins.rate.trace();
+    }
+
+    fn after_act(&mut self, mut twins: Twins<'_>, a_x: f64, p: &[f64], r: f64) {
+        let alpha = twins.rate.alpha();
+        let n_ac = twins.ring().len();
         self.corr.push((r, self.trial as f64));
         if self.after_direct_reward && r.is_finite() {
             self.corr_after_direct_reward.push(r);
         }
         let scale = self.credit_scale;
+        let c = twins.tags();
         let dc: Vec<f64> = c.iter().zip(&self.tags_before).map(|(a, b)| scale * (a - b)).collect();
-        let dp: Vec<f64> = p.iter().zip(&p_before).map(|(a, b)| a - alpha * b).collect();
+        let dp: Vec<f64> = p.iter().zip(&self.trace_before).map(|(a, b)| a - alpha * b).collect();
         let (sc, sp) = (dc.iter().sum::<f64>(), dp.iter().sum::<f64>());
         if sp > 0.0 {
             self.ratio.push(sc / sp);
         }
         Self::row_sums(&dc, n_ac, &mut self.scratch);
-        self.tag_profile.add(self.spiking.ring(), &self.scratch, a_x);
+        self.tag_profile.add(twins.ring(), &self.scratch, a_x);
         Self::row_sums(&dp, n_ac, &mut self.scratch);
-        self.trace_profile.add(self.rate.ring(), &self.scratch, a_x);
-        a_x
+        self.trace_profile.add(twins.rate.ring(), &self.scratch, a_x);
     }
 
-    fn learn(&mut self, outcome: &Outcome, rec: &mut dyn Recorder) -> f64 {
+    fn outcome(&mut self, outcome: &Outcome) {
         self.after_direct_reward = outcome.direct_reward;
-        let delta = self.spiking.learn(&self.edit.outcome(outcome), rec);
-        self.rate.learn(outcome, rec);
-        delta
-    }
-
-    fn end_trial(&mut self, rec: &mut dyn Recorder) {
-        self.spiking.end_trial(rec);
-        self.rate.end_trial(rec);
-    }
-
-    fn greedy_direction(&mut self, position: [f64; 2]) -> Option<f64> {
-        self.spiking.greedy_direction(position)
-    }
-
-    fn weights(&self) -> WeightsView<'_> {
-        self.spiking.weights()
     }
 }
 
@@ -176,21 +142,16 @@ pub fn v1_tags_vs_traces(
     edit: AgentEdit,
     plan: &ValidationPlan,
 ) -> Result<V1Series> {
-    let mut rate_cfg = twin.clone();
-    rate_cfg.model.kind = crate::config::ModelKind::Rate;
     let runs: Vec<Probe> = (0..plan.v1_seeds)
         .into_par_iter()
         .map(|r| -> Result<Probe> {
             let run = RunId::new(plan.seed, r);
-            let mut probe = Probe::new(
-                spiking_agent(cfg, run)?,
-                RateAgent::with_trace(&rate_cfg, run, Calibration::from_config(twin).rate_trace()),
-                twin.learning.eta,
-                cfg.theta.generalisation_ms,
-                edit,
-            );
-            run_agent(&mut probe, cfg, run, plan.v1_trials, &mut NullRecorder, |_| {})?;
-            Ok(probe)
+            let spiking = spiking_agent(cfg, run)?;
+            let probe =
+                Probe::new(cfg.action_cells.n_ac, spiking.eta_s(0.0) / twin.learning.eta, cfg.theta.generalisation_ms);
+            let mut agent = ShadowAgent::with_twin(spiking, twin, run, edit, probe);
+            run_agent(&mut agent, cfg, run, plan.v1_trials, &mut NullRecorder, |_| {})?;
+            Ok(agent.observer)
         })
         .collect::<Result<_>>()?;
     let mut s = V1Series::default();
