@@ -9,11 +9,8 @@ use crate::record::schema::{self, steps, trials};
 use crate::record::{RunFile, RunFileReader};
 use crate::rng::RunId;
 use crate::simulation::{build_agent, run_agent_until, Shadow};
-use crate::task::record::{
-    Population, Recorder, ShadowFinalRecord, ShadowStepRecord, SpikingRunRecord, SpikingStepRecord, StepRecord,
-    SynapseRecord, TrialRecord,
-};
-use crate::task::{Arena, MemoryRecorder, NavigationMap, TrialSummary, WeightsView};
+use crate::task::record::{Population, Recorder, ShadowFinalRecord, StepRecord};
+use crate::task::{Arena, MemoryRecorder, NavigationMap, TablesInMemory, TrialSummary, WeightsView};
 use anyhow::{anyhow, bail, ensure, Result};
 use std::borrow::Cow;
 use std::cell::{Cell, RefCell};
@@ -438,37 +435,13 @@ struct ResultRecorder {
     spikes: BTreeMap<Population, SpikeTrain>,
 }
 
-impl Recorder for ResultRecorder {
-    fn step(&mut self, step: &StepRecord) {
-        self.memory.step(step);
-    }
-    fn trial(&mut self, trial: &TrialRecord) {
-        self.memory.trial(trial);
-    }
-    fn spiking_step(&mut self, step: &SpikingStepRecord) {
-        self.memory.spiking_step(step);
-    }
-    fn shadow_step(&mut self, step: &ShadowStepRecord) {
-        self.memory.shadow_step(step);
-    }
-    fn spiking_run(&mut self, run: &SpikingRunRecord) {
-        self.memory.spiking_run(run);
+impl TablesInMemory for ResultRecorder {
+    fn tables(&mut self) -> &mut MemoryRecorder {
+        &mut self.memory
     }
     fn spikes(&mut self, population: Population, times_ms: &[f64], node_ids: &[u64]) {
         let train = self.spikes.entry(population).or_default();
         train.timestamps_ms.extend_from_slice(times_ms);
         train.node_ids.extend_from_slice(node_ids);
-    }
-    fn navigation_map(&mut self, trial: Option<usize>, map: &NavigationMap) {
-        self.memory.navigation_map(trial, map);
-    }
-    fn final_weights(&mut self, weights: &WeightsView) {
-        self.memory.final_weights(weights);
-    }
-    fn shadow_final(&mut self, record: &ShadowFinalRecord) {
-        self.memory.shadow_final(record);
-    }
-    fn synapses(&mut self, record: &SynapseRecord) {
-        self.memory.synapses(record);
     }
 }

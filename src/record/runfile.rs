@@ -1,6 +1,6 @@
-//! The run file (docs/model.md §6; its layout is [`super::schema`]): a [`Recorder`] that streams spikes
-//! to the file as they come and keeps every other record in a [`MemoryRecorder`], written as
-//! tables when the run is finished.
+//! The run file (docs/model.md §6; its layout is [`super::schema`]): a recorder
+//! ([`TablesInMemory`]) that streams spikes to the file as they come and keeps every other
+//! record in a [`MemoryRecorder`], written as tables when the run is finished.
 //!
 //! The file is written as `NAME.tmp` and renamed to `NAME` only when complete and every dataset
 //! reads back with its checksum, so a file with the final name is always a finished run; one
@@ -16,11 +16,8 @@ use super::sonata::{SpikeWriter, SONATA_MAGIC, SONATA_VERSION};
 use crate::cells::{ActionRing, PlaceCells};
 use crate::config::ModelConfig;
 use crate::rng::{Purpose, RunId};
-use crate::task::record::{
-    Population, Recorder, ShadowFinalRecord, ShadowStepRecord, SpikingRunRecord, SpikingStepRecord, StepRecord,
-    SynapseRecord, TrialRecord,
-};
-use crate::task::{MemoryRecorder, NavigationMap, WeightsView};
+use crate::task::record::Population;
+use crate::task::{MemoryRecorder, TablesInMemory};
 use anyhow::{anyhow, Context, Result};
 use hdf5::{File, Group};
 use std::collections::BTreeMap;
@@ -185,21 +182,9 @@ fn write_columns<R: Copy>(f: &File, columns: &[schema::Column<R>], records: &[R]
     Ok(())
 }
 
-impl Recorder for RunFile {
-    fn step(&mut self, step: &StepRecord) {
-        self.tables.step(step);
-    }
-    fn trial(&mut self, trial: &TrialRecord) {
-        self.tables.trial(trial);
-    }
-    fn spiking_step(&mut self, step: &SpikingStepRecord) {
-        self.tables.spiking_step(step);
-    }
-    fn shadow_step(&mut self, step: &ShadowStepRecord) {
-        self.tables.shadow_step(step);
-    }
-    fn spiking_run(&mut self, run: &SpikingRunRecord) {
-        self.tables.spiking_run(run);
+impl TablesInMemory for RunFile {
+    fn tables(&mut self) -> &mut MemoryRecorder {
+        &mut self.tables
     }
     fn spikes(&mut self, population: Population, times_ms: &[f64], node_ids: &[u64]) {
         let r = match self.spikes.get_mut(&population) {
@@ -214,17 +199,5 @@ impl Recorder for RunFile {
             )),
         };
         self.keep_error(r);
-    }
-    fn navigation_map(&mut self, trial: Option<usize>, map: &NavigationMap) {
-        self.tables.navigation_map(trial, map);
-    }
-    fn final_weights(&mut self, weights: &WeightsView) {
-        self.tables.final_weights(weights);
-    }
-    fn shadow_final(&mut self, record: &ShadowFinalRecord) {
-        self.tables.shadow_final(record);
-    }
-    fn synapses(&mut self, record: &SynapseRecord) {
-        self.tables.synapses(record);
     }
 }

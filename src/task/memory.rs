@@ -1,12 +1,13 @@
 //! An in-memory recorder: what tests, validation and the run file keep of a run (everything
 //! but spikes, which the run file streams to disk). The run file
 //! (`record::RunFile`) buffers its tables in one and writes them when it is finished;
-//! `record::RunFileReader` reads a finished file back into one.
+//! `record::RunFileReader` reads a finished file back into one. A recorder that keeps its
+//! tables in one and takes only the spikes itself implements [`TablesInMemory`].
 
 use super::record::WeightsView;
 use super::record::{
-    Recorder, ShadowFinalRecord, ShadowStepRecord, SpikingRunRecord, SpikingStepRecord, StepRecord, SynapseRecord,
-    TrialRecord,
+    Population, Recorder, ShadowFinalRecord, ShadowStepRecord, SpikingRunRecord, SpikingStepRecord, StepRecord,
+    SynapseRecord, TrialRecord,
 };
 use super::NavigationMap;
 use std::collections::BTreeMap;
@@ -84,5 +85,48 @@ impl Recorder for MemoryRecorder {
     }
     fn synapses(&mut self, record: &SynapseRecord) {
         self.synapses = Some(record.clone());
+    }
+}
+
+/// A recorder that keeps every record but the spikes in a [`MemoryRecorder`] and takes the
+/// spikes itself: the run file (`record::RunFile`, which streams them to disk) and the API's
+/// in-memory run (`api::run`, which keeps them when asked). [`Recorder`] comes with it.
+pub trait TablesInMemory {
+    /// Where the records other than spikes go.
+    fn tables(&mut self) -> &mut MemoryRecorder;
+    /// A batch of spikes ([`Recorder::spikes`]).
+    fn spikes(&mut self, population: Population, times_ms: &[f64], node_ids: &[u64]);
+}
+
+impl<T: TablesInMemory> Recorder for T {
+    fn step(&mut self, step: &StepRecord) {
+        self.tables().step(step);
+    }
+    fn trial(&mut self, trial: &TrialRecord) {
+        self.tables().trial(trial);
+    }
+    fn spiking_step(&mut self, step: &SpikingStepRecord) {
+        self.tables().spiking_step(step);
+    }
+    fn shadow_step(&mut self, step: &ShadowStepRecord) {
+        self.tables().shadow_step(step);
+    }
+    fn spiking_run(&mut self, run: &SpikingRunRecord) {
+        self.tables().spiking_run(run);
+    }
+    fn spikes(&mut self, population: Population, times_ms: &[f64], node_ids: &[u64]) {
+        TablesInMemory::spikes(self, population, times_ms, node_ids);
+    }
+    fn navigation_map(&mut self, trial: Option<usize>, map: &NavigationMap) {
+        self.tables().navigation_map(trial, map);
+    }
+    fn final_weights(&mut self, weights: &WeightsView) {
+        self.tables().final_weights(weights);
+    }
+    fn shadow_final(&mut self, record: &ShadowFinalRecord) {
+        self.tables().shadow_final(record);
+    }
+    fn synapses(&mut self, record: &SynapseRecord) {
+        self.tables().synapses(record);
     }
 }

@@ -14,6 +14,6 @@ pub mod trial;
 pub use agent::{Agent, Outcome};
 pub use arena::{Arena, MoveOutcome};
 pub use map::NavigationMap;
-pub use memory::MemoryRecorder;
+pub use memory::{MemoryRecorder, TablesInMemory};
 pub use record::{NullRecorder, Recorder, WeightsView};
 pub use trial::{run_trials, run_trials_until, Control, Stopped, TrialSummary};
