@@ -1,7 +1,9 @@
 //! The mutation table's quick plan tells broken spiking models from the shipped one: the ring
-//! weights at 0 and η_s × 4 each fail at least one figure, the shipped model passes every one
-//! (`spikenav validate --quick --mutations`). The full table: `docs/validation.md`. Costs three
-//! quick validations (≈1.5 min on two idle cores).
+//! weights at 0, η_s × 4 and the tags kept on a direct reward (the one break no model key
+//! expresses, an `AgentEdit` that V1's shadow run applies to the spiking side) each fail at
+//! least one figure, the shipped model passes every one (`spikenav validate --quick
+//! --mutations`). The full table: `docs/validation.md`. Costs four quick validations, the
+//! mutations cut at their first failing stage (≈30 s on two cores).
 
 mod common;
 
@@ -10,7 +12,7 @@ use std::path::Path;
 use std::process::Command;
 
 #[test]
-fn quick_plan_fails_ring_off_and_eta_s_x4_and_passes_the_shipped_model() {
+fn quick_plan_fails_ring_off_eta_s_x4_and_kept_tags_and_passes_the_shipped_model() {
     let out = scratch("validate-mutations").join("mutations.h5");
     let st = Command::new(env!("CARGO_BIN_EXE_spikenav"))
         .current_dir(Path::new(env!("CARGO_MANIFEST_DIR")))
@@ -22,6 +24,8 @@ fn quick_plan_fails_ring_off_and_eta_s_x4_and_passes_the_shipped_model() {
             "ring_off",
             "--mutation",
             "eta_s_x4",
+            "--mutation",
+            "tags_kept_on_direct_reward",
             "--fail-fast",
             "--out",
         ])
@@ -37,4 +41,5 @@ fn quick_plan_fails_ring_off_and_eta_s_x4_and_passes_the_shipped_model() {
     assert_eq!(pass("shipped"), 1, "the shipped model fails a figure");
     assert_eq!(pass("ring_off"), 0, "ring weights 0 pass every figure");
     assert_eq!(pass("eta_s_x4"), 0, "η_s × 4 passes every figure");
+    assert_eq!(pass("tags_kept_on_direct_reward"), 0, "tags kept on a direct reward pass every figure");
 }
