@@ -396,7 +396,9 @@ def blocks(path: pathlib.Path):
 
 def main() -> int:
     signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # `tables.py … | head` ends quietly
-    if len(sys.argv) > 1 and sys.argv[1] not in ("--write", "--check"):
+    if len(sys.argv) > 1 and sys.argv[1] not in ("--write", "--check", "-h", "--help"):
+        if "-h" in sys.argv or "--help" in sys.argv:
+            parser().parse_args(sys.argv[1:])  # prints the subcommand's help and exits 0
         try:
             print(render(shlex.join(sys.argv[1:])))
         except TableError as e:

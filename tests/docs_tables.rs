@@ -29,7 +29,8 @@ fn every_link_and_image_of_the_docs_resolves() {
     assert!(out.status.success(), "{}", describe("scripts/check-links.py", &out));
 }
 
-const REPORT: &str = "docs/results/delay_tau/report_rate.h5";
+/// The tuned report of both models and the rate model's fixed-η runs on the same seeds.
+const REPORT: &str = "docs/results/delay_tau/report.h5";
 const FIXED: &str = "docs/results/delay_tau/fixed_rate.h5";
 
 /// `tables.py ARGS…` run from the repository root: its stdout, which must be a success.
@@ -61,7 +62,7 @@ fn lead(cell: &str) -> f64 {
 
 #[test]
 fn tuned_kind_pairs_the_same_runs_and_differences_add_up() {
-    let t = tables(&["tuned", REPORT, FIXED]);
+    let t = tables(&["tuned", REPORT, FIXED, "--models", "rate"]);
     let body = rows(&t);
     assert_eq!(body.len(), 42, "6 D × 7 τ_c cells of the rate model: {t}");
     let (mut same, mut paired) = (0, 0);
@@ -100,6 +101,6 @@ fn grid_and_latency_kinds_agree_with_delay_tau_py() {
         assert!(text.contains(table.trim_end()), "{what} differs from delay_tau.py --table:\n{table}\n---\n{text}");
     }
     let sel = tables(&["selection", REPORT]);
-    assert_eq!(rows(&sel).len(), 42, "{sel}");
-    assert_eq!(rows(&sel).iter().filter(|r| r.iter().any(|c| c.starts_with("**"))).count(), 42, "one chosen per cell");
+    assert_eq!(rows(&sel).len(), 84, "{sel}");
+    assert_eq!(rows(&sel).iter().filter(|r| r.iter().any(|c| c.starts_with("**"))).count(), 84, "one chosen per cell");
 }
