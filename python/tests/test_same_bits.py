@@ -1,6 +1,8 @@
 """A run through Python and through the command line (same model, seed and options: spiking,
 with spikes, shadow and synapse monitors) give bit-identical run files: every dataset (values,
-dtype, shape) and every attribute. The run file stores no timestamp, so nothing is exempt."""
+dtype, shape) and every attribute. The run file stores no timestamp; the one exempt attribute is
+`/@git_revision`, the provenance of each build (the binary and the Python extension are built
+separately, and a build from an edited tree says `-dirty`): present in both, not compared."""
 
 import subprocess
 
@@ -51,7 +53,8 @@ def test_python_and_cli_write_the_same_run_file(root, cli, tmp_path):
     with h5py.File(a, "r") as fa, h5py.File(b, "r") as fb:
         ia, ib = _items(fa), _items(fb)
     assert sorted(ia) == sorted(ib), f"names differ: {set(ia) ^ set(ib)}"
-    differ = [k for k in ia if ia[k] != ib[k]]
+    assert "/@git_revision" in ia and "/@git_revision" in ib
+    differ = [k for k in ia if ia[k] != ib[k] and k != "/@git_revision"]
     assert not differ, f"differ: {differ}"
     # The run really has what the test claims to compare.
     for name in ("spikes/action_cells/timestamps", "shadow/corr_tag_trace", "synapses/tag_field",
