@@ -23,20 +23,19 @@ import subprocess
 import sys
 import tempfile
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
-DOCS = [ROOT / "README.md", ROOT / "analysis/README.md", *sorted((ROOT / "docs").glob("*.md"))]
+from docs_pages import DOCS, ROOT, line_kinds  # noqa: E402
 RUN = {"run", "layout", "bench", "protocol"}
 FILE = re.compile(r"^(models|experiments|protocols)/[\w./-]+\.toml$")
 
 
 def commands(path):
     """(line number, command text, in a code block) of every `spikenav …` in a Markdown file."""
-    out, fenced = [], False
-    for n, line in enumerate(path.read_text().splitlines(), 1):
-        if line.lstrip().startswith("```"):
-            fenced = not fenced
+    out = []
+    for i, line, kind in line_kinds(path.read_text().splitlines()):
+        n = i + 1
+        if kind == "fence":
             continue
-        if fenced:
+        if kind == "code":
             text = line.split("  #")[0].strip()
             if text.startswith("spikenav "):
                 out.append((n, text, True))

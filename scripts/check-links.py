@@ -10,12 +10,10 @@ anchors: lower case, punctuation dropped, spaces as hyphens). Web links are not 
 
 Exit 1 naming every broken link as file:line. Run by tests/docs_tables.rs (well under a second).
 """
-import pathlib
 import re
 import sys
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
-DOCS = [ROOT / "README.md", ROOT / "analysis/README.md", *sorted((ROOT / "docs").glob("*.md"))]
+from docs_pages import DOCS, ROOT, line_kinds
 LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)\)")
 
 
@@ -27,11 +25,9 @@ def slug(heading):
 
 
 def anchors(path):
-    out, fenced, seen = set(), False, {}
-    for line in path.read_text().splitlines():
-        if line.lstrip().startswith("```"):
-            fenced = not fenced
-        elif not fenced and re.match(r"#{1,6} ", line):
+    out, seen = set(), {}
+    for _, line, kind in line_kinds(path.read_text().splitlines()):
+        if kind == "text" and re.match(r"#{1,6} ", line):
             a = slug(line.lstrip("#"))
             n = seen.get(a, 0)
             seen[a] = n + 1
@@ -42,12 +38,10 @@ def anchors(path):
 def main():
     problems = []
     for doc in DOCS:
-        fenced = False
-        for n, line in enumerate(doc.read_text().splitlines(), 1):
-            if line.lstrip().startswith("```"):
-                fenced = not fenced
-            if fenced:
+        for i, line, kind in line_kinds(doc.read_text().splitlines()):
+            if kind != "text":
                 continue
+            n = i + 1
             for target in LINK.findall(re.sub(r"`[^`]*`", "", line)):
                 if re.match(r"[a-z]+:", target):
                     continue

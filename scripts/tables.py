@@ -46,7 +46,9 @@ sys.path.insert(0, str(ROOT / "analysis"))
 import spikenav_io as sio  # noqa: E402
 import tune  # noqa: E402  (analysis/tune.py: the selection table's reader and format)
 
-DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+from docs_pages import DOCS as ALL_DOCS, line_kinds  # noqa: E402  (scripts/docs_pages.py)
+
+DOCS = [p for p in ALL_DOCS if p.parent.name != "analysis"]  # README.md and docs/*.md
 BEGIN = re.compile(r"^<!-- generated: tables\.py (.+?) -->\s*$")
 END = "<!-- end generated -->"
 MINUS = "\u2212"
@@ -379,11 +381,10 @@ def blocks(path: pathlib.Path):
     """(line of the begin marker, command, first body line index, end line index) per block;
     markers inside code blocks are examples, not blocks."""
     lines = path.read_text().split("\n")
-    out, i, fenced = [], 0, False
+    kinds = [kind for _, _, kind in line_kinds(lines)]
+    out, i = [], 0
     while i < len(lines):
-        if lines[i].lstrip().startswith("```"):
-            fenced = not fenced
-        m = None if fenced else BEGIN.match(lines[i])
+        m = BEGIN.match(lines[i]) if kinds[i] == "text" else None
         if m:
             j = next((j for j in range(i + 1, len(lines)) if lines[j].strip() == END), None)
             if j is None:
