@@ -219,8 +219,8 @@ def main(argv=None) -> int:
     ap.add_argument("--boot", type=int, default=2000, help="bootstrap resamples for the best-τ_c interval")
     ap.add_argument("--table", action="store_true", help="print Markdown tables of the figures")
     a = ap.parse_args(argv)
-    paths = [p / "summary.h5" if p.is_dir() else p for p in a.summary]
     try:
+        paths = [sio.find_summary(p) for p in a.summary]
         d = load_many(paths)
     except (sio.LayoutError, OSError) as e:
         sio.die(str(e))

@@ -124,8 +124,14 @@ def main(argv=None) -> int:
     ax.set_xlabel("trial")
     ax.set_ylabel("escape latency (steps)")
     if log:
+        from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
         ax.set_yscale("log")
         ax.set_ylim(bottom=0.7 * float(np.nanmin(opt_curve)))
+        # Labels at 1-2-5 steps (5, 10, 20, 50, …) in plain numbers, not only at 10¹ and 10².
+        ax.yaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        ax.yaxis.set_minor_formatter(NullFormatter())
     else:
         ax.set_ylim(bottom=0)
     ax.set_xlim(1, max(2, opt.shape[1]))
@@ -144,9 +150,13 @@ def main(argv=None) -> int:
             sio.die(f"{r['path']}: no {which} (/navigation_map{'' if a.map_trial is None else f'/trial_{a.map_trial}'}); has: {have or 'none'}")
         m = r["maps"][a.map_trial]
         err = sio.map_error_deg(m, r["task"])
+        # The map drawn is one seed's; the error the text quotes is the mean over the seeds.
+        errs = [sio.map_error_deg(x["maps"][a.map_trial], x["task"]) for x in groups[i] if a.map_trial in x["maps"]]
         when = "final" if a.map_trial is None else f"after trial {a.map_trial}"
+        mean = (f"\nerror {np.mean(errs):.1f}° mean of {len(errs)} seeds" if len(errs) > 1 else "")
         sio.draw_map(axm, m, r["task"], colour=colour(i),
-                     title=labels[i].replace(", ", "\n", 1) + f", {when}\n(seed {r['seed']}, error {err:.1f}°)")
+                     title=labels[i].replace(", ", "\n", 1) + f", {when}\nshown: seed {r['seed']}, error {err:.1f}°"
+                     + mean)
         if i == 0:
             sio.panel_label(axm, "b")
     if a.title:

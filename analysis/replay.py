@@ -36,6 +36,7 @@ class Trial:
 
     def __init__(self, path: str, trial: int, steps: str | None):
         run = io.load_run(path, spikes=True)
+        self.file = path
         self.run, self.cfg, self.task = run, run["model"], run["task"]
         st = run["steps"]
         rows = np.flatnonzero(np.asarray(st["trial"]) == trial)
@@ -63,7 +64,8 @@ class Trial:
         self.phi = io.preferred_directions(self.cfg)
         self.n_ac = len(self.phi)
         self.eval_counts = self.gen_counts = self.pc_counts = None
-        if "spikes" in run and "eval_start_ms" in st and "generalisation_start_ms" in st:
+        if ("spikes" in run and "eval_start_ms" in st and "generalisation_start_ms" in st
+                and self.trial in io.recorded_spike_trials(run)):
             self._counts_from_spikes(st)
         self.tag_field = self._tag_field(path)
 
@@ -121,7 +123,8 @@ class Trial:
             return self.gen_counts[k], "bump (spikes)"
         s = math.radians(float(self.cfg["action_cells"]["sigma_ac_deg"]))
         d = np.angle(np.exp(1j * (self.phi - self.a_x[k])))
-        peak = float(self.cfg.get("spiking", {}).get("bump_rate_hz", 1.0))
+        with h5py.File(self.file, "r") as f:  # the calibration's measured bump (mass-equivalent rate)
+            peak = float(f.attrs.get("bump_mass_rate_hz", 1.0))
         label = "bump ²r around $a^x$ (/steps)"
         return peak * np.exp(-d * d / (2 * s * s)), label
 
@@ -142,7 +145,8 @@ def draw(tr: Trial, fig):
     import matplotlib.patches as mpatches
 
     L = tr.task["arena_cm"]
-    gs = fig.add_gridspec(2, 2, width_ratios=[1.25, 1], height_ratios=[1.6, 1], wspace=0.25, hspace=0.35)
+    gs = fig.add_gridspec(2, 2, width_ratios=[1.25, 1], height_ratios=[1.6, 1], wspace=0.25, hspace=0.35,
+                          left=0.06, right=0.82)
     ax = fig.add_subplot(gs[:, 0])
     ring = fig.add_subplot(gs[0, 1], projection="polar")
     ts = fig.add_subplot(gs[1, 1])
@@ -168,7 +172,8 @@ def draw(tr: Trial, fig):
     ax.set_aspect("equal")
     ax.set_xlabel("x (cm)")
     ax.set_ylabel("y (cm)")
-    ax.legend(frameon=False, loc="upper left", fontsize=7, markerscale=0.8)
+    # Below the arena, outside its border (inside, it covered the top wall).
+    ax.legend(frameon=False, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=2, fontsize=7, markerscale=0.8)
     title = ax.set_title("")
 
     theta = np.append(tr.phi, tr.phi[0])
@@ -190,7 +195,8 @@ def draw(tr: Trial, fig):
     ring.plot([], [], color="#1f5fa8", lw=2, label="$a^o$ (greedy)")
     ring.plot([], [], color="#c4421a", lw=2, label="$a^x$ (executed)")
     # Fixed places (never "best"): a legend that moves from frame to frame is unreadable.
-    ring.legend(frameon=False, fontsize=6.5, loc="lower left", bbox_to_anchor=(0.85, -0.15))
+    # Right of the ring, clear of its angle labels (it covered 315°).
+    ring.legend(frameon=False, fontsize=6.5, loc="center left", bbox_to_anchor=(1.18, 0.5))
     ring.set_title(tr.ring_title(), fontsize=9)
 
     steps = np.arange(1, len(tr.rows) + 1)

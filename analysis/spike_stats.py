@@ -22,6 +22,21 @@ import numpy as np
 from spikenav import io  # noqa: E402  (the package: scripts/ensure-venv.sh installs it)
 
 
+#: Rate resolution (one spike per window) above which the script warns: windows under 0.5 s.
+QUANTUM_WARN_HZ = 2.0
+
+
+def rate_bins(rates: np.ndarray, quantum_hz: float, n: int = 30) -> np.ndarray:
+    """Histogram edges for rates that come in multiples of `quantum_hz`: one bin per quantum,
+    centred on it, when that is coarser than `n` bins over the range (no empty bins between
+    the only values a count can give)."""
+    hi = float(np.max(rates)) if rates.size else 1.0
+    if hi / n >= quantum_hz:
+        return np.linspace(0.0, hi if hi > 0 else 1.0, n + 1)
+    k = int(np.ceil(hi / quantum_hz)) + 1
+    return (np.arange(k + 1) - 0.5) * quantum_hz
+
+
 def stats(trains):
     import quantities as pq
     from elephant.statistics import cv, isi, mean_firing_rate
@@ -64,6 +79,12 @@ def main(argv=None) -> int:
                                             binary=False, kernel=None)
     t0, t1 = ac[0].t_start.rescale(pq.s), ac[0].t_stop.rescale(pq.s)
     print(f"{a.run}, trial {a.trial}: window {float(t0):.2f}–{float(t1):.2f} s")
+    # A rate is a spike count over the window: its resolution is one spike per window.
+    quantum_hz = 1.0 / max(float(t1 - t0), 1e-12)
+    if quantum_hz > QUANTUM_WARN_HZ:
+        print(f"warning: trial {a.trial}'s window is {float(t1 - t0) * 1e3:.0f} ms, so the rates are counted in "
+              f"steps of {quantum_hz:.3g} Hz (one spike per window); a longer trial resolves them better",
+              file=sys.stderr)
     print(f"{'population':<14}{'cells':>6}{'spikes':>9}{'mean rate (Hz)':>16}{'max (Hz)':>10}{'median CV':>11}")
     for pop, (rates, cvs) in res.items():
         n_sp = sum(len(s) for s in trains[pop])
@@ -76,12 +97,14 @@ def main(argv=None) -> int:
     io.paper_style()
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(1, 4, figsize=(12, 2.8))
+    fig, ax = plt.subplots(1, 4, figsize=(13, 3.2), layout="constrained")
+    all_rates = np.concatenate([res[p][0] for p in res])
     for pop, c in (("place_cells", "#1f5fa8"), ("action_cells", "#c4421a")):
         rates, cvs = res[pop]
-        ax[0].hist(rates, bins=30, color=c, alpha=0.6, label=pop.replace("_", " "))
+        ax[0].hist(rates, bins=rate_bins(all_rates, quantum_hz), color=c, alpha=0.6, label=pop.replace("_", " "))
         ax[1].hist(cvs[np.isfinite(cvs)], bins=30, color=c, alpha=0.6, label=pop.replace("_", " "))
-    ax[0].set_xlabel("mean firing rate (Hz)")
+    ax[0].set_xlabel("mean firing rate (Hz)" + (f"\n(counted in steps of {quantum_hz:.3g} Hz)"
+                                                 if quantum_hz > QUANTUM_WARN_HZ else ""))
     ax[0].set_ylabel("cells")
     ax[0].legend(frameon=False)
     ax[1].set_xlabel("CV of ISIs")
@@ -93,8 +116,8 @@ def main(argv=None) -> int:
     ax[3].bar(lags, counts, width=1.0, color="0.3")
     ax[3].set_xlabel("lag (ms)")
     ax[3].set_ylabel("coincidences")
-    ax[3].set_title(f"CCH, action cells {i} × {j}")
-    fig.suptitle(f"trial {a.trial}: Elephant statistics of the recorded raster", y=1.02)
+    ax[3].set_title(f"CCH, action cells {i} × {j}", fontsize=9)
+    fig.suptitle(f"trial {a.trial}: Elephant statistics of the recorded raster")
     fig.savefig(a.out)
     print(f"wrote {a.out}")
     return 0

@@ -65,6 +65,9 @@ def load(path: Path, key: str) -> dict:
             "ttc": np.asarray(r["trials_to_criterion"][()], float),
             "criterion": sio.attr_str(r["trials_to_criterion"].attrs["criterion"])
             if "criterion" in r["trials_to_criterion"].attrs else None,
+            # A tuned experiment's report: each point ran at its own η, chosen on selection seeds.
+            "tuned": (sio.attr_str(f["tune"].attrs["key"]), int(f["tune"].attrs["selection_seeds"]))
+            if "tune" in f and "key" in f["tune"].attrs else None,
         }
     n = len(kinds)
     for name in ("param", "ttc"):
@@ -99,8 +102,8 @@ def main(argv=None) -> int:
     ap.add_argument("--latency-trials", type=int, default=20,
                     help="panel b: mean latency over trials 1..N (default 20, as the paper's learning-speed measure)")
     a = ap.parse_args(argv)
-    path = a.summary / "summary.h5" if a.summary.is_dir() else a.summary
     try:
+        path = sio.find_summary(a.summary)
         d = load(path, a.param)
     except (sio.LayoutError, OSError) as e:
         sio.die(str(e))
@@ -195,6 +198,10 @@ def main(argv=None) -> int:
         sio.panel_label(ax, letter)
     if d["criterion"]:
         axs[0].set_ylabel(f"trials to criterion\n({d['criterion']})", fontsize=8)
+    if d["tuned"]:
+        key, n_sel = d["tuned"]
+        fig.suptitle(f"each point ran at its own tuned {key} (chosen per point on {n_sel} selection seeds, "
+                     "reported on other seeds)", fontsize=8)
     fig.savefig(a.out)
     print(f"wrote {a.out}")
     return 0

@@ -107,8 +107,8 @@ def main() -> None:
     a = ap.parse_args()
     signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # `tune.py … --table | head` ends quietly
     try:
-        d = load(a.summary)
-    except sio.LayoutError as e:
+        d = load(sio.find_summary(a.summary))
+    except (sio.LayoutError, OSError) as e:
         sio.die(str(e))
     if a.table:
         print(table(d))

@@ -3,7 +3,7 @@
 //! - the bump: width (Gaussian fit of the profile aligned on a^x), peak, centre error vs a^x,
 //!   and its shape against ²r (second-moment s.d., mass beyond 60°, half-width at 5 % of peak);
 //! - cue-less ignition: the fraction of phases without a cue (cue_mv = 0) in which some cell
-//!   fires at ≥ 30 % of bump_rate_hz, for 50 ms and 300 ms phases;
+//!   fires at ≥ 30 % of the calibrated bump's mass rate, for 50 ms and 300 ms phases;
 //! - the ring's part: with ring weights 0, the peak rate over a 300 ms phase (a cue alone gives a
 //!   burst, then silence) against the same with the ring (a bump that persists).
 //!
@@ -101,8 +101,8 @@ fn main() -> anyhow::Result<()> {
         got.half_width_5pct_deg,
         want.half_width_5pct_deg
     );
-    let s = cfg.spiking.as_ref().expect("a spiking model");
-    let ignites = 0.3 * s.bump_rate_hz;
+    let cal = spikenav::spiking::calibration::Calibration::from_config(&cfg);
+    let ignites = 0.3 * cal.bump().mass_rate_hz(cfg.theta.generalisation_ms);
     let quiet_50 = phases(&load(&args, &["spiking.cue_mv=0"])?, cycles);
     let quiet_300 = phases(&load(&args, &["spiking.cue_mv=0", "theta.generalisation_ms=300"])?, cycles / 5);
     println!(

@@ -3,7 +3,9 @@
 # work with it and with this tree's release binary, and compare the outputs dataset by dataset
 # (`spikenav compare-summaries`; every attribute too, except the root `model` text, which gains
 # new keys when parameters are added, the summary's `experiment` text, which embeds the model
-# texts, and the provenance `spikenav_version` and `git_revision`, which name the revisions).
+# texts, the provenance `spikenav_version` and `git_revision`, which name the revisions, and
+# `attribute_digests`, which digests `git_revision` along with every other attribute, each of
+# which is compared on its own).
 # Each binary reads the model and experiment files of its own revision. NEW (default below)
 # names what main writes since 92ecab4 and older revisions did not: the `git_revision`
 # attribute, the datasets' `units` / `description` / `dimensions` and the `/cells` group. They
@@ -11,14 +13,15 @@
 # against an older REV they are passed over; between two revisions of main that write them
 # (any since 92ecab4) they are all compared, and one this tree stopped writing is a
 # difference. Compared:
-#   - run files of both models (with --shadow, spikes, the dopamine and trace variants);
+#   - run files of the 2003 model (with --shadow, spikes, the dopamine and trace variants) and of
+#     Brzosko et al. 2017 (+ACh with spikes, −ACh);
 #   - an experiment (fig2, 2 seeds × 12 trials): its summary.h5 and every run file it wrote;
 #   - the validation output (`validate --quick --out`).
 #   scripts/same-runfiles.sh [REV]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 rev=${1:-main}
-NEW=${NEW-git_revision,units,description,dimensions,cells}
+NEW=${NEW-git_revision,units,description,dimensions,cells,attribute_digests}
 scratch=$(mktemp -d)
 trap 'git worktree remove --force "$scratch/tree" >/dev/null 2>&1 || true; rm -rf "$scratch"' EXIT
 git worktree add --detach "$scratch/tree" "$rev" >/dev/null
@@ -34,7 +37,8 @@ same() {
   local label=$1 a=$2 b=$3 diffs
   if [ ! -f "$a" ] || [ ! -f "$b" ]; then echo "MISSING: $label ($a or $b)"; status=1; return; fi
   diffs=$("$new" compare-summaries ${NEW:+--ignore-where-a-lacks "$NEW"} "$a" "$b" 2>&1 \
-    | grep -v -e '^/@model' -e '^/@experiment' -e '^/@spikenav_version' -e '^/@git_revision' -e '^error: ' \
+    | grep -v -e '^/@model' -e '^/@experiment' -e '^/@spikenav_version' -e '^/@git_revision' \
+      -e '^/@attribute_digests' -e '^error: ' \
       -e 'hold identical' || true)
   if [ -n "$diffs" ]; then echo "DIFFERENT: $label"; echo "$diffs"; status=1; else echo "same: $label"; fi
 }
@@ -47,6 +51,8 @@ runs=(
   "models/spiking.toml --seed 7 --trials 2 --record-synapses strongest:4,field"
   "models/spiking.toml --seed 8 --trials 3 --shadow --set spiking.tag_kernel=rise_decay"
   "models/rate.toml --seed 3 --trials 6"
+  "models/brzosko2017.toml --seed 3 --trials 3 --record-spikes 1,3"
+  "models/brzosko2017.toml --seed 4 --trials 2 --set brzosko.plasticity.ach=false"
 )
 for k in "${!runs[@]}"; do
   # Each binary with its own revision's model files (a new key is unknown to the old one).

@@ -326,38 +326,94 @@ def parser() -> argparse.ArgumentParser:
 
 
 def render(command: str) -> str:
-    """The table a block's command prints (command without the leading `tables.py`)."""
+    """The table a block's command prints (command without the leading `tables.py`), followed by
+    a note for every superseded parameter its data was made with (see SUPERSEDED)."""
     try:
         a = parser().parse_args(shlex.split(command))
     except SystemExit:
         raise TableError(f"bad command: tables.py {command}") from None
-    return a.run(a)
+    notes = superseded_notes(command)
+    return a.run(a) + "".join(f"\n\n{n}" for n in notes)
+
+
+# Model keys that a later revision removed or changed on purpose, with why. Data made with them
+# stays readable, but every block that shows it says so (the note is part of the block, so
+# `--check` fails if it is taken out); any other difference from today's models is still drift.
+CALIBRATION_NOTE = (
+    "the bump rates an earlier revision typed into models/spiking.toml ({settings}); spikenav now measures the "
+    "bump of the model being run ([calibration by credit](model.md#calibration-by-credit); at the default the "
+    "measured rates, a run file's `bump_mass_rate_hz` and `bump_credit_rate_hz`, are within 0.6 % of these)")
+READOUT_NOTE = (
+    "the read-out smoothed over neighbouring directions ({settings}), a second route of generalisation in action "
+    "space the rate model does not have; the default read-out no longer smooths ([model §4](model.md#4-the-spiking-model))")
+IMPOSED_NOTE = (
+    "the imposed control's ring compensation ({settings}); the imposed bump now runs with the ring's connections "
+    "off ([mechanisms](mechanisms.md#the-bump-is-made-by-the-ring))")
+SUPERSEDED = {
+    "spiking.bump_rate_trace_weighted_hz": CALIBRATION_NOTE,
+    "spiking.bump_rate_hz": CALIBRATION_NOTE,
+    "spiking.smooth_q": READOUT_NOTE,
+    "spiking.bump_min_rate_hz": IMPOSED_NOTE,
+}
+
+
+def superseded_settings(command: str) -> dict[str, list[str]]:
+    """For each note of SUPERSEDED: the `key = value` of its keys that the data of `command` was
+    made with where they differ from today's model, once each."""
+    out: dict[str, list[str]] = {}
+    for _, _, then in summary_models(command):
+        now = tomllib.loads((ROOT / "models" / f"{then.get('model', {}).get('kind')}.toml").read_text()) \
+            if (ROOT / "models" / f"{then.get('model', {}).get('kind')}.toml").is_file() else {}
+        for key, note in SUPERSEDED.items():
+            section, name = key.split(".")
+            if name not in then.get(section, {}) or then[section][name] == now.get(section, {}).get(name):
+                continue
+            v = then[section][name]
+            setting = f"`{key} = {str(v).lower() if isinstance(v, bool) else format(v, 'g')}`"
+            if setting not in out.setdefault(note, []):
+                out[note].append(setting)
+    return out
+
+
+def superseded_notes(command: str) -> list[str]:
+    notes = superseded_settings(command)
+    if not notes:
+        return []
+    made = "; ".join(note.format(settings=", ".join(settings)) for note, settings in notes.items())
+    return [f"*Made with {made}. These runs have not been re-made with today's model.*"]
 
 
 # ---------------------------------------------------------------------------------------------
 # Data older than the model
 
 
-def model_drift(command: str) -> list[str]:
-    """For each summary a block reads: the models whose recorded text (the experiment attribute
-    stores each model file's text) sets a parameter differently from today's models/<kind>.toml."""
-    out = []
+def summary_models(command: str):
+    """(summary path as the command names it, model entry, its parsed text) for each model of
+    each summary a block's command reads (the experiment attribute stores each model's text)."""
     for word in shlex.split(command):
         if not word.endswith(".h5") or not (ROOT / word).is_file():
             continue
         with h5py.File(ROOT / word, "r") as f:
             exp = tomllib.loads(sio.attr_str(f.attrs["experiment"]))
         for m in exp.get("models", []):
-            then = tomllib.loads(m["text"])
-            kind = then.get("model", {}).get("kind")
-            now_path = ROOT / "models" / f"{kind}.toml"
-            if not now_path.is_file():
-                continue
-            now = tomllib.loads(now_path.read_text())
-            diffs = [f"{k} = {a} (now {b})" for k, a, b in differences(then, now) if k != "model.description"]
-            if diffs:
-                out.append(f"{word}: model {m['name']!r} was made from a {kind} model that differs from "
-                           f"models/{kind}.toml: " + "; ".join(diffs[:6]) + (" …" if len(diffs) > 6 else ""))
+            yield word, m, tomllib.loads(m["text"])
+
+
+def model_drift(command: str) -> list[str]:
+    """For each summary a block reads: the models whose recorded text sets a parameter
+    differently from today's models/<kind>.toml."""
+    out = []
+    for word, m, then in summary_models(command):
+        kind = then.get("model", {}).get("kind")
+        now_path = ROOT / "models" / f"{kind}.toml"
+        if not now_path.is_file():
+            continue
+        now = tomllib.loads(now_path.read_text())
+        diffs = [f"{k} = {a} (now {b})" for k, a, b in differences(then, now)
+                 if k != "model.description" and k not in SUPERSEDED]
+        if diffs:
+            out.append(f"{word}: model {m['name']!r} was made from a {kind} model that differs from "
+                       f"models/{kind}.toml: " + "; ".join(diffs[:6]) + (" …" if len(diffs) > 6 else ""))
     return out
 
 

@@ -4,13 +4,28 @@
 # `spikenav` built into it with maturin; the SLURM test installs slurm-wlm and munge itself),
 # then runs formatting, lints, the API docs (no broken link) and every test in release mode (the statistical and learning
 # tests need optimised code), then the Python package's tests and the quick-start notebook
-# (pytest, python/tests).
+# (pytest, python/tests), and the docs site (scripts/docs-site.sh: mkdocs --strict, the Python
+# API reference from the docstrings).
+# A line per stage on stderr ("test.sh [k/8] …", with the time since the start), then that
+# stage's own output (cargo's progress while it builds), so the terminal is never silent.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+start=$SECONDS
+stage() { echo "test.sh [$1/8] $2 ($((SECONDS - start)) s)" >&2; }
+stage 1 "system packages (apt, only what is missing)"
 scripts/ensure-system.sh
+stage 2 "the venv and the Python package (silent when both are up to date)"
 py=$(scripts/ensure-venv.sh)
+stage 3 "cargo fmt --check"
 cargo fmt --check
+stage 4 "cargo clippy (builds the release profile's lints of every target)"
 cargo clippy --release --all-targets -- -D warnings
-RUSTDOCFLAGS="-D warnings" cargo doc --release --no-deps --quiet  # no broken link in the API docs
+stage 5 "cargo doc (no broken link in the API docs)"
+RUSTDOCFLAGS="-D warnings" cargo doc --release --no-deps --quiet
+stage 6 "cargo test --release (builds the tests, then runs them)"
 cargo test --release -- --include-ignored
+stage 7 "pytest (python/tests)"
 "$py" -m pytest -q
+stage 8 "the docs site (mkdocs --strict)"
+scripts/docs-site.sh
+echo "test.sh: all stages passed in $((SECONDS - start)) s" >&2

@@ -10,10 +10,13 @@
 //! network is built from it by [`crate::simulation::spiking_network`], the builder of every
 //! spiking agent; κ is the rule's own formula ([`crate::spiking::plasticity::StdpParams`]).
 
+pub mod closed_loop;
+
 use crate::config::{ModelConfig, PlaceCellConfig, PlaceCellLayout};
 use crate::rng::{stream, Purpose, RunId};
 use crate::simulation;
 use crate::spiking::build::SpikingParts;
+use crate::spiking::calibration::{bump::BumpProfile, kappa};
 use crate::spiking::network::Phase;
 use crate::spiking::plasticity::Pairing;
 use rand::Rng;
@@ -188,10 +191,11 @@ pub fn run(cfg: &BenchConfig, model: &ModelConfig) -> anyhow::Result<BenchReport
     let n_ac = net.lif.len();
     // κ at the workload's rates, the formula of docs/model.md §4 with tags that are never cleared (an unbounded
     // accumulation window, no delay): a pulse moves a pair by about η δ ²r r, as in the agent.
-    let kappa = net.syn.params().expected_tag_per_unit(
+    let kappa = kappa::expected_tag_per_unit(
+        net.syn.params(),
         Pairing::Independent,
         cfg.rho_max_hz,
-        cfg.ac_rate_hz,
+        &BumpProfile::Flat { rate_hz: cfg.ac_rate_hz },
         f64::INFINITY,
         0.0,
     );

@@ -11,6 +11,7 @@
 
 pub mod api;
 pub mod bench;
+pub mod brzosko;
 pub mod cells;
 pub mod cli;
 pub mod config;

@@ -28,6 +28,8 @@ pub enum Purpose {
     Map = 5,
     /// Anything a benchmark or validation needs of its own.
     Aux = 6,
+    /// The calibration's own simulation of a model's bump phase (seeded by its inputs' hash).
+    Calibration = 7,
 }
 
 /// SplitMix64 step: a bijective, well-mixing function of its input.

@@ -69,6 +69,10 @@ impl Twins<'_> {
     pub fn tags_at(&mut self, t_ms: f64) -> &[f64] {
         self.spiking.tags_at(t_ms)
     }
+    /// The spiking agent's tags' lifetime credit ([`SpikingAgent::lifetime_tag_sum`]).
+    pub fn lifetime_tag_sum(&self, t_ms: f64, period_ms: f64) -> f64 {
+        self.spiking.lifetime_tag_sum(t_ms, period_ms)
+    }
     /// The spiking agent's clock (ms).
     pub fn now_ms(&self) -> f64 {
         self.spiking.now_ms()

@@ -3,12 +3,15 @@
 //! `bench` all build through here; adding a model kind is one arm of [`build_agent`] (and of
 //! [`crate::config::budget`]'s estimate).
 
+use crate::brzosko::BrzoskoAgent;
 use crate::config::{ModelConfig, ModelKind};
 use crate::rate::RateAgent;
 use crate::rng::RunId;
 use crate::shadow::ShadowAgent;
 use crate::spiking::build::SpikingParts;
+use crate::spiking::calibration::Calibration;
 use crate::spiking::SpikingAgent;
+use crate::task::record::CalibrationRecord;
 use crate::task::{run_trials_until, Agent, Recorder, TrialSummary};
 
 /// What to build from a model: the agent alone, or (spiking models only) the agent with the
@@ -54,6 +57,7 @@ pub fn build_agent(cfg: &ModelConfig, run: RunId, shadow: Shadow) -> anyhow::Res
         (ModelKind::Rate, _) => Box::new(RateAgent::new(cfg, run)),
         (ModelKind::Spiking, Shadow::Off) => Box::new(SpikingAgent::new(cfg, run)),
         (ModelKind::Spiking, Shadow::On) => Box::new(ShadowAgent::new(cfg, run)),
+        (ModelKind::Brzosko2017, _) => Box::new(BrzoskoAgent::new(cfg, run)),
     })
 }
 
@@ -63,6 +67,12 @@ pub fn spiking_agent(cfg: &ModelConfig, run: RunId) -> anyhow::Result<SpikingAge
     anyhow::ensure!(cfg.model.kind == ModelKind::Spiking, "a spiking agent needs a spiking model");
     check(cfg, Shadow::Off)?;
     Ok(SpikingAgent::new(cfg, run))
+}
+
+/// The calibration the runs of a spiking model use (computed from the model, once per distinct
+/// bump parameter set in this process), as a run file records it; `None` for other kinds.
+pub fn calibration(cfg: &ModelConfig) -> Option<CalibrationRecord> {
+    (cfg.model.kind == ModelKind::Spiking).then(|| Calibration::from_config(cfg).record())
 }
 
 /// The spiking network a spiking model describes, without the theta cycle around it (the

@@ -1,6 +1,6 @@
 //! The boundaries of the library face: the core crate never depends on pyo3 or numpy, and the
 //! Python bindings reach the core only through `spikenav::api` (ARCHITECTURE, "Examples to
-//! follow").
+//! follow") — and the command line's entry point, which the wheel's `spikenav` command runs.
 
 use std::path::Path;
 
@@ -31,8 +31,10 @@ fn the_bindings_see_only_the_api() {
             let mut rest = line;
             while let Some(k) = rest.find("spikenav::") {
                 let after = &rest[k + "spikenav::".len()..];
+                // The one exception: the `spikenav` command the wheel installs is the command
+                // line itself (`spikenav::cli::main_from`), so that one build serves both.
                 assert!(
-                    after.starts_with("api"),
+                    after.starts_with("api") || after.starts_with("cli::main_from("),
                     "{}:{}: `spikenav::{}` reaches past the API",
                     path.display(),
                     i + 1,

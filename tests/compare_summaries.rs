@@ -38,3 +38,13 @@ fn names_left_out_only_where_a_lacks_them() {
     assert!(!same(&new, &old, &lacks), "A has `units` and B lost it");
     assert!(same(&new, &ms, &["--ignore", "units"]), "--ignore leaves it out wherever it stands");
 }
+
+/// `spikenav --help` lists compare-summaries, whose `--ignore-provenance` leaves out the
+/// attributes naming the build (version, revision and the attribute digests that hash them).
+#[test]
+fn help_lists_compare_summaries_with_an_option_to_ignore_provenance() {
+    let o = common::spikenav().arg("--help").output().unwrap();
+    assert!(common::stdout(&o).contains("compare-summaries"), "{}", common::stdout(&o));
+    let o = common::spikenav().args(["compare-summaries", "--help"]).output().unwrap();
+    assert!(common::stdout(&o).contains("--ignore-provenance"), "{}", common::stdout(&o));
+}

@@ -29,34 +29,68 @@ const REPEATS: usize = 200;
 
 /// Per-move credit (moves 0…10) from simulated tags.
 fn measured_credit(overrides: &[String]) -> Vec<f64> {
+    measured_credit_over(overrides, REPEATS, false)
+}
+
+/// Per-move credit (moves 0…10) from the tags of `repeats` bump phases.
+///
+/// `conditioned`: the credit divided by the pre traces the evaluations actually left over their
+/// expectation (`Σ_j x_j` on the state's cells at the end of each evaluation, against
+/// `ρ_max τ_+ (1 − e^{−T_eval/τ_+}) Σ_j r_j`): the place cells' Poisson count noise (≈ 12 % per
+/// evaluation at τ_+ 20 ms, ≈ 40 % at 5 ms, where only the last few ms count) removed, the
+/// bump's side and the calibration left to judge. Unconditioned, the pre side's expectation is
+/// judged too.
+///
+/// The credit of the pairing (s, a^x) is read on the place cells of s: the tags of the place
+/// cells within 3 σ_PC of s, per unit of `Σ_i ²r_i · Σ_j r_j` over the same cells. Two states
+/// 57 cm apart alternate (each recurs after 400 ms), and the evaluation at s' is 40 cm away, so
+/// what the pre traces of earlier evaluations leave in a bump phase (`e^{−(T_gen + T_eval)/τ_+}`
+/// of them: 0.7 % at τ_+ 20 ms, 29 % at 80 ms) lands on other place cells: it pairs the current
+/// action with earlier states, which the rate twin's trace does not do, and the calibration does
+/// not count it (`spiking::calibration::kappa`).
+fn measured_credit_over(overrides: &[String], repeats: usize, conditioned: bool) -> Vec<f64> {
     let set: Vec<&str> = overrides.iter().map(String::as_str).collect();
     let cfg = common::spiking_model(&set);
     let mut agent = SpikingAgent::new(&cfg, RunId::new(17, 0));
     agent.set_learning_frozen(true);
     let mut rec = NullRecorder;
-    let (pos, elsewhere) = ([33.0, 47.0], [70.0, 20.0]);
-    let r = agent.place_cells().rates(pos);
+    let states = [([20.0, 20.0], [20.0, 60.0]), ([60.0, 60.0], [60.0, 20.0])];
+    let near = 3.0 * cfg.place_cells.sigma_pc_cm;
+    let cells: Vec<Vec<usize>> = states
+        .iter()
+        .map(|(pos, _)| {
+            let c = agent.place_cells().centres();
+            (0..c.len()).filter(|&j| (c[j][0] - pos[0]).hypot(c[j][1] - pos[1]) < near).collect()
+        })
+        .collect();
+    let n_pc = agent.place_cells().len();
     let eta_s = agent.eta_s(cfg.theta.evaluation_ms);
     let cycle_ms = cfg.theta.cycle_ms();
-    let (mut tags, mut unit) = (vec![0.0; MOVES], 0.0);
-    for k in 0..REPEATS {
+    let tau_p = cfg.spiking.as_ref().unwrap().tau_plus_ms;
+    let x_per_rate = cfg.place_cells.rho_max_hz / 1000.0 * tau_p * -(-cfg.theta.evaluation_ms / tau_p).exp_m1();
+    let (mut tags, mut unit, mut x_got, mut x_want) = (vec![0.0; MOVES], 0.0, 0.0, 0.0);
+    for k in 0..repeats {
         let a_x = k as f64 * 0.61 % std::f64::consts::TAU;
+        let ((pos, elsewhere), cells) = (states[k % 2], &cells[k % 2]);
+        let r = agent.place_cells().rates(pos);
         agent.begin_trial(1, false, &mut rec); // clears the tags
         agent.evaluate(pos, &mut rec);
+        x_got += cells.iter().map(|&j| agent.pre_trace(j)).sum::<f64>();
+        x_want += x_per_rate * cells.iter().map(|&j| r[j]).sum::<f64>();
         agent.act(a_x, &mut rec);
         let profile = agent.ring().profile(a_x);
-        unit += profile.iter().sum::<f64>() * r.iter().sum::<f64>();
+        unit += profile.iter().sum::<f64>() * cells.iter().map(|&j| r[j]).sum::<f64>();
         agent.evaluate(elsewhere, &mut rec);
         let pulse_ms = agent.now_ms();
         for (n, sum) in tags.iter_mut().enumerate() {
-            *sum += agent.tags_at(pulse_ms + n as f64 * cycle_ms).iter().sum::<f64>();
+            let c = agent.tags_at(pulse_ms + n as f64 * cycle_ms);
+            *sum += c.chunks(n_pc).map(|row| cells.iter().map(|&j| row[j]).sum::<f64>()).sum::<f64>();
         }
-        // A bump phase after every evaluation, as in a run: without it the pre traces of the
-        // evaluation at s' (×e^{−T_eval/τ_+} = 8 %) reach the next repeat's bump phase, which
-        // the silent place cells' tags would credit (measured +9 % total credit).
+        // A bump phase after every evaluation, as in a run.
         agent.act(0.0, &mut rec);
     }
-    tags.iter().map(|c| eta_s * c / unit).collect()
+    let pre = if conditioned { x_want / x_got } else { 1.0 };
+    tags.iter().map(|c| eta_s * c / unit * pre).collect()
 }
 
 /// The rate twin's credit η h_n for moves 0…10: its own trace recursion, one unit of input.
@@ -106,4 +140,57 @@ fn rise_decay_tag_credits_each_move_as_its_rate_twin() {
     for (tau_c, tau_rise) in [(100.0, 30.0), (448.142, 300.0), (949.0, 300.0), (1950.0, 300.0)] {
         check("rise_decay", tau_c, tau_rise);
     }
+}
+
+/// The calibration is computed for the model being run: across the parameters that shape the
+/// bump (τ_+, the cue, the ring, N_AC, ρ_max) and the trace (τ_c, the kernel), the credit one
+/// dopamine pulse hands out in total is the rate twin's within 2 % (conditioned on the pre
+/// traces, see [`measured_credit_over`]; the unconditioned figure is printed beside it). The "typed" column is the
+/// same tags with η_s from the constants earlier revisions typed into the model file (a flat
+/// bump at 233 Hz, `calibration_bump_rate_override_hz`), measured once for the default bump:
+/// off by up to a factor 2 where the bump differs.
+#[test]
+fn credit_matches_the_twin_across_the_legitimate_range() {
+    let grid: &[&[&str]] = &[
+        &[],
+        &["spiking.tau_plus_ms=5"],
+        &["spiking.tau_plus_ms=80"],
+        &["spiking.cue_width_deg=22.5"],
+        &["spiking.cue_width_deg=90"],
+        &["spiking.ring_excitation_mv=450"],
+        &["spiking.ring_excitation_mv=1800"],
+        &["spiking.ring_excitation_mv=0", "spiking.ring_inhibition_mv=0"],
+        &["action_cells.n_ac=36"],
+        &["action_cells.n_ac=144"],
+        &["place_cells.rho_max_hz=50"],
+        &["place_cells.rho_max_hz=200"],
+        &["learning.tau_c_ms=100"],
+        &["learning.tau_c_ms=1950"],
+        &["learning.tau_c_ms=5000"],
+        &["spiking.tag_kernel=rise_decay", "spiking.tau_rise_ms=100"],
+        &["spiking.tag_kernel=rise_decay", "learning.tau_c_ms=1950", "spiking.tau_rise_ms=1000"],
+        &["spiking.tag_kernel=rise_decay", "learning.tau_c_ms=5000", "spiking.tau_rise_ms=300"],
+    ];
+    let mut bad = Vec::new();
+    eprintln!("| model | credit / twin, computed | unconditioned | typed (233 Hz flat) |");
+    for set in grid {
+        let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+        let (got, want) = (measured_credit_over(&set, 400, true), twin_credit(&set));
+        let ratio = got.iter().sum::<f64>() / want.iter().sum::<f64>();
+        let raw = measured_credit_over(&set, 400, false).iter().sum::<f64>() / want.iter().sum::<f64>();
+        let cfg = common::spiking_model(&set.iter().map(String::as_str).collect::<Vec<_>>());
+        let typed = [set.clone(), vec!["spiking.calibration_bump_rate_override_hz=233".into()]].concat();
+        let typed_cfg = common::spiking_model(&typed.iter().map(String::as_str).collect::<Vec<_>>());
+        let d = cfg.theta.evaluation_ms;
+        let typed_ratio =
+            ratio * Calibration::from_config(&typed_cfg).eta_s(d) / Calibration::from_config(&cfg).eta_s(d);
+        eprintln!(
+            "| {} | {ratio:.3} | {raw:.3} | {typed_ratio:.3} |",
+            if set.is_empty() { "default".into() } else { set.join(" ") }
+        );
+        if !(0.98..=1.02).contains(&ratio) {
+            bad.push(format!("{set:?}: {ratio:.3}"));
+        }
+    }
+    assert!(bad.is_empty(), "credit / twin outside 0.98–1.02: {bad:?}");
 }

@@ -110,8 +110,16 @@ fn experiment_shadow_runs_equal_run_shadow() {
         s(&single),
     ]);
     let shadow_run = out.join("runs/sp_p000_s000.h5");
-    let diffs = spikenav::experiment::compare::compare_files(&single, &shadow_run).unwrap();
+    // An experiment's run file adds the digest of its folder's experiment.toml (and so its
+    // /@attribute_digests differs; every attribute it digests is compared one by one).
+    let ignore = spikenav::experiment::compare::Ignore {
+        always: &["experiment_digest", "attribute_digests"],
+        where_a_lacks: &[],
+    };
+    let diffs = spikenav::experiment::compare::compare_files_except(&single, &shadow_run, &ignore).unwrap();
     assert!(diffs.is_empty(), "experiment shadow run differs from `run --shadow`: {diffs:?}");
+    let digest = spikenav::record::RunFileReader::open(&shadow_run).unwrap().experiment_digest().unwrap();
+    assert!(digest.is_some_and(|d| d.len() == 16), "the experiment's run file has its experiment_digest");
     let plain = spikenav::experiment::compare::compare_files(&single, &out.join("runs/plain_p000_s000.h5")).unwrap();
     assert!(plain.iter().any(|d| d.contains("shadow")), "the plain run must lack /shadow: {plain:?}");
 }

@@ -5,7 +5,7 @@
 mod common;
 use common::*;
 use spikenav::experiment::config::CliOverrides;
-use spikenav::experiment::runner::is_finished;
+use spikenav::experiment::folder::is_finished;
 use spikenav::experiment::{Experiment, Plan};
 use std::os::unix::process::CommandExt;
 use std::path::Path;

@@ -6,7 +6,7 @@
 mod common;
 
 use common::{assert_same_summary, rate_model, run_ok, s, scratch};
-use spikenav::experiment::merge::load_plan;
+use spikenav::experiment::folder::{load_plan, run_path};
 use spikenav::experiment::summary::{read_run, TuneTable};
 use std::path::{Path, PathBuf};
 
@@ -77,7 +77,7 @@ fn each_cell_reports_the_eta_its_selection_seeds_chose_on_other_seeds() {
         let cfg = rep.config(r).unwrap();
         let want = base * table.chosen_factors()[r.point];
         assert!((cfg.learning.eta - want).abs() < 1e-15, "{}: η {} vs chosen {want}", r.name, cfg.learning.eta);
-        read_run(&r.path(&out.join("report")), &cfg, r, 8).unwrap();
+        read_run(&run_path(r, &out.join("report")), &cfg, r, 8, &rep.experiment.digest()).unwrap();
     }
     let f = hdf5::File::open(out.join("report/summary.h5")).unwrap();
     let chosen: Vec<f64> = f.dataset("tune/chosen_value").unwrap().read_raw().unwrap();
@@ -121,20 +121,20 @@ fn shards_and_resume_give_the_same_summaries() {
     assert!(fixed.join("summary.h5").exists());
 }
 
-#[test]
-fn a_diverging_candidate_counts_as_not_reached_instead_of_stopping_the_experiment() {
-    let dir = scratch("tune_diverge");
-    // η × 1e300 makes δ NaN within a few steps: that candidate diverges on every selection seed.
+/// A tuned experiment of `trials` trials (with `extra` sections) whose second candidate,
+/// η × 1e300, makes δ NaN within a few steps: it diverges on every selection seed.
+fn diverging_experiment(dir: &Path, trials: usize, extra: &str) -> PathBuf {
     let text = format!(
         r#"name = "tuned_diverging"
 models = ["{}"]
 seed = 7
 seeds = 2
-trials = 4
+trials = {trials}
 
 [set]
 task.max_steps = 300
 
+{extra}
 [tune]
 key = "learning.eta"
 factors = [1.0, 1e300]
@@ -144,6 +144,13 @@ selection_seeds = 2
     );
     let exp = dir.join("diverging.toml");
     std::fs::write(&exp, text).unwrap();
+    exp
+}
+
+#[test]
+fn a_diverging_candidate_counts_as_not_reached_instead_of_stopping_the_experiment() {
+    let dir = scratch("tune_diverge");
+    let exp = diverging_experiment(&dir, 4, "");
     let out = dir.join("out");
     let printed = common::stdout(&run_ok(&["experiment", s(&exp), "--out", s(&out), "--jobs", "1"]));
     assert!(printed.contains("(0/2 2d)") && printed.contains("(2 in all)"), "{printed}");
@@ -172,4 +179,36 @@ selection_seeds = 2
     let printed = common::stdout(&run_ok(&["experiment", s(&exp), "--out", s(&out), "--jobs", "1", "--resume"]));
     assert!(printed.contains("4 runs in the slice, 4 already finished, 0 run"), "{printed}");
     assert_same_summary(&kept, &out.join("selection/summary.h5"));
+}
+
+/// A diverged run's trials from the one it diverged in on count as failures (latency
+/// `task.max_steps`, censored) and the run as not reached — in a setup where the filler
+/// matters: 6 trials and a 2-trial criterion window, so trials filled as one-step successes
+/// would reach the criterion, lower the candidate's mean latency and its censored fraction.
+#[test]
+fn a_diverged_runs_remaining_trials_count_as_failures_not_as_successes() {
+    let dir = scratch("tune_diverge_filler");
+    let exp = diverging_experiment(&dir, 6, "[report]\nblocks = [[1, 6]]\ncriterion_window = 2\n");
+    let out = dir.join("out");
+    run_ok(&["experiment", s(&exp), "--out", s(&out), "--jobs", "1"]);
+    let sel = hdf5::File::open(out.join("selection/summary.h5")).unwrap();
+    let div_trial: Vec<u32> = sel.dataset("runs/diverged_in_trial").unwrap().read_raw().unwrap();
+    assert_eq!(div_trial, [0, 0, 1, 1], "the 1e300 candidate diverges in trial 1 on both seeds");
+    let latency = sel.dataset("runs/latency").unwrap().read_2d::<u32>().unwrap();
+    let censored = sel.dataset("runs/censored").unwrap().read_2d::<bool>().unwrap();
+    for r in 2..4 {
+        assert!(
+            latency.row(r).iter().all(|&l| l == 300) && censored.row(r).iter().all(|&c| c),
+            "diverged run {r}: every trial from the divergence on is a failure (latency 300, censored), got \
+             latency {:?}, censored {:?}",
+            latency.row(r),
+            censored.row(r)
+        );
+    }
+    let mean = sel.dataset("groups/mean_latency").unwrap().read_2d::<f64>().unwrap();
+    let cens: Vec<f64> = sel.dataset("groups/censored_fraction").unwrap().read_raw().unwrap();
+    let reached: Vec<u32> = sel.dataset("groups/criterion_reached").unwrap().read_raw().unwrap();
+    assert_eq!((mean[[1, 0]], cens[1], reached[1]), (300.0, 1.0, 0), "the diverged candidate's group");
+    let crit: Vec<f64> = sel.dataset("runs/trials_to_criterion").unwrap().read_raw().unwrap();
+    assert!(crit[2..].iter().all(|c| c.is_nan()), "a diverged run never reaches the criterion: {crit:?}");
 }

@@ -39,6 +39,41 @@ fn assert_epsilon_is_the_schedule(cfg: &ModelConfig, runs: &[Vec<StepRecord>]) {
     }
 }
 
+/// Every recorded ε equals the closed form of the paper's schedule, written out here
+/// independently of [`EpsilonSchedule`]: at step j of a trial (0-based) ε = min(ε_max,
+/// ε_0 · exp((j mod C)/τ_ε)), where ε_max is first reached at k_max (the first k with
+/// ε_0 · exp(k/τ_ε) ≥ ε_max) and held for T_explore steps, so one cycle is C = k_max + T_explore
+/// steps. An off-by-one in the schedule (a hold one step too long or too short, a cycle that
+/// restarts at 1) shifts ε at the cycle's ends. Returns the longest trial seen, in steps.
+fn assert_epsilon_is_the_closed_form(cfg: &ModelConfig, runs: &[Vec<StepRecord>]) -> usize {
+    let c = &cfg.exploration;
+    let at = |k: usize| c.epsilon_0 * (k as f64 / c.tau_epsilon_steps).exp();
+    let k_max = (0..).find(|&k| at(k) >= c.epsilon_max).expect("ε_max is reached");
+    let cycle = k_max + c.t_explore_steps;
+    let mut longest = 0;
+    for (r, steps) in runs.iter().enumerate() {
+        let mut j = 0;
+        for (k, s) in steps.iter().enumerate() {
+            if k > 0 && s.trial != steps[k - 1].trial {
+                j = 0;
+            }
+            let expected = at(j % cycle).min(c.epsilon_max);
+            assert_eq!(
+                s.epsilon.to_bits(),
+                expected.to_bits(),
+                "run {r}, step {j} of trial {}: recorded ε {} where the schedule gives {expected} (cycle of {cycle} \
+                 steps: {k_max} growing, {} held)",
+                s.trial,
+                s.epsilon,
+                c.t_explore_steps
+            );
+            j += 1;
+            longest = longest.max(j);
+        }
+    }
+    longest
+}
+
 /// Per block of ε, the number of steps with a^x ≠ a^o against its binomial expectation Σ ε
 /// (two-sided, 4 s.d. of Σ ε(1 − ε) plus one step). a^x is a^o itself, bit for bit, when the
 /// step does not explore, and a uniform random direction equals a^o with probability 0, so
@@ -77,6 +112,10 @@ fn rate_model_explores_as_the_schedule_says() {
     let cfg = common::rate_model_config(&["recording.map_trials=[]"]);
     let runs = steps(&cfg, 20, 5);
     assert_epsilon_is_the_schedule(&cfg, &runs);
+    let longest = assert_epsilon_is_the_closed_form(&cfg, &runs);
+    let e = &cfg.exploration;
+    let cycle = (e.tau_epsilon_steps * (e.epsilon_max / e.epsilon_0).ln()).ceil() as usize + e.t_explore_steps;
+    assert!(longest > 2 * cycle, "a trial runs through two restarts of the cycle ({longest} steps, cycle {cycle})");
     assert_explores_at_rate_epsilon("rate", &runs);
 }
 
@@ -85,6 +124,7 @@ fn spiking_model_explores_as_the_schedule_says() {
     let cfg = common::spiking_model(&["recording.map_trials=[]"]);
     let runs = steps(&cfg, 10, 5);
     assert_epsilon_is_the_schedule(&cfg, &runs);
+    assert_epsilon_is_the_closed_form(&cfg, &runs);
     assert_explores_at_rate_epsilon("spiking", &runs);
 }
 

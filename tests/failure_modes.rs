@@ -28,17 +28,14 @@ fn runs_in(out: &Path) -> Vec<String> {
 #[test]
 fn a_diverging_run_stops_naming_step_trial_and_suspects_and_leaves_only_a_tmp() {
     let dir = scratch("diverge");
-    // η = 1e300 makes δ NaN within a few steps (caught by the per-step check); τ_c = 1e300
-    // makes the spiking tags, then weights, NaN first (caught by the once-per-trial check):
-    // with place cells spiking into the traces κ ∝ τ_c(1 − e^{−T/τ_c}) rounds to 0 (the silent
-    // default's κ stays finite there, and the run does not diverge).
+    // η = 1e300 makes δ NaN within a few steps (caught by the per-step check); in the spiking
+    // model η = 1e307 makes the weights overflow first, to inf or NaN by the trajectory (caught by the once-per-trial check;
+    // δ̂ stays finite because the read-out's counts are bounded). (τ_c = 1e300 with place cells
+    // spiking into the traces used to do it through κ ∝ τ_c(1 − e^{−T/τ_c}) rounding to 0; the
+    // calibration over the measured bump keeps κ finite there, as it is.)
     for (model, set, caught) in [
         ("rate.toml", &["learning.eta=1e300"][..], "δ = NaN"),
-        (
-            "spiking.toml",
-            &["learning.tau_c_ms=1e300", "spiking.place_cells_in_generalisation=spikes_without_current"][..],
-            "a weight w_ij = NaN",
-        ),
+        ("spiking.toml", &["learning.eta=1e307"][..], "a weight w_ij = "),
     ] {
         let out = dir.join(format!("{model}.h5"));
         let m = format!("{}/models/{model}", env!("CARGO_MANIFEST_DIR"));
@@ -301,7 +298,13 @@ fn a_full_disk_gives_a_clear_error_and_no_finished_file() {
         println!("no tmpfs here: the experiment on a full disk is not checked");
         return;
     }
-    let exp = rate_experiment(&dir, 200, 30, "");
+    // 200 runs cannot fit even at their least (src/config/disk.rs): refused up front. Seven
+    // fit at their least (7 × 136 kiB) but not as written (≈ 300 kB each): the disk fills.
+    let big = rate_experiment(&dir, 200, 30, "");
+    let (o, _) =
+        on_full_disk(&dir.join("disk3"), &["experiment", s(&big), "--out", s(&dir.join("disk3/out")), "--jobs", "1"]);
+    assert!(stderr(&o).contains("estimated disk use"), "{}", stderr(&o));
+    let exp = rate_experiment(&dir, 7, 30, "");
     let disk = dir.join("disk2");
     let (o, how) = on_full_disk(&disk, &["experiment", s(&exp), "--out", s(&disk.join("out")), "--jobs", "1"]);
     let e = stderr(&o);

@@ -96,6 +96,46 @@ fn two_runs_on_one_out_exactly_one_succeeds_and_the_file_verifies() {
     assert!(!lock_path(&held).exists(), "the lock file goes with the lock");
 }
 
+/// A writer that ignores the lock (a `cp`, another tool) creates the final name after the
+/// up-front check, while the run works: the commit's no-replace rename (src/record/rename.rs)
+/// leaves that file as it is and the complete run keeps its temporary name; with `--force` the
+/// run replaces it.
+#[test]
+fn a_final_name_that_appears_while_a_run_works_is_never_clobbered_unless_forced() {
+    let dir = scratch("fault_racing_writer");
+    let spiking = format!("{}/models/spiking.toml", env!("CARGO_MANIFEST_DIR"));
+    for force in [false, true] {
+        let out = dir.join(format!("run_{force}.h5"));
+        let tmp = dir.join(format!("run_{force}.h5.tmp"));
+        let mut args = vec!["run", &spiking, "--trials", "20", "--out", s(&out)];
+        if force {
+            args.push("--force");
+        }
+        let mut first = spikenav()
+            .args(&args)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        stop_while_writing(&mut first, &out);
+        std::fs::write(&out, "the racer's file").unwrap();
+        signal(&first, "CONT");
+        let o = first.wait_with_output().unwrap();
+        if force {
+            assert!(o.status.success(), "--force replaces it");
+            RunFileReader::open(&out).expect("the forced run's file verifies");
+            assert!(!tmp.exists());
+        } else {
+            assert_eq!(o.status.code(), Some(2), "the run must fail rather than clobber");
+            assert_eq!(std::fs::read_to_string(&out).unwrap(), "the racer's file", "the racer's file was clobbered");
+            let e = String::from_utf8_lossy(&o.stderr);
+            assert!(e.contains("appeared while this file was being written") && e.contains("--force"), "{e}");
+            assert!(std::fs::metadata(&tmp).unwrap().len() > 100_000, "the .tmp holds the whole run");
+        }
+        assert!(!lock_path(&out).exists(), "no lock file left");
+    }
+}
+
 #[test]
 fn two_shard_layouts_in_one_folder_refuse_at_once_and_damage_nothing() {
     let dir = scratch("fault_layouts");
@@ -296,4 +336,247 @@ fn saturating_values_spaced_axis_keys_and_unclear_inputs_are_refused_naming_the_
     });
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("axis.key = learning.eta is out of range: allowed each key on one axis only"));
+}
+
+/// The second defence behind the write lock: the temporary file is created exclusively. A
+/// name that appeared after the left-over was removed — a file, or a symlink aimed at a
+/// victim — is refused, and neither it nor the victim is touched.
+#[test]
+fn the_temporary_file_is_created_exclusively_never_through_an_existing_name() {
+    use spikenav::record::lock::create_new_h5;
+    let dir = scratch("fault_excl");
+    let victim = dir.join("victim.txt");
+    std::fs::write(&victim, b"precious").unwrap();
+    let link = dir.join("out.h5.tmp");
+    std::os::unix::fs::symlink(&victim, &link).unwrap();
+    let Err(e) = create_new_h5(&link) else { panic!("a symlink under the temporary name is refused") };
+    assert!(format!("{e:#}").contains("it must not exist"), "{e:#}");
+    assert_eq!(std::fs::read(&victim).unwrap(), b"precious", "the symlink's target is untouched");
+    let existing = dir.join("other.h5.tmp");
+    std::fs::write(&existing, b"another writer's bytes").unwrap();
+    assert!(create_new_h5(&existing).is_err(), "an existing file under the temporary name is refused");
+    assert_eq!(std::fs::read(&existing).unwrap(), b"another writer's bytes");
+    create_new_h5(&dir.join("fresh.h5.tmp")).expect("a new name is created");
+}
+
+/// Read-back before rename: a temporary file that was written and closed cleanly but does not
+/// read back (cut short, as a full disk or a file-size limit can leave it after the writes
+/// were accepted; or one byte of a chunk changed) is never renamed to its final name.
+#[test]
+fn a_file_that_writes_cleanly_but_does_not_read_back_keeps_its_temporary_name() {
+    use spikenav::record::h5::{commit, temp_path, write_vec};
+    use spikenav::record::lock::{create_temp_h5, WriteLock};
+    let dir = scratch("fault_readback");
+    for damage in ["truncated", "flipped"] {
+        let path = dir.join(format!("{damage}.h5"));
+        let tmp = temp_path(&path);
+        let lock = WriteLock::acquire(&path).unwrap();
+        let f = create_temp_h5(&tmp, &lock).unwrap();
+        let data: Vec<f64> = (0..20_000).map(|i| (i as f64).sin()).collect();
+        write_vec(&f, "values", &data).unwrap();
+        f.close().unwrap();
+        // Between the write and the commit (what a lost write leaves behind).
+        match damage {
+            "truncated" => {
+                let len = std::fs::metadata(&tmp).unwrap().len();
+                std::fs::OpenOptions::new().write(true).open(&tmp).unwrap().set_len(len * 2 / 3).unwrap();
+            }
+            _ => flip_a_byte_of(&tmp, "values"),
+        }
+        let e = commit(&tmp, &path, false)
+            .err()
+            .unwrap_or_else(|| panic!("{damage}: a file that does not read back was committed"));
+        assert!(format!("{e:#}").contains("does not read back after writing"), "{damage}: {e:#}");
+        assert!(!path.exists(), "{damage}: nothing under the final name");
+        assert!(tmp.exists(), "{damage}: it keeps its temporary name");
+        drop(lock);
+    }
+}
+
+/// One output rule for every writer: an existing final name is refused before any work starts
+/// (the file untouched) unless `--force`, which replaces it with a complete file.
+#[test]
+fn every_writer_refuses_an_existing_out_unless_forced_before_any_work() {
+    let dir = scratch("fault_output_rule");
+    let protocol = concat!(env!("CARGO_MANIFEST_DIR"), "/protocols/window.toml");
+    let model = concat!(env!("CARGO_MANIFEST_DIR"), "/models/spiking.toml");
+    let out = dir.join("existing.h5");
+    let commands: [Vec<&str>; 3] = [
+        vec!["protocol", protocol, "--out", s(&out)],
+        vec!["validate", "--quick", "--model", model, "--out", s(&out)],
+        vec!["validate", "--quick", "--mutations", "--model", model, "--out", s(&out)],
+    ];
+    for args in &commands {
+        std::fs::write(&out, b"previous results").unwrap();
+        let mut cmd = spikenav();
+        cmd.args(args);
+        let o = prompt(cmd);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
+        assert!(e.contains("exists") && e.contains("--force"), "{args:?}: {e}");
+        assert_eq!(std::fs::read(&out).unwrap(), b"previous results", "{args:?}: untouched");
+    }
+    let o = run_ok(&["protocol", protocol, "--out", s(&out), "--force"]);
+    assert!(stdout(&o).contains("wrote"), "{}", stdout(&o));
+    hdf5::File::open(&out).expect("replaced by a complete file");
+    // A folder that cannot be written to is refused up front too.
+    let ro = dir.join("readonly");
+    std::fs::create_dir_all(&ro).unwrap();
+    std::fs::set_permissions(&ro, <std::fs::Permissions as std::os::unix::fs::PermissionsExt>::from_mode(0o555))
+        .unwrap();
+    // (root may write anywhere: then the refusal cannot happen, and the whole validation, a
+    // minute of work, is not run in its place.)
+    if !is_root() {
+        let mut cmd = spikenav();
+        cmd.args(["validate", "--quick", "--model", model, "--out", s(&ro.join("v.h5"))]);
+        let o = prompt(cmd);
+        assert!(stderr(&o).contains("cannot create files in"), "{}", stderr(&o));
+    }
+    std::fs::set_permissions(&ro, <std::fs::Permissions as std::os::unix::fs::PermissionsExt>::from_mode(0o755))
+        .unwrap();
+}
+
+fn is_root() -> bool {
+    // SAFETY: geteuid has no preconditions.
+    unsafe { libc::geteuid() == 0 }
+}
+
+/// A lock file aimed elsewhere (a symlink to a victim, a hard link to it) is refused: the
+/// victim keeps its bytes, and nothing is written. The same for an experiment folder's lock.
+#[test]
+fn a_lock_file_that_is_a_symlink_or_a_hard_link_is_refused_and_its_target_untouched() {
+    let dir = scratch("fault_lock_aim");
+    let victim = dir.join("victim.txt");
+    let out = dir.join("y.h5");
+    let model = concat!(env!("CARGO_MANIFEST_DIR"), "/models/rate.toml");
+    for how in ["symlink", "hard link"] {
+        std::fs::write(&victim, b"precious").unwrap();
+        let lock = lock_path(&out);
+        let _ = std::fs::remove_file(&lock);
+        match how {
+            "symlink" => std::os::unix::fs::symlink(&victim, &lock).unwrap(),
+            _ => std::fs::hard_link(&victim, &lock).unwrap(),
+        }
+        let o = spikenav().args(["run", model, "--trials", "1", "--out", s(&out)]).output().unwrap();
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{how}: {e}");
+        assert!(e.contains("lock file") && e.contains("refused"), "{how}: {e}");
+        assert_eq!(std::fs::read(&victim).unwrap(), b"precious", "{how}: the victim is untouched");
+        assert!(!out.exists(), "{how}: nothing written");
+        std::fs::remove_file(&lock).unwrap();
+    }
+    let exp = eight_runs(&dir);
+    let folder = dir.join("sweep");
+    std::fs::create_dir_all(&folder).unwrap();
+    std::os::unix::fs::symlink(&victim, folder.join(".spikenav.lock")).unwrap();
+    let o = spikenav().args(["experiment", s(&exp), "--out", s(&folder)]).output().unwrap();
+    assert!(!o.status.success() && stderr(&o).contains("symbolic link"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(&victim).unwrap(), b"precious");
+}
+
+/// The file is written before anything is printed: with stdout closed at once (`… | true`),
+/// `protocol --out` still leaves its file (it used to die printing the table first).
+#[test]
+fn a_closed_stdout_does_not_lose_the_output_file() {
+    let dir = scratch("fault_closed_pipe");
+    let out = dir.join("p.h5");
+    let protocol = concat!(env!("CARGO_MANIFEST_DIR"), "/protocols/window.toml");
+    let mut child =
+        spikenav().args(["protocol", protocol, "--out", s(&out)]).stdout(std::process::Stdio::piped()).spawn().unwrap();
+    drop(child.stdout.take()); // the reader goes away before the first line
+    let status = child.wait().unwrap();
+    assert!(out.exists(), "the file is written before the table is printed (exit {status:?})");
+    spikenav::record::reader::open_checked(&out).expect("and it is whole");
+}
+
+/// Under a file-size limit the write error speaks (SIGXFSZ ignored): exit status 2 with a
+/// message naming the file, not a silent death by signal; no final name.
+#[test]
+fn a_file_size_limit_gives_a_write_error_not_a_silent_signal() {
+    use std::os::unix::process::ExitStatusExt;
+    let dir = scratch("fault_xfsz");
+    let out = dir.join("big.h5");
+    let model = concat!(env!("CARGO_MANIFEST_DIR"), "/models/rate.toml");
+    let bin = env!("CARGO_BIN_EXE_spikenav");
+    // 64 blocks of 512 bytes: far less than a 20-trial run file.
+    let script = format!("ulimit -f 64; exec {bin} run {model} --trials 20 --out {}", s(&out));
+    let o = Command::new("sh").args(["-c", &script]).output().unwrap();
+    assert_eq!(o.status.signal(), None, "killed by a signal: {:?}", o.status);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("big.h5"), "the error names the file: {}", stderr(&o));
+    assert!(!out.exists());
+}
+
+/// Overrides are key = value data: a `--set` holding a newline and another assignment, or a
+/// comment, is refused naming it; out-of-range STDP time constants are refused naming the field.
+#[test]
+fn overrides_cannot_inject_keys_and_stdp_time_constants_are_bounded() {
+    let dir = scratch("fault_overrides");
+    let out = dir.join("x.h5");
+    let rate = concat!(env!("CARGO_MANIFEST_DIR"), "/models/rate.toml");
+    let spiking = concat!(env!("CARGO_MANIFEST_DIR"), "/models/spiking.toml");
+    for (set, said) in [
+        ("learning.eta=0.5\ntask.max_steps=3", "is not one TOML value"),
+        ("learning.eta = 0.7 #=1", "is not one TOML value"),
+        ("learning.eta #=1", "not a key"),
+    ] {
+        let o = spikenav().args(["run", rate, "--trials", "1", "--out", s(&out), "--set", set]).output().unwrap();
+        assert!(stderr(&o).contains(said), "{set:?}: {}", stderr(&o));
+        assert!(!out.exists());
+    }
+    let o = spikenav()
+        .args(["run", spiking, "--trials", "1", "--out", s(&out), "--set", "spiking.tau_plus_ms=1e300"])
+        .output()
+        .unwrap();
+    let e = stderr(&o);
+    assert!(e.contains("spiking.tau_plus_ms") && e.contains("1e300") && e.contains("(0, 10000] ms"), "{e}");
+}
+
+/// Metadata under checksum: an attribute edited in a finished run file (`/task@goal_x_cm`, the
+/// goal the analyses read) is named by merge with the file and redone by `--resume`; an edited
+/// summary attribute (`/@confidence`) is named by every reader; a folder whose
+/// `experiment.toml` was replaced by one with fewer seeds is refused by merge, the correct
+/// summary kept.
+#[test]
+fn edited_metadata_and_a_replaced_experiment_toml_are_refused_naming_them() {
+    let dir = scratch("fault_metadata");
+    let exp = small_experiment(&dir, 3, 3);
+    let out = dir.join("out");
+    run_ok(&["experiment", s(&exp), "--out", s(&out), "--jobs", "1"]);
+    let reference = dir.join("reference.h5");
+    std::fs::copy(out.join("summary.h5"), &reference).unwrap();
+
+    let victim = out.join("runs/rate_p001_s001.h5");
+    hdf5::File::open_rw(&victim)
+        .unwrap()
+        .group("task")
+        .unwrap()
+        .attr("goal_x_cm")
+        .unwrap()
+        .write_scalar(&20.0)
+        .unwrap();
+    let o = spikenav().args(["merge", s(&out)]).output().unwrap();
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains(s(&victim)) && e.contains("attribute /task@goal_x_cm does not match its digest"), "{e}");
+    assert_same_summary(&out.join("summary.h5"), &reference);
+    let o = run_ok(&["experiment", s(&exp), "--out", s(&out), "--jobs", "1", "--resume"]);
+    assert!(stdout(&o).contains("11 already finished, 1 run"), "{}", stdout(&o));
+    assert_same_summary(&out.join("summary.h5"), &reference);
+
+    let edited = dir.join("edited.h5");
+    std::fs::copy(&reference, &edited).unwrap();
+    hdf5::File::open_rw(&edited).unwrap().attr("confidence").unwrap().write_scalar(&0.5).unwrap();
+    let o = spikenav().args(["compare-summaries", s(&reference), s(&edited)]).output().unwrap();
+    assert!(!o.status.success() && stderr(&o).contains("attribute /@confidence does not match"), "{}", stderr(&o));
+
+    // experiment.toml replaced by the same experiment with fewer seeds.
+    let fewer = dir.join("fewer");
+    run_ok(&["experiment", s(&exp), "--out", s(&fewer), "--jobs", "1", "--seeds", "2"]);
+    std::fs::copy(fewer.join("experiment.toml"), out.join("experiment.toml")).unwrap();
+    let o = spikenav().args(["merge", s(&out)]).output().unwrap();
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains("does not plan") && e.contains("rate_p000_s002.h5"), "{e}");
+    assert_same_summary(&out.join("summary.h5"), &reference);
 }

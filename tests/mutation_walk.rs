@@ -27,6 +27,8 @@ const CASE_TIME_LIMIT: Duration = Duration::from_secs(60);
 /// The workload appended to every model run / experiment unless the mutated key is its own.
 const TRIALS: &str = "2";
 const MAX_STEPS: i64 = 30;
+/// A Brzosko et al. 2017 trial's timeout in the walk (ms; 1 ms steps, above its 300 ms post-reward pause).
+const BRZOSKO_TIMEOUT_MS: i64 = 1000;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 enum Kind {
@@ -340,6 +342,29 @@ fn small_tuning(text: &str, path: &[Seg]) -> String {
     toml::to_string(&doc).unwrap()
 }
 
+/// The key that keeps a case's trials short, and its value: the step limit of the 2003 models,
+/// the trial timeout of a Brzosko et al. 2017 model (a model kind without `[task]`).
+fn trial_cap(model_text: &str) -> (&'static str, i64) {
+    let doc: toml::Table = toml::from_str(model_text).unwrap_or_default();
+    if doc.contains_key("brzosko") {
+        ("brzosko.task.timeout_ms", BRZOSKO_TIMEOUT_MS)
+    } else {
+        ("task.max_steps", MAX_STEPS)
+    }
+}
+
+/// [`trial_cap`] of the models an experiment names (the shipped experiments use one kind each).
+fn experiment_trial_cap(experiment_text: &str) -> (&'static str, i64) {
+    let doc: toml::Table = toml::from_str(experiment_text).unwrap_or_default();
+    let paths = doc.get("models").and_then(|m| m.as_array()).into_iter().flatten();
+    for p in paths.filter_map(|m| m.get("path")?.as_str()) {
+        if let Ok(text) = std::fs::read_to_string(repo().join(p)) {
+            return trial_cap(&text);
+        }
+    }
+    ("task.max_steps", MAX_STEPS)
+}
+
 fn run_case(case: &Case, n: usize, root: &Path) -> Result<Class, String> {
     let dir = root.join(format!("case{n:05}"));
     let mutated = key_string(&case.path);
@@ -350,8 +375,9 @@ fn run_case(case: &Case, n: usize, root: &Path) -> Result<Class, String> {
             let input = dir.join("model.toml");
             let out = dir.join("out/run.h5");
             let mut args = vec!["run".into(), s(&input).into(), "--trials".into(), TRIALS.into()];
-            if !own("task.max_steps") {
-                args.extend(["--set".into(), format!("task.max_steps={MAX_STEPS}")]);
+            let (cap, value) = trial_cap(&case.text);
+            if !own(cap) {
+                args.extend(["--set".into(), format!("{cap}={value}")]);
             }
             args.extend(["--out".into(), s(&out).into()]);
             (input, out, args)
@@ -385,7 +411,8 @@ fn run_case(case: &Case, n: usize, root: &Path) -> Result<Class, String> {
         let mut doc: toml::Table = toml::from_str(&text).unwrap();
         let set = doc.entry("set").or_insert_with(|| toml::Value::Table(Default::default()));
         if let Some(t) = set.as_table_mut() {
-            t.insert("task.max_steps".into(), toml::Value::Integer(MAX_STEPS));
+            let (cap, value) = experiment_trial_cap(&text);
+            t.insert(cap.into(), toml::Value::Integer(value));
         }
         text = toml::to_string(&doc).unwrap();
     }

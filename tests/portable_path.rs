@@ -17,7 +17,10 @@ fn run(model_args: &[&str], out: &std::path::Path, portable: bool) {
 fn run_with(model_args: &[&str], out: &std::path::Path, portable: bool) {
     let mut cmd = spikenav();
     let model = concat!(env!("CARGO_MANIFEST_DIR"), "/models/spiking.toml");
-    cmd.args(["run", model, "--seed", "2"]);
+    cmd.args(["run", model]);
+    if !model_args.contains(&"--seed") {
+        cmd.args(["--seed", "2"]);
+    }
     cmd.args(model_args).args(["--out", s(out)]);
     if portable {
         cmd.env(spikenav::spiking::PORTABLE_ENV, "1");
@@ -43,29 +46,46 @@ fn portable_kernels_give_identical_run_files() {
     }
 }
 
-/// 20 trials (seed 2): every place cell's weights have changed from 0 by the end, so a kernel
+/// 20 trials of two seeds: every place cell's weights have changed from 0 by the end, so a kernel
 /// that skipped a place cell (e.g. the last column of a replay block, at scale 1 the corner
 /// cell 399) would show in the weights; the portable run must equal the AVX2 one. Place cells
 /// spiking into the traces in the bump phase: with the silent default a cell gets a tag only
-/// after an evaluation near it, and seed 2 never goes near the corner cells 320–383 in 20
-/// trials (the kernels are the same in both modes).
+/// after an evaluation near it (the kernels are the same in both modes). Which cells a run
+/// reaches depends on its trajectory, so the agent mostly explores (ε = 0.9) and two seeds are
+/// run: a kernel that skips a cell skips it in every run, so every cell must have moved in at
+/// least one of them (single seeds missed corner cells as the model changed: seed 3 reached all
+/// 400 until the read-out stopped smoothing, then missed the corner behind the goal).
 #[test]
 fn portable_kernels_reach_every_place_cell() {
     let dir = scratch("portable_every_cell");
-    let (a, b) = (dir.join("avx2.h5"), dir.join("portable.h5"));
-    let args = [
-        "--trials",
-        "20",
-        "--set",
-        "recording.map_trials=[]",
-        "--set",
-        "spiking.place_cells_in_generalisation=spikes_without_current",
-    ];
-    run_with(&args, &a, false);
-    run_with(&args, &b, true);
-    let w = hdf5::File::open(&a).unwrap().dataset("weights/final").unwrap().read_2d::<f64>().unwrap();
-    let untouched: Vec<usize> = (0..w.ncols()).filter(|&j| w.column(j).iter().all(|&x| x == 0.0)).collect();
-    assert!(untouched.is_empty(), "place cells whose weights never changed: {untouched:?}");
-    let diffs = compare_files(&a, &b).unwrap();
-    assert!(diffs.is_empty(), "{diffs:?}");
+    let mut untouched_in_all: Option<Vec<usize>> = None;
+    for seed in ["1", "2"] {
+        let (a, b) = (dir.join(format!("avx2_{seed}.h5")), dir.join(format!("portable_{seed}.h5")));
+        let args = [
+            "--seed",
+            seed,
+            "--trials",
+            "20",
+            "--set",
+            "recording.map_trials=[]",
+            "--set",
+            "spiking.place_cells_in_generalisation=spikes_without_current",
+            "--set",
+            "exploration.epsilon_0=0.9",
+            "--set",
+            "exploration.epsilon_max=0.9",
+        ];
+        run_with(&args, &a, false);
+        run_with(&args, &b, true);
+        let w = hdf5::File::open(&a).unwrap().dataset("weights/final").unwrap().read_2d::<f64>().unwrap();
+        let untouched: Vec<usize> = (0..w.ncols()).filter(|&j| w.column(j).iter().all(|&x| x == 0.0)).collect();
+        untouched_in_all = Some(match untouched_in_all {
+            None => untouched,
+            Some(prev) => prev.into_iter().filter(|j| untouched.contains(j)).collect(),
+        });
+        let diffs = compare_files(&a, &b).unwrap();
+        assert!(diffs.is_empty(), "seed {seed}: {diffs:?}");
+    }
+    let never = untouched_in_all.unwrap();
+    assert!(never.is_empty(), "place cells whose weights never changed in either run: {never:?}");
 }

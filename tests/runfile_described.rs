@@ -26,7 +26,18 @@ fn everything_run(name: &str) -> PathBuf {
         record_spikes: Some(SpikeTrials::All),
         record_synapses: Some(monitors),
     };
-    api::run_to_file(&model, &opts, &path, |_| Control::Continue).unwrap();
+    api::run_to_file(&model, &opts, &path, false, |_| Control::Continue).unwrap();
+    path
+}
+
+/// A short run of the second model kind (Brzosko et al. 2017), spikes and positions recorded:
+/// its datasets are in the same schema.
+fn brzosko_run(name: &str) -> PathBuf {
+    let path = scratch(name).join("brzosko.h5");
+    let model_file = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/brzosko2017.toml");
+    let model = Model::load(&model_file, &["brzosko.task.timeout_ms=400".into()]).unwrap();
+    let opts = RunOptions { seed: 3, trials: 2, record_spikes: Some(SpikeTrials::All), ..Default::default() };
+    api::run_to_file(&model, &opts, &path, false, |_| Control::Continue).unwrap();
     path
 }
 
@@ -51,6 +62,8 @@ fn every_dataset_carries_the_units_description_and_axes_of_its_schema_entry() {
     let f = hdf5::File::open(&path).unwrap();
     let mut all = Vec::new();
     datasets(&f, &mut all);
+    let second = hdf5::File::open(brzosko_run("described-brzosko")).unwrap();
+    datasets(&second, &mut all);
     let mut seen = std::collections::BTreeSet::new();
     for d in &all {
         let doc = schema::dataset_doc(&d.name()).unwrap_or_else(|| panic!("{} is not in the schema", d.name()));
@@ -122,7 +135,7 @@ fn gzip_spikes_compresses_the_spikes_and_keeps_their_values() {
         let model =
             Model::from_toml(&text, &[format!("recording.gzip_spikes={gzip}"), "task.max_steps=60".into()]).unwrap();
         let path = scratch(&format!("described-gzip-{gzip}")).join("run.h5");
-        api::run_to_file(&model, &opts, &path, |_| Control::Continue).unwrap();
+        api::run_to_file(&model, &opts, &path, false, |_| Control::Continue).unwrap();
         let f = hdf5::File::open(&path).unwrap();
         assert_eq!(gzipped(&f, "spikes/place_cells/timestamps"), gzip == "true");
         let t: Vec<f64> = f.dataset("spikes/place_cells/timestamps").unwrap().read_raw().unwrap();

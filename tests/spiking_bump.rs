@@ -5,6 +5,7 @@
 mod common;
 
 use spikenav::rng::RunId;
+use spikenav::spiking::calibration::Calibration;
 use spikenav::spiking::SpikingAgent;
 use spikenav::task::Agent;
 use spikenav::task::NullRecorder;
@@ -77,15 +78,21 @@ fn ring_bump_centre_and_width_match_a_x_and_sigma_ac() {
     assert!(b.mean_err() < 5.0, "bump centre off a^x by {:.2}° on average", b.mean_err());
     assert!(b.p95_err() < 12.0, "bump centre off a^x by {:.1}° (95th percentile)", b.p95_err());
     assert!((b.sigma_deg - sigma).abs() < 0.08 * sigma, "bump width {:.1}° vs σ_AC {sigma}°", b.sigma_deg);
-    // κ takes the bump as bump_rate_hz·²r: what must match is the bump's mass, not its peak
-    // (the flat-topped bump carries more than peak·²r).
-    let want = cfg.spiking.as_ref().unwrap().bump_rate_hz;
+    // κ takes the bump as the calibration measured it: what must match the agent's bumps is
+    // its mass, not its peak (the flat-topped bump carries more than peak·²r).
+    let want = calibrated_mass_hz(&[]);
     assert!(
         (b.mass_hz - want).abs() < 0.03 * want,
-        "bump mass as F·²r {:.0} Hz vs bump_rate_hz {want} Hz (κ uses it; peak {:.0} Hz)",
+        "bump mass as F·²r {:.0} Hz vs the calibration's {want:.1} Hz (κ uses it; peak {:.0} Hz)",
         b.mass_hz,
         b.peak_hz
     );
+}
+
+/// The bump's mass-equivalent rate (Hz) as the calibration of the model measured it.
+fn calibrated_mass_hz(set: &[&str]) -> f64 {
+    let cfg = common::spiking_model(set);
+    Calibration::from_config(&cfg).bump().mass_rate_hz(cfg.theta.generalisation_ms)
 }
 
 /// Mutation check: with the ring weights at 0 the cue alone makes no bump — a low profile
@@ -115,7 +122,7 @@ fn bump_persists_after_a_brief_cue() {
     let long = ["theta.generalisation_ms=200", "spiking.cue_ms=10"];
     let on = measure(&long, 40);
     let off = measure(&[&long[..], &["spiking.ring_excitation_mv=0", "spiking.ring_inhibition_mv=0"]].concat(), 40);
-    let want = common::spiking_model(&[]).spiking.unwrap().bump_rate_hz;
+    let want = calibrated_mass_hz(&[]);
     // Averaged over 200 ms of which 190 ms without the cue.
     assert!(on.peak_hz > 0.5 * want, "bump after a brief cue: peak {:.0} Hz averaged over the phase", on.peak_hz);
     assert!(on.mean_err() < 15.0, "bump drifted {:.1}° from a^x on average", on.mean_err());
@@ -123,23 +130,18 @@ fn bump_persists_after_a_brief_cue() {
 }
 
 /// `generalisation = "imposed"` (the model before the ring, kept as a control): each cell's
-/// drive imposes the profile, so the bump has σ_AC's width and a^x's centre, and the ring does
-/// no work — with its weights at 0 the same bump (where the ring mode has none, above). With
-/// the ring it was used with (30/15 mV, 20°, README "before"): the compensation does not
-/// cancel today's strong ring (720/130 mV, 19°), which then gives a 120°-wide profile 60°
-/// off a^x (measured).
+/// drive imposes the profile and the ring's connections are off for the phase, so the bump has
+/// σ_AC's width and a^x's centre with the shipped ring, and the ring's weights do no work (at 0
+/// the same bump). An earlier revision compensated the ring's mean input instead: with the
+/// shipped attractor ring (900/130 mV) that gave a bump up to 77° off a^x, and the imposed
+/// agent did not learn (2 of 40 seeds reached the criterion).
 #[test]
 fn imposed_bump_needs_no_ring() {
     let sigma = common::spiking_model(&[]).action_cells.sigma_ac_deg;
-    let imposed = [
-        "spiking.generalisation=imposed",
-        "spiking.ring_excitation_mv=30",
-        "spiking.ring_inhibition_mv=15",
-        "spiking.ring_width_deg=20",
-    ];
+    let imposed = ["spiking.generalisation=imposed"];
     let on = measure(&imposed, 100);
     let off = measure(&[&imposed[..], &["spiking.ring_excitation_mv=0", "spiking.ring_inhibition_mv=0"]].concat(), 100);
-    for (b, what) in [(&on, "ring on"), (&off, "ring off")] {
+    for (b, what) in [(&on, "shipped ring"), (&off, "ring weights 0")] {
         assert!(
             (b.sigma_deg - sigma).abs() < 0.1 * sigma,
             "imposed, {what}: width {:.1}° vs σ_AC {sigma}°",
@@ -148,8 +150,8 @@ fn imposed_bump_needs_no_ring() {
         assert!(b.mean_err() < 5.0, "imposed, {what}: centre off a^x by {:.2}°", b.mean_err());
     }
     assert!(
-        (off.amp_hz / on.amp_hz - 1.0).abs() < 0.25,
-        "imposed: amplitude {:.0} Hz without the ring vs {:.0} Hz with it",
+        (off.amp_hz / on.amp_hz - 1.0).abs() < 0.05,
+        "imposed: amplitude {:.0} Hz without the ring's weights vs {:.0} Hz with them",
         off.amp_hz,
         on.amp_hz
     );
@@ -193,10 +195,10 @@ fn evaluation_reset_removes_the_last_bump() {
 }
 
 /// Fraction of `cycles` cue-less phases (cue_mv = 0) in which some cell fires at ≥ 30 % of
-/// bump_rate_hz: the ring ignited a bump on the background input alone.
+/// the default bump's mass rate: the ring ignited a bump on the background input alone.
 fn ignition(set: &[&str], cycles: usize) -> f64 {
     let cfg = common::spiking_model(&[set, &["spiking.cue_mv=0"]].concat());
-    let threshold = 0.3 * cfg.spiking.as_ref().unwrap().bump_rate_hz;
+    let threshold = 0.3 * calibrated_mass_hz(&[]);
     let mut agent = SpikingAgent::new(&cfg, RunId::new(7, 0));
     agent.set_learning_frozen(true);
     let mut rec = NullRecorder;
@@ -240,11 +242,12 @@ impl spikenav::task::record::Recorder for BumpSpikes {
     }
 }
 
-/// `bump_rate_trace_weighted_hz` is what the ring does: the bump's post spikes, each weighted
-/// by the decay `e^{−s/τ_+}` of the evaluation's pre trace at its time s in the phase, per unit
-/// of ²r and of `∫_0^T e^{−s/τ_+} ds` (the silent mode's κ takes the bump at this rate). It is
-/// above the phase mean (`bump_rate_hz`) because the theta reset and the brief cue fire the
-/// centre in one synchronous volley early in the phase; the silent tags/κ were 1.11 with the mean.
+/// The calibration's bump is what the agent's ring does: the agent's bump-phase post spikes,
+/// each weighted by the decay `e^{−s/τ_+}` of the evaluation's pre trace at its time s in the
+/// phase, per unit of ²r and of `∫_0^T e^{−s/τ_+} ds` (the silent mode's κ weighs them so), give
+/// the calibration's weighted rate. It is above the phase mean because the theta reset and the
+/// brief cue fire the centre in one synchronous volley early in the phase; the silent tags/κ
+/// were 1.11 with the mean.
 #[test]
 fn trace_weighted_bump_rate_is_the_rings() {
     let cfg = common::spiking_model(&[]);
@@ -269,11 +272,8 @@ fn trace_weighted_bump_rate_is_the_rings() {
     let per_ms = |x: f64| 1000.0 * x / unit;
     let got = per_ms(weighted) / (tau_p * (1.0 - (-t_gen / tau_p).exp()));
     let mean = per_ms(count) / t_gen;
-    let want = s.bump_rate_trace_weighted_hz;
-    eprintln!("bump rate weighted by the pre trace {got:.1} Hz (parameter {want}), phase mean {mean:.1} Hz");
-    assert!(
-        (got - want).abs() < 0.03 * want,
-        "trace-weighted bump rate {got:.1} Hz vs bump_rate_trace_weighted_hz {want}"
-    );
+    let want = Calibration::from_config(&cfg).bump().weighted_rate_hz(1.0 / tau_p, t_gen);
+    eprintln!("bump rate weighted by the pre trace {got:.1} Hz (calibration {want:.1}), phase mean {mean:.1} Hz");
+    assert!((got - want).abs() < 0.03 * want, "trace-weighted bump rate {got:.1} Hz vs the calibration's {want:.1}");
     assert!(got > 1.05 * mean, "no early volley: trace-weighted {got:.1} Hz vs mean {mean:.1} Hz");
 }

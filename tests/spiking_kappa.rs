@@ -3,9 +3,10 @@
 //! generalisation phase of the agent actually leaves, for each place-cell mode of the bump
 //! phase (`spiking.place_cells_in_generalisation`). η_s = η/κ rests on it.
 //!
-//! The test's κ is its own, from the configured parameters (τ_c, A_+, τ_+, ρ_max, the bump
-//! rate, T_eval, T_gen) by the formulas below, not the agent's copy: a wrong η_s, a wrong τ_c
-//! or a wrong κ in the agent fails here.
+//! The test's κ is its own, from the configured parameters (τ_c, A_+, τ_+, ρ_max, T_eval, T_gen)
+//! and the calibration's measured bump (its post spikes weighted as each pairing weighs them) by
+//! the formulas below, not the agent's copy: a wrong η_s, a wrong τ_c or a wrong κ in the agent
+//! fails here.
 
 mod common;
 
@@ -27,7 +28,15 @@ fn kappa_from_config(cfg: &spikenav::config::ModelConfig, silent: bool, delay_ms
     let s = cfg.spiking.as_ref().unwrap();
     let (tau_c, t_gen, t_eval, tau_p) =
         (cfg.learning.tau_c_ms, cfg.theta.generalisation_ms, cfg.theta.evaluation_ms, s.tau_plus_ms);
-    let f_bump = if silent { s.bump_rate_trace_weighted_hz } else { s.bump_rate_hz };
+    // The bump's rate as each pairing weighs its post spikes: from the start of the phase by the
+    // pre trace's decay e^{−q s} (silent), to its end by the tag's decay (independent trains).
+    let cal = spikenav::spiking::calibration::Calibration::from_config(cfg);
+    let f_bump = if silent {
+        cal.bump().weighted_rate_hz(1.0 / tau_p - 1.0 / tau_c, t_gen)
+    } else {
+        cal.bump().to_end(1.0 / tau_c, t_gen) / spikenav::spiking::calibration::bump::exp_integral(1.0 / tau_c, t_gen)
+            * 1000.0
+    };
     let rates = cfg.place_cells.rho_max_hz / 1000.0 * f_bump / 1000.0 * s.a_plus;
     if silent {
         let q = 1.0 / tau_p - 1.0 / tau_c;
@@ -83,9 +92,9 @@ const MODES: [&str; 3] = [
 ];
 
 /// How far the tags may be from κ in each mode: the bump's profile against `f_bump ²r`
-/// (measured 0.99 spiking, 1.01 silent). For the silent mode this holds only because κ takes the
-/// bump's trace-weighted rate (`bump_rate_trace_weighted_hz`): with its phase mean
-/// (`bump_rate_hz`) the tags were 1.11 κ, the early volley meeting the freshest pre trace.
+/// (measured 0.99 spiking, 1.01 silent). For the silent mode this holds only because κ weighs
+/// the bump's post spikes by the pre trace's decay: with the phase mean rate the tags were
+/// 1.11 κ, the early volley meeting the freshest pre trace.
 const TOLERANCE: f64 = 0.05;
 
 #[test]

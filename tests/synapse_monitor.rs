@@ -158,8 +158,13 @@ fn a_run_with_monitors_is_bit_identical_to_one_without() {
     assert_eq!(f.dataset("synapses/tag").unwrap().shape(), vec![m, 5]);
     drop(f);
     // Remove the monitors' group: what remains must equal the plain run but for the model text.
-    hdf5::File::open_rw(&b).unwrap().unlink("synapses").unwrap();
-    let diffs = spikenav::experiment::compare::compare_files(&a, &b).unwrap();
+    // (The attribute digests list the removed group's attributes: they go too, in both.)
+    let fb = hdf5::File::open_rw(&b).unwrap();
+    fb.unlink("synapses").unwrap();
+    fb.delete_attr(spikenav::record::h5::ATTRIBUTE_DIGESTS).unwrap();
+    drop(fb);
+    let ignore = spikenav::experiment::compare::Ignore { always: &["attribute_digests"], where_a_lacks: &[] };
+    let diffs = spikenav::experiment::compare::compare_files_except(&a, &b, &ignore).unwrap();
     assert_eq!(diffs, vec!["/@model: values differ".to_string()], "{}", diffs.join("\n"));
 }
 

@@ -1,265 +1,132 @@
 """spikenav from Python: run the Strösslin & Gerstner (2003) navigation model (rate and
-spiking) and get numpy arrays back.
+spiking) and get numpy arrays and pandas frames back.
 
     import spikenav
-    model = spikenav.load_model("models/spiking.toml", **{"learning.tau_c_ms": 1000})
+    model = spikenav.load_model("spiking", learning={"tau_c_ms": 1000})
     r = spikenav.run(model, seed=1, trials=50, record_spikes=[1, 50])
     r.latency                      # steps to the goal per trial
+    r.trials_frame()               # one row per trial (pandas)
     t, ids = r.spikes("action_cells", trial=50)
     r.save("results/run.h5")       # the run file `spikenav run` writes
 
-Every call goes through the Rust library's API (`spikenav::api`), the same code the command
-line runs, so the same model, seed and options give bit-identical results either way. Rust runs
-with the GIL released; Ctrl-C stops a call within a fraction of a second (KeyboardInterrupt).
-Result columns are named as the run file's datasets (`trials/latency`, `steps/delta`, ...).
+Models, experiments and protocols ship inside the package: `spikenav.models()`,
+`spikenav.experiments()`, `spikenav.protocols()` list them, and every call takes a name
+(`"spiking"`, `"fig2"`, `"window"`) or a path. Every call goes through the Rust library's API
+(`spikenav::api`), the same code the `spikenav` command runs, so the same model, seed and
+options give bit-identical results either way. Rust runs on a worker thread with the GIL
+released; Ctrl-C stops a call within a fraction of a second (KeyboardInterrupt). Wrong
+arguments raise TypeError or ValueError naming the argument and its allowed range; a missing
+file FileNotFoundError; a refused model parameter `ModelError` (a ValueError).
 """
 
 from __future__ import annotations
 
-import json
-import math
-import sys
+import os as _os
+import tomllib as _tomllib
+from importlib import metadata as _metadata
 from pathlib import Path
-from typing import Any, Callable, Iterable, Sequence
+from typing import Any, Callable, Iterable, Mapping, Sequence
 
-import numpy as np
+from . import _args, _native, _progress
+from ._model import Model, as_model as _as_model, assignments as _assignments, load_model, resolve as _resolve
+from ._model import shipped as _shipped, toml_value as _toml_value
+from ._native import ModelError
+from ._results import POPULATIONS, ExperimentResult, Run, summary_path as _summary_path
 
-from . import _native
-from ._native import ModelError, Model
+try:
+    __version__: str = _metadata.version("spikenav")
+except _metadata.PackageNotFoundError:  # pragma: no cover - a build not installed by pip
+    __version__ = _native.__version__
 
 __all__ = [
+    "__version__",
+    "POPULATIONS",
     "ModelError",
     "Model",
     "Run",
+    "ExperimentResult",
     "load_model",
+    "models",
+    "experiments",
+    "protocols",
     "run",
     "read_run",
     "experiment",
+    "read_experiment",
     "protocol",
     "validate",
     "to_neo",
 ]
 
-#: The spike populations of the spiking model, as the run file names them.
-POPULATIONS = ("place_cells", "action_cells")
+
+def models() -> list[str]:
+    """Names of the model files shipped in the package (`load_model(name)`)."""
+    return _shipped("model")
 
 
-def _toml_value(v: Any) -> str:
-    """A Python value as the TOML literal `--set key=value` takes."""
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, (int, np.integer)):
-        return str(int(v))
-    if isinstance(v, (float, np.floating)):
-        x = float(v)
-        if math.isnan(x):
-            return "nan"
-        if math.isinf(x):
-            return "inf" if x > 0 else "-inf"
-        return repr(x)
-    if isinstance(v, str):
-        return json.dumps(v)
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    raise TypeError(f"override value {v!r}: expected a bool, number, string or list")
+def experiments() -> list[str]:
+    """Names of the experiment files shipped in the package (`experiment(name, out=...)`)."""
+    return _shipped("experiment")
 
 
-def _assignments(overrides: dict[str, Any]) -> list[str]:
-    return [f"{k}={_toml_value(v)}" for k, v in overrides.items()]
+def protocols() -> list[str]:
+    """Names of the trace-lab protocol files shipped in the package (`protocol(name)`)."""
+    return _shipped("protocol")
 
 
-def load_model(path: str | Path, **overrides: Any) -> Model:
-    """Load a model file (models/*.toml), with overrides by dotted key.
-
-    `spikenav.load_model("models/spiking.toml", **{"learning.tau_c_ms": 1000})` is
-    `spikenav run models/spiking.toml --set learning.tau_c_ms=1000`: the same parsing, the same
-    validation, the same error text. A refused value raises `ModelError` (a `ValueError`) whose
-    `.field`, `.value` and `.allowed` name the field, the refused value and the allowed range;
-    an unknown key raises it with `.field` set and `.value` None.
-    """
-    return _native.load_model(str(path), _assignments(overrides))
-
-
-class _Bar:
-    """A progress display: tqdm when installed (text in a notebook cell or a terminal), else a
-    line rewritten on stderr."""
-
-    def __init__(self, desc: str):
-        self.desc, self.bar = desc, None
-        try:
-            from tqdm import tqdm  # noqa: PLC0415
-
-            self._tqdm = tqdm
-        except ImportError:
-            self._tqdm = None
-
-    def __call__(self, done: int, total: int) -> None:
-        if self._tqdm is not None:
-            if self.bar is None:
-                self.bar = self._tqdm(total=total, desc=self.desc, unit="trial", leave=False)
-            self.bar.n = done
-            self.bar.refresh()
-        else:
-            print(f"\r{self.desc}: {done}/{total} trials", end="", file=sys.stderr, flush=True)
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
-        elif self._tqdm is None:
-            print(file=sys.stderr)
-
-
-def _progress(progress: bool | Callable[[int, int], Any], desc: str):
-    if callable(progress):
-        return progress, None
-    if progress:
-        bar = _Bar(desc)
-        return bar, bar
-    return None, None
-
-
-class Run:
-    """One run, its columns named as the run file's datasets.
-
-    Attributes (numpy arrays):
-      latency                   steps to the goal per trial (`trials/latency`)
-      trials                    dict: trial, latency, censored, start_cm (n×2), optimal_latency, wall_hits
-      steps                     dict: trial, position_cm (n×2), action_rad, greedy_rad, epsilon, reward,
-                                delta, and for the spiking model cycle_end_ms, eval_start_ms, q_taken, ...
-      shadow                    dict (shadow runs): corr_tag_trace, delta_rate, greedy_angle_deg, q_rate, q_spiking
-      weights                   final PC→AC weights, N_AC × N_PC (`weights/final`)
-      navigation_map            dict: x_cm, y_cm, angle_rad of the final map
-      maps                      {trial: map dict} of the maps recorded after trials
-      synapses                  dict of the synapse monitors (`synapses/*`: tag, weight, ...), or {}
-      datasets                  every dataset by its run-file path, e.g. datasets["trials/latency"]
-      attrs                     seed, run_index, model (TOML), kind, the spiking model's constants
-    Methods: spikes(population, trial=None), trial_window_ms(trial), save(path), to_neo(...).
-    """
-
-    def __init__(self, native: Any):
-        self._native = native
-        self.datasets: dict[str, np.ndarray] = dict(native.datasets())
-        self.attrs: dict[str, Any] = dict(native.attrs())
-
-    def _group(self, prefix: str) -> dict[str, np.ndarray]:
-        p = prefix + "/"
-        return {k[len(p):]: v for k, v in self.datasets.items() if k.startswith(p) and "/" not in k[len(p):]}
-
-    @property
-    def latency(self) -> np.ndarray:
-        return self.datasets["trials/latency"]
-
-    @property
-    def trials(self) -> dict[str, np.ndarray]:
-        return self._group("trials")
-
-    @property
-    def steps(self) -> dict[str, np.ndarray]:
-        return self._group("steps")
-
-    @property
-    def shadow(self) -> dict[str, np.ndarray]:
-        return self._group("shadow")
-
-    @property
-    def weights(self) -> np.ndarray:
-        return self.datasets["weights/final"]
-
-    @property
-    def navigation_map(self) -> dict[str, np.ndarray]:
-        return self._group("navigation_map")
-
-    @property
-    def maps(self) -> dict[int, dict[str, np.ndarray]]:
-        keys = {k.split("/")[1] for k in self.datasets if k.startswith("navigation_map/trial_")}
-        return {int(k.removeprefix("trial_")): self._group(f"navigation_map/{k}") for k in sorted(keys)}
-
-    @property
-    def synapses(self) -> dict[str, np.ndarray]:
-        return self._group("synapses")
-
-    @property
-    def kind(self) -> str:
-        return self.attrs["kind"]
-
-    def spikes(self, population: str, trial: int | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """(timestamps in ms, node ids) of "place_cells" or "action_cells", within trial `trial`'s
-        window (1-based) when given: (first evaluation, end of the last theta cycle]."""
-        return self._native.spikes(population, trial)
-
-    def trial_window_ms(self, trial: int) -> tuple[float, float] | None:
-        """(start, stop] of a trial on the spike clock (ms); None for the rate model."""
-        return self._native.trial_window_ms(trial)
-
-    def save(self, path: str | Path) -> Path:
-        """Write the run file `spikenav run` writes for this run (temporary name, then renamed)."""
-        return Path(self._native.save(str(path)))
-
-    def to_neo(self, population: str, trial: int | None = None):
-        """Neo SpikeTrains of a population (one per cell, in node-id order); see `to_neo`."""
-        return to_neo(self, population, trial)
-
-    def as_io_dict(self) -> dict[str, Any]:
-        """The run as `spikenav.io.load_run(path, spikes=True)` gives a run file: plain dicts, for
-        the file-based helpers of `spikenav.io`."""
-        import tomllib  # noqa: PLC0415
-
-        cfg = tomllib.loads(self.attrs["model"])
-        spikes = {}
-        for pop in POPULATIONS:
-            if f"spikes/{pop}/timestamps" in self.datasets:
-                t, ids = self.spikes(pop)
-                spikes[pop] = {"timestamps": t, "node_ids": ids, "sorting": "by_time"}
-        maps: dict = {k: v for k, v in self.maps.items()}
-        maps[None] = self.navigation_map
-        return {
-            "path": f"<in-memory {self.kind} run, seed {self.attrs['seed']}>",
-            "model_text": self.attrs["model"],
-            "model": cfg,
-            "kind": self.kind,
-            "seed": self.attrs["seed"],
-            "run_index": self.attrs["run_index"],
-            "trials": self.trials,
-            "steps": self.steps,
-            "weights": {"final": self.weights},
-            "maps": maps,
-            "spikes": spikes,
-        }
-
-    def __repr__(self) -> str:
-        return f"<spikenav run: {self.kind}, seed {self.attrs['seed']}, {len(self.latency)} trials>"
+def _cores() -> int:
+    try:
+        return len(_os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return _os.cpu_count() or 1
 
 
 def run(
-    model: Model,
+    model: Model | str | Path,
     seed: int = 1,
     trials: int = 50,
     shadow: bool = False,
     record_spikes: Sequence[int] | str | None = None,
     record_synapses: str | None = None,
-    synapse_trials: str | None = None,
+    synapse_trials: Sequence[int] | str | None = None,
     run_index: int = 0,
     progress: bool | Callable[[int, int], Any] = True,
 ) -> Run:
     """Run one agent; returns a `Run` whose fields are numpy arrays.
 
-    model           a `Model` from `load_model`
-    seed, run_index name the run's random streams (`spikenav run --seed --run-index`)
-    trials          number of trials
+    model           a `Model` from `load_model`, or a model name or path ("spiking")
+    seed, run_index name the run's random streams (0 ≤ seed < 2**64)
+    trials          number of trials (≥ 1)
     shadow          run the rate model alongside the spiking agent (spiking models; `shadow/*`)
-    record_spikes   trials whose spikes are recorded, e.g. [1, 10, 50], or "all" (spiking)
+    record_spikes   trials whose spikes are recorded, e.g. [1, 10, 50], or "all" (spiking, brzosko2017)
     record_synapses synapse monitors, e.g. "strongest:8,field" or "3:120" (spiking; `synapses/*`)
-    synapse_trials  trials the monitors record, e.g. "1,10" (default all)
+    synapse_trials  trials the monitors record, e.g. [1, 10] (default all)
     progress        True: a progress bar; False: none; or a callable(done, total)
 
     `spikenav.run(m, seed=1, trials=50, shadow=True, record_spikes=[1, 50]).save("r.h5")` writes
     the same file as `spikenav run MODEL --seed 1 --trials 50 --shadow --record-spikes 1,50
     --out r.h5`. Ctrl-C stops the run before its next step (KeyboardInterrupt).
     """
-    cb, bar = _progress(progress, f"{model.kind} seed {seed}")
+    m = _as_model(model)
+    seed = _args.integer("seed", seed, 0, 2**64 - 1)
+    run_index = _args.integer("run_index", run_index, 0, 2**64 - 1)
+    trials = _args.integer("trials", trials, 1)
+    shadow = _args.flag("shadow", shadow)
+    if shadow and m.kind != "spiking":
+        raise ValueError(f"shadow=True runs the rate model alongside a spiking model; this model is a {m.kind} model")
+    spikes = _args.trial_list("record_spikes", record_spikes, trials)
+    if spikes is not None and m.kind == "rate":
+        raise ValueError("record_spikes: a rate model has no spikes")
+    if record_synapses is not None and not isinstance(record_synapses, str):
+        raise TypeError(f"record_synapses={_args.short(record_synapses)}: expected a string like \"strongest:8,field\"")
+    syn = _args.trial_list("synapse_trials", synapse_trials, trials)
+    if syn is not None and record_synapses is None and m.get("recording.synapses") is None:
+        raise ValueError("synapse_trials: no synapse monitors to record (give record_synapses=...)")
+    syn_text = None if syn is None else (syn if isinstance(syn, str) else ",".join(map(str, syn)))
+    cb, bar = _progress.display(progress, [f"{m.kind} seed {seed}"])
     try:
-        native = _native.run(
-            model, seed, run_index, trials, shadow, record_spikes, record_synapses, synapse_trials, cb
+        native = _args.translated(_native.run)(
+            m._native, seed, run_index, trials, shadow, spikes, record_synapses, syn_text, cb
         )
     finally:
         if bar is not None:
@@ -269,75 +136,31 @@ def run(
 
 def read_run(path: str | Path) -> Run:
     """Read an existing run file (`spikenav run --out`, an experiment's runs/*.h5) into a `Run`."""
-    return Run(_native.read_run(str(path)))
+    p = _args.path("path", path)
+    if not p.is_file():
+        raise FileNotFoundError(f"path={_args.short(str(path))}: no such run file")
+    return Run(_args.translated(_native.read_run)(str(p)))
 
 
-def _read_h5_group(g) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for k, v in g.items():
-        if hasattr(v, "items"):
-            out[k] = _read_h5_group(v)
-        else:
-            a = v[()]
-            if a.dtype.kind == "O":
-                a = np.array([x.decode() if isinstance(x, bytes) else x for x in a.ravel()]).reshape(a.shape)
-            out[k] = a
-    return out
+def read_experiment(path: str | Path) -> ExperimentResult:
+    """The summary of an experiment folder (or of a summary.h5) as an `ExperimentResult`: the
+    folder's `summary.h5`, or `report/summary.h5` for a tuned experiment."""
+    return ExperimentResult(_summary_path(path))
 
 
-class ExperimentResult:
-    """An experiment's summary (`out/summary.h5`) as arrays.
-
-    runs    dict of per-run columns in plan order (model, point_label, seed, latency runs×trials,
-            final_map_error_deg, trials_to_criterion, param/KEY, ...)
-    groups  dict of per-(model, point) columns (mean_latency groups×blocks, criterion_mean, ...)
-    table   the table `spikenav experiment` prints
-    Methods: runs_frame(), groups_frame() (pandas DataFrames, when pandas is installed).
-    """
-
-    def __init__(self, info: dict[str, Any]):
-        import h5py  # noqa: PLC0415
-
-        self.info = info
-        self.out = Path(info["summary_path"]).parent
-        self.table: str = info.get("table", "")
-        with h5py.File(info["summary_path"], "r") as f:
-            self.runs = _read_h5_group(f["runs"])
-            self.groups = _read_h5_group(f["groups"])
-
-    @staticmethod
-    def _frame(cols: dict[str, Any]):
-        import pandas as pd  # noqa: PLC0415
-
-        flat = {}
-        for k, v in cols.items():
-            if isinstance(v, dict):
-                flat.update({f"{k}.{kk}": vv for kk, vv in v.items()})
-            elif isinstance(v, np.ndarray) and v.ndim == 1:
-                flat[k] = v
-            elif isinstance(v, np.ndarray) and v.ndim == 2:
-                flat[k] = list(v)
-        n = max(len(v) for v in flat.values())
-        return pd.DataFrame({k: v for k, v in flat.items() if len(v) == n})
-
-    def runs_frame(self):
-        """One row per run (pandas)."""
-        return self._frame(self.runs)
-
-    def groups_frame(self):
-        """One row per (model, point) (pandas)."""
-        return self._frame(self.groups)
-
-    def __repr__(self) -> str:
-        return self.table
-
-
-def _axes(axes: dict[str, Sequence[Any]]) -> list[tuple[str, list[str]]]:
-    """Each axis as its key and its values as TOML literals (what `--axis KEY=V1,V2` holds)."""
+def _axes(axes: Mapping[str, Iterable[Any]]) -> list[tuple[str, list[str]]]:
+    """Each axis as its key and its values as TOML literals (what `--axis KEY=V1,V2` holds).
+    Values are a list, a tuple, a `range` or a numpy array; nested dicts name keys as overrides
+    do (`{"learning": {"gamma": [0.9]}}`)."""
+    if not isinstance(axes, Mapping):
+        raise TypeError(f"axes={_args.short(axes)}: expected a dict of key: list of values")
     out = []
-    for key, values in axes.items():
+    for key, values in _flatten_axes(axes).items():
         if isinstance(values, (str, bytes)) or not isinstance(values, Iterable):
-            raise TypeError(f"axes[{key!r}] = {values!r}: expected a list of values")
+            raise TypeError(f"axes[{key!r}] = {_args.short(values)}: expected a list of values")
+        values = list(values.tolist() if hasattr(values, "tolist") else values)
+        if not values:
+            raise ValueError(f"axes[{key!r}] = []: an axis needs at least one value")
         try:
             out.append((key, [_toml_value(v) for v in values]))
         except TypeError as e:
@@ -345,69 +168,156 @@ def _axes(axes: dict[str, Sequence[Any]]) -> list[tuple[str, list[str]]]:
     return out
 
 
+def _flatten_axes(d: Mapping[str, Any]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in d.items():
+        if isinstance(v, Mapping):
+            out.update({f"{k}.{kk}": vv for kk, vv in _flatten_axes(v).items()})
+        else:
+            out[k] = v
+    return out
+
+
+def _stage_names(path: Path, name: str) -> list[str]:
+    """The progress stages of an experiment file: a tuned one (`[tune]`) has two."""
+    try:
+        doc = _tomllib.loads(path.read_text())
+    except (OSError, _tomllib.TOMLDecodeError, UnicodeDecodeError):
+        return [name]
+    tune = doc.get("tune")
+    if isinstance(tune, dict) and "stage" not in tune:
+        return [f"{name}: selection runs (tuning η)", f"{name}: report runs"]
+    return [name]
+
+
 def experiment(
     path: str | Path,
     out: str | Path,
-    jobs: int = 2,
+    jobs: int | None = None,
     resume: bool = False,
     seeds: int | None = None,
     trials: int | None = None,
     models: Iterable[str] = (),
-    axes: dict[str, Sequence[Any]] | None = None,
+    axes: Mapping[str, Iterable[Any]] | None = None,
     progress: bool | Callable[[int, int], Any] = True,
 ) -> ExperimentResult:
-    """Run an experiment file (experiments/*.toml) into the folder `out`, as
-    `spikenav experiment PATH --out OUT --jobs JOBS`; returns its summary as arrays
-    (`ExperimentResult`; `.runs_frame()` / `.groups_frame()` as pandas DataFrames). The results
-    do not depend on `jobs`. Ctrl-C stops the runs in flight (their files keep a temporary name).
+    """Run an experiment (a name such as "fig2", see `spikenav.experiments()`, or a path to
+    experiments/*.toml; a model name or file is a one-model sweep over `axes`) into the folder `out`, as `spikenav experiment PATH --out OUT`; returns
+    its summary (`ExperimentResult`: `.runs_frame()`, `.groups_frame()`, `.blocks_frame()`).
 
-    `axes={"learning.tau_c_ms": [100, 448]}` adds axes to the experiment's, as
-    `--axis learning.tau_c_ms=100,448` does (the same library call; a model file in place of
-    the experiment file is a one-model sweep). A key no model has, or a value out of its range,
-    raises `ModelError` naming the key.
+    jobs     runs in parallel (default: every core this process may use); the results do not
+             depend on it
+    resume   continue in an existing folder: only the missing runs are run
+    seeds, trials, models   fewer replicates, trials per run, or only these models (by name)
+    axes     `{"learning.tau_c_ms": [100, 448]}` adds axes to the experiment's, as `--axis`
+             does (a model file in place of the experiment file is a one-model sweep); values
+             may be a list, a range or a numpy array
+    progress True: one bar per stage (a tuned experiment has a selection and a report stage);
+             False: nothing; or a callable(done, total)
+
+    Ctrl-C stops the runs in flight within a second: their files keep a temporary name and
+    `resume=True` later runs only what is missing. A key no model has, or a value out of its
+    range, raises `ModelError` naming the key.
     """
-    cb, bar = _progress(progress, Path(path).stem)
     try:
-        info = _native.experiment(
-            str(path), str(out), jobs, resume, seeds, trials, list(models), _axes(axes or {}), cb
+        p = _resolve("experiment", path)
+    except FileNotFoundError:
+        try:
+            p = _resolve("model", path)  # a model file is a one-model sweep
+        except FileNotFoundError:
+            raise FileNotFoundError(f"path={_args.short(str(path))}: no such experiment or model file, and no "
+                                    f"shipped one of that name (experiments: {', '.join(experiments())}; "
+                                    f"models: {', '.join(models())})") from None
+    out_p = _args.path("out", out)
+    jobs = _cores() if jobs is None else _args.integer("jobs", jobs, 1)
+    resume = _args.flag("resume", resume)
+    seeds = _args.integer("seeds", seeds, 1, allow_none=True)
+    trials = _args.integer("trials", trials, 1, allow_none=True)
+    if isinstance(models, str):
+        models = [models]
+    models = list(models)
+    if not all(isinstance(m, str) for m in models):
+        raise TypeError(f"models={_args.short(models)}: expected model names (strings)")
+    ax = _axes(axes or {})
+    cb, bar = _progress.display(progress, _stage_names(p, p.stem))
+    try:
+        info = _args.translated(_native.experiment)(
+            str(p), str(out_p), jobs, resume, seeds, trials, models, ax, cb
         )
     finally:
         if bar is not None:
             bar.close()
-    return ExperimentResult(info)
+    if "summary_path" not in info:
+        raise RuntimeError(f"experiment {p}: no summary was written (an incomplete tuned selection?)")
+    return ExperimentResult(info["summary_path"], info.get("table", ""))
 
 
-def protocol(path: str | Path, out: str | Path | None = None, **overrides: Any) -> dict[str, Any]:
-    """Run a trace-lab protocol (protocols/*.toml), as `spikenav protocol PATH [--out] [--set]`.
+def protocol(
+    path: str | Path,
+    /,
+    out: str | Path | None = None,
+    overrides: Mapping[str, Any] | None = None,
+    force: bool = False,
+    **more: Any,
+) -> dict[str, Any]:
+    """Run a trace-lab protocol (a name such as "window", see `spikenav.protocols()`, or a path
+    to protocols/*.toml), as `spikenav protocol PATH [--out] [--set]`; overrides as in
+    `load_model`.
 
     Returns {"name", "sweep_key", "sweep_values", "variants": [{"name", "traces": [{time_ms, x,
     y, e, c, d, w, delta_w}, one per sweep value]}]} with numpy arrays; `out` also writes the HDF5
-    file the command line writes.
+    file the command line writes: an existing `out` raises FileExistsError before any work unless
+    `force=True` (`--force`). Ctrl-C raises KeyboardInterrupt within a second.
     """
-    return _native.protocol(str(path), _assignments(overrides), None if out is None else str(out))
+    p = _resolve("protocol", path)
+    out_s = None if out is None else str(_args.path("out", out))
+    force = _args.flag("force", force)
+    return _args.translated(_native.protocol)(str(p), _assignments({**(overrides or {}), **more}), out_s, force)
 
 
 def validate(
     quick: bool = True,
-    model: str | Path = "models/spiking.toml",
+    model: str | Path = "spiking",
     out: str | Path | None = None,
-    verbose: bool = True,
-    **overrides: Any,
+    progress: bool = True,
+    overrides: Mapping[str, Any] | None = None,
+    force: bool = False,
+    **more: Any,
 ) -> dict[str, Any]:
     """Validate the spiking model against the rate model (V1–V5), as `spikenav validate
-    [--quick]`. Returns {"passed", "table", "figures": [{key, label, value, tolerance, passes}]}.
+    [--quick]`; `model` a name or path, overrides as in `load_model`. Returns {"passed",
+    "table", "figures": [{key, label, value, tolerance, passes}]}. `progress` prints each stage
+    as it starts. An existing `out` raises FileExistsError before any work unless `force=True`
+    (`--force`). Ctrl-C raises KeyboardInterrupt within a second.
     """
-    stage = (lambda s: print(s, file=sys.stderr)) if verbose else None
-    return _native.validate(str(model), _assignments(overrides), quick, None if out is None else str(out), stage)
+    quick = _args.flag("quick", quick)
+    force = _args.flag("force", force)
+    p = _resolve("model", model, "model")
+    sets = _assignments({**(overrides or {}), **more})
+    m = _args.translated(_native.load_model)(str(p), sets)
+    if m.kind != "spiking":
+        raise ValueError(f"model={_args.short(str(model))}: validate needs a spiking model (model.kind = \"spiking\")")
+    out_s = None if out is None else str(_args.path("out", out))
+    if not isinstance(progress, bool):
+        raise TypeError(f"progress={_args.short(progress)}: expected True or False")
+    import sys  # noqa: PLC0415
+
+    stage = (lambda s: print(s, file=sys.stderr, flush=True)) if progress else None
+    return _args.translated(_native.validate)(str(p), sets, quick, out_s, force, stage)
 
 
 def to_neo(run: Run | str | Path, population: str, trial: int | None = None):
     """Neo `SpikeTrain`s of one population of a spiking run, one per cell in node-id order
     (annotated with `population`, `node_id`, `trial` and the cell's preferred direction or place
     field), over trial `trial`'s window (or the whole run): the form Elephant and the other Neo
-    tools take. `run` is a `Run` or a run-file path."""
+    tools take. `run` is a `Run` or a run-file path. A trial whose spikes were not recorded
+    raises ValueError naming the trials that were."""
+    if isinstance(run, Run):
+        return run.to_neo(population, trial)
     from . import io  # noqa: PLC0415
 
-    if isinstance(run, Run):
-        return io.neo_spiketrains(run.as_io_dict(), population, trial)
-    return io.neo_spiketrains(run, population, trial)
+    return io.neo_spiketrains(_args.path("run", run), population, trial)
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__ + ["io"])

@@ -1,5 +1,6 @@
 """Type stubs of the compiled module (bindings/python/src/lib.rs). Use the wrappers in
-`spikenav` (`spikenav.run`, ...), which add defaults, docstrings and a progress display."""
+`spikenav` (`spikenav.run`, ...), which add defaults, argument checks, docstrings and a progress
+display. Progress callables here take (stage, done, total)."""
 
 from pathlib import Path
 from typing import Any, Callable, Sequence
@@ -13,9 +14,13 @@ class ModelError(ValueError):
     value: str | None
     allowed: str | None
 
+__version__: str
+
 class Model:
     @property
     def kind(self) -> str: ...
+    @property
+    def source(self) -> str | None: ...
     def to_toml(self) -> str: ...
 
 class RunResult:
@@ -23,9 +28,11 @@ class RunResult:
     def attrs(self) -> dict[str, Any]: ...
     def spikes(self, population_name: str, trial: int | None = None) -> tuple[np.ndarray, np.ndarray]: ...
     def trial_window_ms(self, trial: int) -> tuple[float, float] | None: ...
-    def save(self, path: str | Path) -> str: ...
+    def save(self, path: str | Path, force: bool) -> str: ...
 
 def load_model(path: str | Path, overrides: list[str]) -> Model: ...
+def model_from_toml(text: str, overrides: list[str]) -> Model: ...
+def cli_main(argv: list[str]) -> int: ...
 def run(
     model: Model,
     seed: int,
@@ -35,7 +42,7 @@ def run(
     record_spikes: Sequence[int] | str | None,
     record_synapses: str | None,
     synapse_trials: str | None,
-    progress: Callable[[int, int], Any] | None,
+    progress: Callable[[int, int, int], Any] | None,
 ) -> RunResult: ...
 def read_run(path: str | Path) -> RunResult: ...
 def experiment(
@@ -47,9 +54,14 @@ def experiment(
     trials: int | None,
     models: list[str],
     axes: list[tuple[str, list[str]]],
-    progress: Callable[[int, int], Any] | None,
+    progress: Callable[[int, int, int], Any] | None,
 ) -> dict[str, Any]: ...
-def protocol(path: str | Path, overrides: list[str], out: str | Path | None) -> dict[str, Any]: ...
+def protocol(path: str | Path, overrides: list[str], out: str | Path | None, force: bool) -> dict[str, Any]: ...
 def validate(
-    model: str | Path, overrides: list[str], quick: bool, out: str | Path | None, stage: Callable[[str], Any] | None
+    model: str | Path,
+    overrides: list[str],
+    quick: bool,
+    out: str | Path | None,
+    force: bool,
+    stage: Callable[[str], Any] | None,
 ) -> dict[str, Any]: ...

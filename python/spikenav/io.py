@@ -29,8 +29,8 @@ import h5py
 import numpy as np
 
 
-class LayoutError(Exception):
-    """A file does not have a name or shape the scripts rely on."""
+class LayoutError(ValueError):
+    """A file does not have a name or shape the scripts rely on (a ValueError)."""
 
 
 def open_h5(path) -> h5py.File:
@@ -40,6 +40,26 @@ def open_h5(path) -> h5py.File:
         return h5py.File(path, "r")
     except OSError as e:
         raise LayoutError(f"{path}: not a readable HDF5 file (missing, truncated or corrupted?): {e}") from None
+
+
+def find_summary(path) -> Path:
+    """An experiment's summary from what a user names: a summary.h5, or a folder holding
+    `summary.h5` or (a tuned experiment) `report/summary.h5` — also when the user names the
+    missing `DIR/summary.h5` of a tuned folder. Otherwise FileNotFoundError saying where it
+    looked and, for a tuned folder whose report stage has not run, what to do."""
+    p = Path(path)
+    if p.is_file():
+        return p
+    folder = p if p.is_dir() else p.parent
+    for cand in (folder / "summary.h5", folder / "report" / "summary.h5"):
+        if cand.is_file():
+            return cand
+    hint = ""
+    if (folder / "selection").is_dir():
+        hint = (" — a tuned experiment whose report stage has not finished: run the experiment again with "
+                "--resume (Python: resume=True)")
+    raise FileNotFoundError(f"{path}: no summary.h5 (looked for {folder / 'summary.h5'} and "
+                            f"{folder / 'report' / 'summary.h5'}){hint}")
 
 
 def die(msg: str, code: int = 2) -> None:
@@ -407,10 +427,20 @@ def step_times_ms(run: dict) -> tuple[np.ndarray, np.ndarray]:
     return k * c, (k + 1) * c
 
 
+def _brzosko(cfg: dict) -> dict | None:
+    """The `[brzosko]` section of a brzosko2017 model (docs/brzosko2017.md), else None."""
+    return cfg.get("brzosko") if cfg.get("model", {}).get("kind") == "brzosko2017" else None
+
+
 def trial_window_ms(run: dict, trial: int) -> tuple[float, float]:
     """(start, stop] of trial K (1-based) on the spike clock: from its first evaluation to the
     end of its last cycle, plus the evaluation at s' that a censored trial's last step still
-    runs (a trial ended at the goal has none)."""
+    runs (a trial ended at the goal has none). A brzosko2017 run: ((K − 1)·timeout, K·timeout],
+    the original's run clock."""
+    b = _brzosko(run["model"])
+    if b is not None:
+        t = float(b["task"]["timeout_ms"])
+        return (trial - 1) * t, trial * t
     st = run["steps"]
     rows = np.flatnonzero(np.asarray(st["trial"]) == trial)
     if rows.size == 0:
@@ -423,10 +453,27 @@ def trial_window_ms(run: dict, trial: int) -> tuple[float, float]:
     return float(start[rows[0]]), float(stop)
 
 
+def recorded_spike_trials(run: dict) -> list[int]:
+    """The trials (1-based) whose spikes the run recorded, from its model's `[recording]`."""
+    rec = run["model"].get("recording", {})
+    n = len(np.asarray(run["trials"]["latency"]))
+    if rec.get("spike_all_trials"):
+        return list(range(1, n + 1))
+    return sorted(int(t) for t in rec.get("spike_trials", []) if 1 <= int(t) <= n)
+
+
 def trial_spikes(run: dict, population: str, trial: int | None = None):
-    """(timestamps ms, node ids) of a population, within trial K's window when given."""
+    """(timestamps ms, node ids) of a population, within trial K's window when given. A trial
+    whose spikes were not recorded is a LayoutError naming the trials that were (an empty
+    raster would read as a silent network)."""
     if population not in run.get("spikes", {}):
         raise LayoutError(f"{run['path']}: no spikes of population {population!r}")
+    if trial is not None:
+        recorded = recorded_spike_trials(run)
+        if trial not in recorded:
+            shown = ", ".join(map(str, recorded[:20])) + (" …" if len(recorded) > 20 else "")
+            raise LayoutError(f"{run['path']}: the spikes of trial {trial} were not recorded "
+                              f"(recorded trials: {shown or 'none'})")
     g = run["spikes"][population]
     t, ids = np.asarray(g["timestamps"], float), np.asarray(g["node_ids"], np.uint64)
     if trial is not None:
@@ -437,6 +484,10 @@ def trial_spikes(run: dict, population: str, trial: int | None = None):
 
 
 def population_size(cfg: dict, population: str) -> int:
+    b = _brzosko(cfg)
+    if b is not None and population in ("place_cells", "action_cells"):
+        per_side = round(2 * float(b["task"]["half_side_au"]) / float(b["place_cells"]["spacing_au"])) + 1
+        return per_side**2 if population == "place_cells" else int(b["action_neurons"]["n"])
     if population == "place_cells":
         return int(cfg["place_cells"]["n_per_side"]) ** 2
     if population == "action_cells":
@@ -457,15 +508,20 @@ def neo_spiketrains(path_or_run, population: str, trial: int | None = None) -> l
     run = path_or_run if isinstance(path_or_run, dict) else load_run(path_or_run, spikes=True)
     cfg = run["model"]
     t, ids = trial_spikes(run, population, trial)
+    b = _brzosko(cfg)
     if trial is not None:
         t0, t1 = trial_window_ms(run, trial)
+    elif b is not None:
+        t0, t1 = 0.0, len(np.asarray(run["trials"]["latency"])) * float(b["task"]["timeout_ms"])
     else:
         start, end = step_times_ms(run)
         t0 = float(start[0]) if len(start) else 0.0
         t1 = max(float(end[-1]) if len(end) else 0.0, float(t.max()) if t.size else 0.0)
     n = population_size(cfg, population)
     extra: dict[str, np.ndarray] = {}
-    if population == "action_cells":
+    if b is not None:
+        pass  # its cells' geometry is in the run file's /cells (centre_au, heading_rad)
+    elif population == "action_cells":
         extra["preferred_direction_rad"] = preferred_directions(cfg)
     else:
         try:

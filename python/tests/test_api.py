@@ -1,10 +1,7 @@
 """The package's calls: errors carry field, value and range; results hold what the run
-recorded; Ctrl-C interrupts a long run."""
+recorded (Ctrl-C: test_interrupt.py)."""
 
-import signal
 import subprocess
-import sys
-import time
 
 import numpy as np
 import pytest
@@ -42,40 +39,12 @@ def test_a_spiking_run_returns_its_records(root):
     t, ids = r.spikes("action_cells", trial=2)
     a, b = r.trial_window_ms(2)
     assert t.size > 0 and np.all((t > a) & (t <= b)) and t.size == ids.size
-    assert r.spikes("action_cells", trial=1)[0].size == 0, "trial 1 was not recorded"
+    with pytest.raises(ValueError, match="trial=1: its spikes were not recorded; recorded trials: 2"):
+        r.spikes("action_cells", trial=1)
     trains = r.to_neo("action_cells", trial=2)
     assert sum(len(s) for s in trains) == t.size
 
 
 def test_shadow_of_a_rate_model_is_refused(root):
-    with pytest.raises(RuntimeError, match="--shadow runs the rate model alongside a spiking model"):
+    with pytest.raises(ValueError, match="shadow=True runs the rate model alongside a spiking model"):
         spikenav.run(spikenav.load_model(root / "models/rate.toml"), trials=1, shadow=True, progress=False)
-
-
-def test_ctrl_c_interrupts_a_long_run_within_a_second(root):
-    code = (
-        "import spikenav, sys\n"
-        "m = spikenav.load_model('models/spiking.toml')\n"
-        "print('ready', flush=True)\n"
-        "try:\n"
-        "    spikenav.run(m, trials=10000, progress=False)\n"
-        "except KeyboardInterrupt:\n"
-        "    print('interrupted', flush=True)\n"
-    )
-    # A shell without job control starts background commands with SIGINT ignored, and Python
-    # then installs no KeyboardInterrupt handler: the child gets the default action back, so
-    # the test is about Ctrl-C whatever this process inherited.
-    p = subprocess.Popen(
-        [sys.executable, "-c", code],
-        cwd=root,
-        stdout=subprocess.PIPE,
-        text=True,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
-    assert p.stdout.readline().strip() == "ready"
-    time.sleep(1.0)
-    t0 = time.monotonic()
-    p.send_signal(signal.SIGINT)
-    out, _ = p.communicate(timeout=30)
-    assert "interrupted" in out
-    assert time.monotonic() - t0 < 1.0, "the run did not stop within a second of Ctrl-C"

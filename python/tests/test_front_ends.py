@@ -51,8 +51,8 @@ def test_protocol_equals_the_cli(root, cli, tmp_path):
 
 
 def test_validate_refuses_a_rate_model(root):
-    with pytest.raises(RuntimeError, match="validate needs a spiking model"):
-        spikenav.validate(model=root / "models/rate.toml", verbose=False)
+    with pytest.raises(ValueError, match="validate needs a spiking model"):
+        spikenav.validate(model=root / "models/rate.toml", progress=False)
 
 
 def test_experiment_axes_equal_the_cli_axis(root, cli, tmp_path):

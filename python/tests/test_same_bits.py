@@ -1,7 +1,7 @@
 """A run through Python and through the command line (same model, seed and options: spiking,
 with spikes, shadow and synapse monitors) give bit-identical run files: every dataset (values,
 dtype, shape) and every attribute. The run file stores no timestamp; the one exempt attribute is
-`/@git_revision`, the provenance of each build (the binary and the Python extension are built
+`/@git_revision` (with `/@attribute_digests`, which digests it), the provenance of each build (the binary and the Python extension are built
 separately, and a build from an edited tree says `-dirty`): present in both, not compared."""
 
 import subprocess
@@ -54,7 +54,9 @@ def test_python_and_cli_write_the_same_run_file(root, cli, tmp_path):
         ia, ib = _items(fa), _items(fb)
     assert sorted(ia) == sorted(ib), f"names differ: {set(ia) ^ set(ib)}"
     assert "/@git_revision" in ia and "/@git_revision" in ib
-    differ = [k for k in ia if ia[k] != ib[k] and k != "/@git_revision"]
+    # /@attribute_digests is derived from the attributes, /@git_revision's among them, so it
+    # differs with it; every attribute it digests is compared here one by one.
+    differ = [k for k in ia if ia[k] != ib[k] and k not in ("/@git_revision", "/@attribute_digests")]
     assert not differ, f"differ: {differ}"
     # The run really has what the test claims to compare.
     for name in ("spikes/action_cells/timestamps", "shadow/corr_tag_trace", "synapses/tag_field",

@@ -4,11 +4,11 @@
 use super::Control;
 use crate::experiment::config::CliOverrides;
 use crate::experiment::merge::{collect, merge, selection_table};
-use crate::experiment::runner::{check_budget, pool_size};
+use crate::experiment::runner::{check_budget, check_disk, pool_size};
 use crate::experiment::summary::{GroupStats, RunResult as SummaryRun, SUMMARY_FILE};
 use crate::experiment::tune::{Stage, REPORT_DIR, SELECTION_DIR};
 use crate::experiment::{run_plan_locked, DirLock, Experiment, Plan, RunOptions, RunReport, Shard};
-use anyhow::{ensure, Result};
+use anyhow::{ensure, Context, Result};
 use std::path::{Path, PathBuf};
 
 pub use crate::experiment::config::Axis;
@@ -133,6 +133,17 @@ pub fn experiment(
     }
     let sel_opts = RunOptions { dir: opts.out.join(SELECTION_DIR), ..run_opts.clone() };
     let sel_plan = Plan::new(exp.stage(Stage::Selection, vec![]))?;
+    // Both stages' output against the disk before the selection runs: the report stage has as
+    // many runs whichever factors are chosen, so it is sized with the first candidate's.
+    let cells = sel_plan.experiment.models.len() * sel_plan.points.len();
+    let first = exp.file.tune.as_ref().map_or(1.0, |t| t.factors[0]);
+    let probe = Plan::new(exp.stage(Stage::Report, vec![first; cells]))
+        .context("sizing the report stage for the disk estimate")?;
+    let (sel_slice, rep_slice): (Vec<_>, Vec<_>) =
+        (sel_plan.shard(sel_opts.shard).collect(), probe.shard(sel_opts.shard).collect());
+    let rep_dir = opts.out.join(REPORT_DIR);
+    check_disk(&[(&sel_plan, &sel_slice, &sel_opts.dir), (&probe, &rep_slice, &rep_dir)], &opts.out)
+        .map_err(|e| e.context(format!("experiment {}", path.display())))?;
     let sel_report = run_stage(&sel_plan, &sel_opts, path, &progress)?;
     let (_, missing) = collect(&sel_plan, &sel_opts.dir);
     if !missing.is_empty() {
@@ -164,6 +175,8 @@ fn run_stage(
     let slice: Vec<_> = plan.shard(opts.shard).collect();
     let opts = RunOptions { jobs: pool_size(opts.jobs, slice.len()), ..opts.clone() };
     check_budget(plan, &slice, opts.jobs).map_err(|e| e.context(format!("experiment {}", file.display())))?;
+    check_disk(&[(plan, &slice, &opts.dir)], &opts.dir)
+        .map_err(|e| e.context(format!("experiment {}", file.display())))?;
     let lock = DirLock::acquire(&opts.dir, opts.shard)?;
     run_plan_locked(plan, &opts, &lock, progress)
 }

@@ -8,7 +8,7 @@
 //! |---|---|
 //! | [`Model::load`]`(path, &["learning.tau_c_ms=1000"])` | a validated [`Model`], or a [`ModelError`] naming field, value and allowed range |
 //! | [`run()`]`(&model, &RunOptions, progress)` | a [`RunResult`]: per-trial latencies, the step table, weights, tags, spikes, maps, synapse monitors, in memory; [`RunResult::save`] writes the run file |
-//! | [`run_to_file`]`(&model, &RunOptions, path, progress)` | the [`TrialSummary`], with the run streamed into a run file (spikes never held in memory) |
+//! | [`run_to_file`]`(&model, &RunOptions, path, force, progress)` | the [`TrialSummary`], with the run streamed into a run file (spikes never held in memory) |
 //! | [`read_run`]`(path)` | the [`RunResult`] of an existing run file |
 //! | [`experiment()`]`(path, &ExperimentOptions, progress)` | an [`ExperimentOutcome`]: what ran and the summary as columns; [`axis`]`("learning.tau_c_ms", &["100", "448"])` in [`ExperimentOptions::axes`] sweeps as `--axis` does |
 //! | [`protocol()`]`(path, &overrides)` | a [`ProtocolResult`]: the trace lab's traces and Δw per variant and sweep value |
@@ -39,6 +39,8 @@ pub mod protocol;
 pub mod run;
 pub mod validate;
 
+pub use crate::record::output::{check_output, OutputExists};
+pub use crate::record::rename::NameTaken;
 pub use crate::task::record::Population;
 pub use crate::task::{Control, Stopped, TrialSummary};
 pub use datasets::{Dataset, Values};

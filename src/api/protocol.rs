@@ -27,10 +27,18 @@ pub fn protocol(path: &Path, overrides: &[String]) -> Result<ProtocolResult> {
 }
 
 impl ProtocolResult {
-    /// Write the traces and Δw to the HDF5 file `out` (the command line's `--out`).
+    /// Write the traces and Δw to the new HDF5 file `out` (the command line's `--out`); an
+    /// existing `out` is refused ([`Self::save_to`] with `force` replaces it).
     pub fn save(&self, out: &Path) -> Result<()> {
+        self.save_to(out, false)
+    }
+
+    /// [`Self::save`] under the output rule ([`crate::api::check_output`]): an existing `out`
+    /// is replaced only with `force`, once the new file is complete.
+    pub fn save_to(&self, out: &Path, force: bool) -> Result<()> {
+        crate::record::output::check_output(out, "out", force)?;
         let text = toml::to_string(&self.document)?;
         let sweep = self.sweep.as_ref().map(|(k, v)| (k.as_str(), v.as_slice()));
-        lab::output::write(out, &self.protocol.name, &text, sweep, &self.variants)
+        lab::output::write(out, &self.protocol.name, &text, sweep, &self.variants, force)
     }
 }

@@ -125,7 +125,7 @@ fn prepare(model: &Model, opts: &RunOptions) -> Result<ModelConfig> {
     let mut cfg = model.config().clone();
     if let Some(spec) = &opts.record_spikes {
         ensure!(
-            cfg.spiking.is_some(),
+            cfg.has_spikes(),
             "--record-spikes {}: {} is a {} model, which has no spikes",
             spec.text(),
             model.name(),
@@ -193,7 +193,7 @@ fn drive(
 pub fn run(model: &Model, opts: &RunOptions, progress: impl FnMut(Progress) -> Control) -> Result<RunResult> {
     let cfg = prepare(model, opts)?;
     let mut rec = ResultRecorder::default();
-    if cfg.spiking.is_some() {
+    if cfg.has_spikes() {
         // As in the run file: both populations, empty when no trial's spikes were recorded.
         for pop in [Population::PlaceCells, Population::ActionCells] {
             rec.spikes.insert(pop, SpikeTrain::default());
@@ -218,10 +218,16 @@ pub fn run_to_file(
     model: &Model,
     opts: &RunOptions,
     path: &Path,
+    force: bool,
     progress: impl FnMut(Progress) -> Control,
 ) -> Result<(TrialSummary, PathBuf)> {
     let cfg = prepare(model, opts)?;
-    let mut file = RunFile::create(path, &cfg, opts.seed, opts.run_index)?;
+    // Refused before the file is created when even its least output cannot fit on the disk
+    // (config::disk); warned when its worst case might not.
+    if let Some(w) = crate::config::disk::check_run(&cfg, opts.trials, path, "--out")? {
+        eprintln!("{w}");
+    }
+    let mut file = RunFile::create(path, &cfg, opts.seed, opts.run_index)?.replacing(force);
     match drive(&cfg, opts, &mut file, progress) {
         Ok(summary) => Ok((summary, file.finish()?)),
         Err(e) => {
@@ -266,8 +272,16 @@ impl RunResult {
 
     /// (start, stop] of trial `trial` (1-based) on the spike clock: from its first evaluation
     /// to the end of its last theta cycle, plus the evaluation at s' that a censored trial's
-    /// last step still runs. `None` for a rate model or a trial without steps.
+    /// last step still runs. A brzosko2017 run: ((k − 1)·timeout, k·timeout], the original's
+    /// run clock its spikes are on. `None` for a rate model or a trial without steps.
     pub fn trial_window_ms(&self, trial: usize) -> Option<(f64, f64)> {
+        if let Some(b) = &self.model.brzosko {
+            // The original's run clock: trial k spans ((k − 1)·timeout, k·timeout] ms.
+            let t = b.task.timeout_ms as f64;
+            return (1..=self.records.trials.len())
+                .contains(&trial)
+                .then(|| ((trial - 1) as f64 * t, trial as f64 * t));
+        }
         let st = &self.records.spiking_steps;
         let rows: Vec<usize> = (0..self.records.steps.len().min(st.len()))
             .filter(|&i| self.records.steps[i].trial as usize == trial)
@@ -294,9 +308,16 @@ impl RunResult {
     }
 
     /// Write the run file the command line writes for the same model, seed and options
-    /// (temporary name, renamed when complete).
+    /// (temporary name, renamed when complete); an existing `path` is refused
+    /// ([`Self::save_to`] with `force` replaces it).
     pub fn save(&self, path: &Path) -> Result<PathBuf> {
-        let mut file = RunFile::create(path, &self.model, self.seed, self.run_index)?;
+        self.save_to(path, false)
+    }
+
+    /// [`Self::save`] under the output rule ([`crate::api::check_output`]).
+    pub fn save_to(&self, path: &Path, force: bool) -> Result<PathBuf> {
+        crate::record::output::check_output(path, "path", force)?;
+        let mut file = RunFile::create(path, &self.model, self.seed, self.run_index)?.replacing(force);
         replay(&self.records, &self.spikes, &mut file);
         file.finish()
     }
@@ -329,6 +350,8 @@ impl RunResult {
         d.push(f(steps::DELTA, |x| x.delta));
         columns(&mut d, &schema::SPIKING_STEP, &r.spiking_steps);
         columns(&mut d, &schema::SHADOW_STEP, &r.shadow_steps);
+        columns(&mut d, &schema::DRIVEN_TRIAL, &r.driven_trials);
+        columns(&mut d, &schema::DRIVEN_STEP, &r.driven_steps);
         for (&trial, map) in &r.maps {
             push_map(&mut d, &schema::map_group(trial), map);
         }
@@ -383,10 +406,15 @@ fn replay(r: &MemoryRecorder, spikes: &BTreeMap<Population, SpikeTrain>, rec: &m
     if let Some(x) = &r.spiking_run {
         rec.spiking_run(x);
     }
+    if let Some(x) = &r.calibration {
+        rec.calibration(x);
+    }
     r.steps.iter().for_each(|x| rec.step(x));
     r.trials.iter().for_each(|x| rec.trial(x));
     r.spiking_steps.iter().for_each(|x| rec.spiking_step(x));
     r.shadow_steps.iter().for_each(|x| rec.shadow_step(x));
+    r.driven_trials.iter().for_each(|x| rec.driven_trial(x));
+    r.driven_steps.iter().for_each(|x| rec.driven_step(x));
     for (&trial, map) in &r.maps {
         rec.navigation_map(trial, map);
     }

@@ -30,9 +30,16 @@ impl ValidationOutcome {
         self.report.all_pass()
     }
 
-    /// Write the figures and series to the HDF5 file `out`.
+    /// Write the figures and series to the new HDF5 file `out`; an existing `out` is refused
+    /// ([`Self::save_to`] with `force` replaces it).
     pub fn save(&self, out: &Path) -> Result<()> {
-        output::write(out, &self.report, &self.series, &self.model, self.quick)
+        self.save_to(out, false)
+    }
+
+    /// [`Self::save`] under the output rule ([`crate::api::check_output`]).
+    pub fn save_to(&self, out: &Path, force: bool) -> Result<()> {
+        crate::record::output::check_output(out, "out", force)?;
+        output::write(out, &self.report, &self.series, &self.model, self.quick, force)
     }
 }
 
@@ -121,7 +128,16 @@ pub fn validate_mutations(
 
 /// Write a mutation table of the model `path` (with `overrides`) to the HDF5 file `out`
 /// (layout: `analysis/VALIDATION_LAYOUT.md`).
-pub fn save_mutations(out: &Path, table: &MutationTable, path: &Path, overrides: &[String], quick: bool) -> Result<()> {
+/// under the output rule ([`crate::api::check_output`]: an existing `out` only with `force`).
+pub fn save_mutations(
+    out: &Path,
+    table: &MutationTable,
+    path: &Path,
+    overrides: &[String],
+    quick: bool,
+    force: bool,
+) -> Result<()> {
+    crate::record::output::check_output(out, "out", force)?;
     let cfg = ModelConfig::load(path, overrides)?;
-    output::write_mutations(out, table, &cfg, quick)
+    output::write_mutations(out, table, &cfg, quick, force)
 }

@@ -3,6 +3,18 @@
 use crate::config::{PlaceCellConfig, PlaceCellLayout};
 use rand::Rng;
 
+/// `field(|x − c_j|²)` for every centre c_j, written into `out`: the one loop over the fields
+/// that every model's place cells run. The tuning curve is the model's own (the 2003 model's
+/// exp(−d²/2σ²), Brzosko et al.'s λ̄·exp(−d²/σ²) divided as their code divides), passed in
+/// whole so that each keeps its arithmetic to the bit.
+pub fn field_into(centres: &[[f64; 2]], x: [f64; 2], field: impl Fn(f64) -> f64, out: &mut Vec<f64>) {
+    out.clear();
+    out.extend(centres.iter().map(|c| {
+        let (dx, dy) = (x[0] - c[0], x[1] - c[1]);
+        field(dx * dx + dy * dy)
+    }));
+}
+
 /// A population of place cells with fixed centres (cm).
 #[derive(Debug, Clone)]
 pub struct PlaceCells {
@@ -51,11 +63,7 @@ impl PlaceCells {
     /// Normalised rates r_j ∈ (0, 1] at position `x` (cm), written into `out`.
     pub fn rates_into(&self, x: [f64; 2], out: &mut Vec<f64>) {
         let inv = 1.0 / (2.0 * self.sigma_cm * self.sigma_cm);
-        out.clear();
-        out.extend(self.centres.iter().map(|c| {
-            let (dx, dy) = (x[0] - c[0], x[1] - c[1]);
-            (-(dx * dx + dy * dy) * inv).exp()
-        }));
+        field_into(&self.centres, x, |d2| (-d2 * inv).exp(), out);
     }
 
     /// Normalised rates at `x` as a new vector.

@@ -1,5 +1,6 @@
 //! `spikenav bench`: the docs/model.md §7 reference workload ([`crate::bench`]).
 
+use crate::bench::closed_loop::ClosedLoopConfig;
 use crate::bench::{self, BenchConfig};
 use crate::config::ModelConfig;
 use anyhow::Result;
@@ -32,6 +33,22 @@ pub struct BenchArgs {
     /// machine's other load.
     #[arg(long, default_value_t = 5, allow_negative_numbers = true, value_parser = super::args::count)]
     pub repeat: usize,
+    /// Run the closed-loop workload instead: the learning agent of the model on its task,
+    /// `--trials` trials on each of `--seeds` (no HDF5; the calibration timed apart).
+    #[arg(long)]
+    pub closed_loop: bool,
+    /// Closed loop: the seeds, one run each.
+    #[arg(long, value_delimiter = ',', value_name = "S,…", default_values_t = ClosedLoopConfig::default().seeds)]
+    pub seeds: Vec<u64>,
+    /// Closed loop: trials per run.
+    #[arg(long, default_value_t = ClosedLoopConfig::default().trials, allow_negative_numbers = true, value_parser = super::args::count)]
+    pub trials: usize,
+    /// Closed loop: also run this other `spikenav` binary (e.g. the previous revision's) side by
+    /// side with this one, `BIN run MODEL --seed S --trials N` for every seed, the two
+    /// alternating, and report the ratio of their CPU times (all simulated time, HDF5 and
+    /// calibration included, as `spikenav run` does it).
+    #[arg(long, value_name = "BIN", requires = "closed_loop")]
+    pub baseline: Option<PathBuf>,
 }
 
 pub fn run(a: BenchArgs) -> Result<()> {
@@ -39,6 +56,17 @@ pub fn run(a: BenchArgs) -> Result<()> {
         Some(p) => ModelConfig::load(p, &a.set)?,
         None => ModelConfig::from_toml_str(bench::DEFAULT_MODEL, &a.set)?,
     };
+    if a.closed_loop {
+        let args = super::bench_closed::ClosedLoopArgs {
+            seeds: &a.seeds,
+            trials: a.trials,
+            json: a.json,
+            model: a.model.as_deref(),
+            set: &a.set,
+            baseline: a.baseline.as_deref(),
+        };
+        return super::bench_closed::run(&args, &model);
+    }
     let cfg = BenchConfig { seconds: a.seconds, scale: a.scale, seed: a.seed, ..BenchConfig::default() };
     // bench::run would round a smaller network up to its floor (3 action cells, 1 place cell)
     // and a shorter time up to one segment: refused instead of silently measuring another size.

@@ -2,7 +2,8 @@
 //! (hidden) `spikenav compare-summaries A B` used by the reproducibility checks.
 
 use crate::experiment::compare::{compare_files_except, Ignore};
-use crate::experiment::merge::{load_plan, merge};
+use crate::experiment::folder::load_plan;
+use crate::experiment::merge::merge;
 use anyhow::{bail, Result};
 use clap::Args;
 use std::path::PathBuf;
@@ -25,7 +26,15 @@ pub struct CompareArgs {
     /// (B) writes that an older one (A) did not is passed over, and compared where A has it.
     #[arg(long, value_delimiter = ',', value_name = "NAME,…")]
     pub ignore_where_a_lacks: Vec<String>,
+    /// Leave out the provenance attributes, which name the build rather than the results:
+    /// `spikenav_version`, `git_revision` and `attribute_digests` (whose lines hash them). Two
+    /// builds' files of the same run then compare equal.
+    #[arg(long)]
+    pub ignore_provenance: bool,
 }
+
+/// The attributes `--ignore-provenance` leaves out.
+const PROVENANCE: [&str; 3] = ["spikenav_version", "git_revision", "attribute_digests"];
 
 pub fn run(a: MergeArgs) -> Result<()> {
     let plan = load_plan(&a.dir)?;
@@ -38,7 +47,10 @@ pub fn run(a: MergeArgs) -> Result<()> {
 
 /// Exit non-zero (through the error) when the two files differ in any dataset or attribute.
 pub fn compare(a: CompareArgs) -> Result<()> {
-    let always: Vec<&str> = a.ignore.iter().map(String::as_str).collect();
+    let mut always: Vec<&str> = a.ignore.iter().map(String::as_str).collect();
+    if a.ignore_provenance {
+        always.extend(PROVENANCE);
+    }
     let where_a_lacks: Vec<&str> = a.ignore_where_a_lacks.iter().map(String::as_str).collect();
     let diffs = compare_files_except(&a.a, &a.b, &Ignore { always: &always, where_a_lacks: &where_a_lacks })?;
     if diffs.is_empty() {

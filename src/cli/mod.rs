@@ -2,6 +2,7 @@
 
 pub mod args;
 pub mod bench;
+pub mod bench_closed;
 pub mod experiment;
 pub mod merge;
 pub mod protocol;
@@ -30,8 +31,8 @@ pub enum Command {
     Experiment(experiment::ExperimentArgs),
     /// Build DIR/summary.h5 from the run files of a (sharded) experiment; fails if runs are missing.
     Merge(merge::MergeArgs),
-    /// Compare two summary files dataset by dataset (reproducibility checks).
-    #[command(hide = true)]
+    /// Compare two spikenav HDF5 files (summaries, run files) dataset by dataset and attribute by
+    /// attribute; non-zero exit on a difference (`--ignore-provenance` for two builds' files).
     CompareSummaries(merge::CompareArgs),
     /// Validate the spiking model against the rate model (V1–V5); non-zero exit on failure.
     Validate(validate::ValidateArgs),
@@ -45,7 +46,17 @@ pub enum Command {
 }
 
 pub fn main() -> anyhow::Result<()> {
-    let cli = Cli::parse();
+    main_from(std::env::args_os())
+}
+
+/// [`main`] with the arguments given (`args[0]` the program name): the Python package's
+/// `spikenav` command runs the command line this way, from the same compiled core.
+pub fn main_from<I, T>(args: I) -> anyhow::Result<()>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let cli = Cli::parse_from(args);
     match cli.command {
         Command::Run(a) => run::run(a),
         Command::Experiment(a) => experiment::run(a),

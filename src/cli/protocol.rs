@@ -13,6 +13,9 @@ pub struct ProtocolArgs {
     /// HDF5 file for the traces and Δw (written as FILE.tmp, renamed when complete).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Replace an existing `--out` (only once the new file is complete).
+    #[arg(long)]
+    pub force: bool,
     /// Override a protocol key, e.g. `--set rule.tau_c_ms=500` (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
@@ -20,9 +23,14 @@ pub struct ProtocolArgs {
 
 pub fn run(a: ProtocolArgs) -> Result<()> {
     if let Some(out) = &a.out {
-        crate::record::lock::check_output_path(out, "--out")?;
+        api::check_output(out, "--out", a.force)?;
     }
     let result = api::protocol(&a.protocol, &a.set)?;
+    // Written before anything is printed: a closed pipe (`… | head`) ends the process at the
+    // first print, and the work must not be lost with it.
+    if let Some(out) = &a.out {
+        result.save_to(out, a.force)?;
+    }
     let (p, results) = (&result.protocol, &result.variants);
     let key = p.sweep.as_ref().map(|s| s.key.as_str());
     let values: Vec<Option<f64>> = match &p.sweep {
@@ -55,7 +63,6 @@ pub fn run(a: ProtocolArgs) -> Result<()> {
     }
     println!("(Δw of synapse (0, 0); rel = Δw / max |Δw| over the sweep)");
     if let Some(out) = &a.out {
-        result.save(out)?;
         println!("wrote {}", out.display());
     }
     Ok(())

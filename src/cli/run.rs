@@ -53,12 +53,8 @@ pub struct RunArgs {
 pub fn run(a: RunArgs) -> Result<()> {
     crate::record::lock::check_output_path(&a.out, "--out")?;
     let model = Model::load(&a.model, &a.set)?;
-    if !a.force && a.out.exists() {
-        anyhow::bail!(
-            "--out {} exists: give another name, or add --force to replace it once the new run is complete",
-            a.out.display()
-        );
-    }
+    // The model's own errors first (they say what to fix in the file), then the output rule.
+    api::check_output(&a.out, "--out", a.force)?;
     let record_spikes = a.record_spikes.as_deref().map(SpikeTrials::parse).transpose()?;
     let record_synapses = match &a.record_synapses {
         Some(spec) => {
@@ -97,7 +93,7 @@ pub fn run(a: RunArgs) -> Result<()> {
         }
         Control::Continue
     };
-    let run = api::run_to_file(&model, &opts, &a.out, progress);
+    let run = api::run_to_file(&model, &opts, &a.out, a.force, progress);
     bar.finish_and_clear();
     let (summary, path) = run?;
     let cfg = model.config();

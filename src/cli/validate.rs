@@ -33,6 +33,9 @@ pub struct ValidateArgs {
     /// Write the figures and series (or the mutation table) to this HDF5 file.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Replace an existing `--out` (only once the new file is complete).
+    #[arg(long, requires = "out")]
+    pub force: bool,
     /// Override a model parameter (repeatable).
     #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
     pub set: Vec<String>,
@@ -42,7 +45,7 @@ pub struct ValidateArgs {
 /// mutation from the shipped model).
 pub fn run(a: ValidateArgs) -> Result<bool> {
     if let Some(out) = &a.out {
-        crate::record::lock::check_output_path(out, "--out")?;
+        api::check_output(out, "--out", a.force)?;
     }
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let t0 = Instant::now();
@@ -51,10 +54,13 @@ pub fn run(a: ValidateArgs) -> Result<bool> {
     if a.mutations {
         let table =
             api::validate_mutations(&a.model, &a.set, a.quick, a.seed, &a.mutation, a.fail_fast, threads, progress)?;
+        // Written before anything is printed (a closed pipe ends the process at the first print).
+        if let Some(out) = &a.out {
+            api::save_mutations(out, &table, &a.model, &a.set, a.quick, a.force)?;
+        }
         println!("mutation table ({plan}) of {} in {:.1} s", a.model.display(), t0.elapsed().as_secs_f64());
         print!("{}", table.markdown());
         if let Some(out) = &a.out {
-            api::save_mutations(out, &table, &a.model, &a.set, a.quick)?;
             println!("wrote {}", out.display());
         }
         let ok = table.tells_every_mutation();
@@ -69,10 +75,12 @@ pub fn run(a: ValidateArgs) -> Result<bool> {
         return Ok(ok);
     }
     let outcome = api::validate_seeded(&a.model, &a.set, a.quick, a.seed, threads, progress)?;
+    if let Some(out) = &a.out {
+        outcome.save_to(out, a.force)?;
+    }
     println!("validation ({plan}) of {} in {:.1} s", a.model.display(), t0.elapsed().as_secs_f64());
     print!("{}", outcome.report.table());
     if let Some(out) = &a.out {
-        outcome.save(out)?;
         println!("wrote {}", out.display());
     }
     let ok = outcome.passed();

@@ -52,6 +52,9 @@ pub struct Estimate {
     pub action_steps: f64,
     /// Worst-case integration steps of the spiking model (0 for the rate model).
     pub dt_steps: f64,
+    /// Worst-case size of the run file (bytes); `None` where it is not estimated yet (the
+    /// 2003 model's kinds).
+    pub file_bytes: Option<f64>,
 }
 
 impl Estimate {
@@ -92,7 +95,7 @@ pub fn estimate(cfg: &ModelConfig, trials: usize, shadow: bool) -> Estimate {
         let cycle = (cfg.theta.evaluation_ms + cfg.theta.generalisation_ms) / s.dt_ms;
         dt_steps = max_steps * cycle + maps * map_points * cfg.theta.evaluation_ms / s.dt_ms;
     }
-    Estimate { n_pc, n_ac, bytes, action_steps, dt_steps }
+    Estimate { n_pc, n_ac, bytes, action_steps, dt_steps, file_bytes: None }
 }
 
 /// Memory this process may use (bytes): `MemAvailable` of `/proc/meminfo`, else `MemTotal`,
@@ -175,6 +178,38 @@ pub fn check_protocol(runs: usize, grid: f64, n_pre: usize, n_post: usize, drive
     Ok(bytes)
 }
 
+/// Refuse estimate `e` when `concurrent` runs of it at once would exceed `memory_bytes`, or its
+/// synapse updates (action steps × synapses) [`MAX_SYNAPSE_UPDATES`]; `drivers` names the
+/// parameters that set the sizes. The one form of these two refusals for every model kind.
+fn check_memory_and_updates(
+    e: &Estimate,
+    concurrent: usize,
+    memory_bytes: f64,
+    drivers: &str,
+) -> Result<(), ConfigError> {
+    let total = e.bytes * concurrent.max(1) as f64;
+    if total > memory_bytes {
+        let jobs = if concurrent > 1 { format!(" × {concurrent} runs at once (--jobs)") } else { String::new() };
+        return Err(ConfigError::out_of_range(
+            "estimated memory",
+            &format!("{}{jobs}", gib(e.bytes)),
+            &format!(
+                "≤ the {} this machine has available (/proc/meminfo); it is driven by {drivers}",
+                gib(memory_bytes)
+            ),
+        ));
+    }
+    let updates = e.action_steps * e.synapses();
+    if updates > MAX_SYNAPSE_UPDATES {
+        return Err(ConfigError::out_of_range(
+            "estimated synapse updates",
+            &format!("{updates:.3e}"),
+            &format!("≤ {MAX_SYNAPSE_UPDATES:.0e} per run (about three hours of one core); driven by {drivers}"),
+        ));
+    }
+    Ok(())
+}
+
 /// Refuse `cfg` when `concurrent` runs of it at once (an experiment's parallel jobs) would
 /// exceed the machine's available memory, or one run would exceed a work ceiling. The error
 /// gives the estimate and the parameters that drive it.
@@ -190,6 +225,19 @@ pub fn check_against(
     concurrent: usize,
     memory_bytes: f64,
 ) -> Result<Estimate, ConfigError> {
+    if let Some(b) = &cfg.brzosko {
+        let c = super::brzosko_budget::cost(cfg, b, trials);
+        let e = Estimate {
+            n_pc: c.n_pc,
+            n_ac: c.n_ac,
+            bytes: BYTES_FIXED + c.bytes,
+            action_steps: c.steps,
+            dt_steps: c.steps,
+            file_bytes: Some(c.file_bytes),
+        };
+        check_memory_and_updates(&e, concurrent, memory_bytes, &super::brzosko_budget::drivers(cfg, b, trials, &c))?;
+        return Ok(e);
+    }
     let e = estimate(cfg, trials, shadow);
     let p = &cfg.place_cells;
     let cells = format!(
@@ -216,26 +264,7 @@ pub fn check_against(
         ),
         None => steps,
     };
-    let total = e.bytes * concurrent.max(1) as f64;
-    if total > memory_bytes {
-        let jobs = if concurrent > 1 { format!(" × {concurrent} runs at once (--jobs)") } else { String::new() };
-        return Err(ConfigError::out_of_range(
-            "estimated memory",
-            &format!("{}{jobs}", gib(e.bytes)),
-            &format!(
-                "≤ the {} this machine has available (/proc/meminfo); it is driven by {cells}; {steps}",
-                gib(memory_bytes)
-            ),
-        ));
-    }
-    let updates = e.action_steps * e.synapses();
-    if updates > MAX_SYNAPSE_UPDATES {
-        return Err(ConfigError::out_of_range(
-            "estimated synapse updates",
-            &format!("{updates:.3e}"),
-            &format!("≤ {MAX_SYNAPSE_UPDATES:.0e} per run (about three hours of one core); driven by {cells}; {steps}"),
-        ));
-    }
+    check_memory_and_updates(&e, concurrent, memory_bytes, &format!("{cells}; {steps}"))?;
     if let Some(s) = &cfg.spiking {
         // Integration steps of every cell, plus the events of the background Poisson trains
         // (an excitatory and an inhibitory one per cell) over the simulated time.
@@ -262,10 +291,11 @@ pub fn check_against(
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
 
-    fn model(file: &str, overrides: &[&str]) -> ModelConfig {
+    /// A shipped model file with `overrides` (also used by `disk`'s tests).
+    pub(in crate::config) fn model(file: &str, overrides: &[&str]) -> ModelConfig {
         let text = std::fs::read_to_string(format!("{}/models/{file}", env!("CARGO_MANIFEST_DIR"))).unwrap();
         ModelConfig::from_toml_str(&text, &overrides.iter().map(|s| s.to_string()).collect::<Vec<_>>()).unwrap()
     }

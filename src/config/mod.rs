@@ -5,7 +5,10 @@
 //! Every parameter of the model lives here with its unit in its name; no equation elsewhere in
 //! the crate hides a number of its own.
 
+pub mod brzosko;
+pub mod brzosko_budget;
 pub mod budget;
+pub mod disk;
 mod error;
 pub(crate) mod overrides;
 pub mod plasticity;
@@ -53,6 +56,8 @@ pub enum ModelKind {
     Rate,
     /// The spiking implementation (docs/model.md §4).
     Spiking,
+    /// Brzosko et al. 2017 (docs/brzosko2017.md): its whole description is `[brzosko]`.
+    Brzosko2017,
 }
 
 /// A complete model: the task, both cell populations, exploration, learning and recording.
@@ -60,17 +65,72 @@ pub enum ModelKind {
 #[serde(deny_unknown_fields)]
 pub struct ModelConfig {
     pub model: ModelSection,
+    #[serde(default, skip_serializing_if = "is_default")]
     pub task: TaskConfig,
+    #[serde(default, skip_serializing_if = "is_default")]
     pub place_cells: PlaceCellConfig,
+    #[serde(default, skip_serializing_if = "is_default")]
     pub action_cells: ActionCellConfig,
+    #[serde(default, skip_serializing_if = "is_default")]
     pub exploration: ExplorationConfig,
+    #[serde(default, skip_serializing_if = "is_default")]
     pub theta: ThetaConfig,
+    #[serde(default, skip_serializing_if = "is_default")]
     pub learning: LearningConfig,
+    #[serde(default, skip_serializing_if = "is_default")]
     pub navigation_map: NavigationMapConfig,
     pub recording: RecordingConfig,
     /// Present (and required) when `model.kind = "spiking"`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spiking: Option<SpikingConfig>,
+    /// Present (and required) when `model.kind = "brzosko2017"`, whose model file has none of
+    /// the sections above but `[model]` and `[recording]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub brzosko: Option<brzosko::BrzoskoConfig>,
+}
+
+/// A section left at its default: absent from the model file (only a `brzosko2017` model may
+/// leave the 2003 model's sections out; [`check_sections`] refuses it elsewhere).
+fn is_default<T: Default + PartialEq>(t: &T) -> bool {
+    *t == T::default()
+}
+
+/// The 2003 model's sections, required by `rate` and `spiking` models, refused in others.
+const SECTIONS_2003: [&str; 7] =
+    ["task", "place_cells", "action_cells", "exploration", "theta", "learning", "navigation_map"];
+
+/// The sections a model of its kind must have, and those it must not.
+fn check_sections(doc: &toml::Value) -> Result<(), ConfigError> {
+    let kind = doc.get("model").and_then(|m| m.get("kind")).and_then(|k| k.as_str());
+    let has = |s: &str| doc.get(s).is_some();
+    if kind == Some("brzosko2017") {
+        if let Some(s) = SECTIONS_2003.iter().find(|s| has(s)) {
+            return Err(ConfigError::Parse(format!(
+                "[{s}] is not used by model.kind = \"brzosko2017\": its task, cells and rule are [brzosko.*] \
+                 (docs/brzosko2017.md)"
+            )));
+        }
+        if !has("brzosko") {
+            return Err(ConfigError::Missing(
+                "brzosko".into(),
+                "model.kind = \"brzosko2017\" needs a [brzosko] section".into(),
+            ));
+        }
+    } else if let Some(k) = kind.filter(|k| !matches!(*k, "rate" | "spiking")) {
+        return Err(ConfigError::out_of_range(
+            "model.kind",
+            &format!("{k:?}"),
+            "one of \"rate\", \"spiking\", \"brzosko2017\"",
+        ));
+    } else if kind.is_some() {
+        if let Some(s) = SECTIONS_2003.iter().find(|s| !has(s)) {
+            return Err(ConfigError::Parse(format!("missing field `{s}`")));
+        }
+        if has("brzosko") {
+            return Err(ConfigError::Parse("[brzosko] belongs to model.kind = \"brzosko2017\" models".into()));
+        }
+    }
+    Ok(())
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -83,7 +143,7 @@ pub struct ModelSection {
 }
 
 /// docs/model.md §1: square arena, goal disc, fixed-length moves stopped by walls.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TaskConfig {
     pub arena_cm: f64,
@@ -97,17 +157,18 @@ pub struct TaskConfig {
 }
 
 /// Layout of place-cell centres.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum PlaceCellLayout {
     /// `n_per_side`² centres at (i + ½)·spacing.
+    #[default]
     Grid,
     /// `n_per_side`² centres drawn uniformly in the arena (from the run's own stream).
     Random,
 }
 
 /// docs/model.md §2: Gaussian place fields.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlaceCellConfig {
     pub layout: PlaceCellLayout,
@@ -119,7 +180,7 @@ pub struct PlaceCellConfig {
 }
 
 /// Action cells: N_AC preferred directions φ_i = 2πi/N_AC and the generalisation width σ_AC.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ActionCellConfig {
     pub n_ac: usize,
@@ -127,7 +188,7 @@ pub struct ActionCellConfig {
 }
 
 /// The ε-greedy schedule of the paper's section III.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ExplorationConfig {
     pub epsilon_0: f64,
@@ -138,7 +199,7 @@ pub struct ExplorationConfig {
 
 /// One action step is one theta cycle: an evaluation phase followed by a generalisation phase.
 /// The rate model only uses the cycle length, to map τ_c onto its trace factor α.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ThetaConfig {
     pub evaluation_ms: f64,
@@ -153,7 +214,7 @@ impl ThetaConfig {
 }
 
 /// TD learning shared by both models, and the eligibility trace's time constant.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LearningConfig {
     /// Discount factor γ ∈ [0, 1).
@@ -186,7 +247,7 @@ impl LearningConfig {
 }
 
 /// Sample grid of the navigation map (paper Fig. 2b).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NavigationMapConfig {
     pub n_per_side: usize,
@@ -252,6 +313,7 @@ impl ModelConfig {
         }
         reject_non_finite(&value)?;
         reject_renamed(&value)?;
+        check_sections(&value)?;
         let cfg: ModelConfig = value.try_into().map_err(|e: toml::de::Error| ConfigError::Parse(e.to_string()))?;
         cfg.validate()?;
         Ok(cfg)
@@ -273,12 +335,36 @@ impl ModelConfig {
         match self.model.kind {
             ModelKind::Rate => "rate",
             ModelKind::Spiking => "spiking",
+            ModelKind::Brzosko2017 => "brzosko2017",
         }
+    }
+
+    /// Whether the model has spikes to record (`/spikes`, `--record-spikes`).
+    pub fn has_spikes(&self) -> bool {
+        self.spiking.is_some() || self.brzosko.is_some()
+    }
+
+    /// The longest trial in steps (a censored trial's latency): `task.max_steps`, or the
+    /// timeout in 1 ms steps of a model that moves itself.
+    pub fn trial_limit_steps(&self) -> usize {
+        match &self.brzosko {
+            Some(b) => b.task.timeout_ms,
+            None => self.task.max_steps,
+        }
+    }
+
+    /// The step task of the trial loop (random starts, an optimal latency per start), or `None`
+    /// for a model that moves itself on its own task (its optimal latencies are recorded as 0).
+    pub fn step_task(&self) -> Option<&TaskConfig> {
+        self.brzosko.is_none().then_some(&self.task)
     }
 
     /// Check every value against its allowed range.
     pub fn validate(&self) -> Result<(), ConfigError> {
         use error::check;
+        if self.model.kind == ModelKind::Brzosko2017 {
+            return self.validate_brzosko();
+        }
         let t = &self.task;
         check("task.arena_cm", t.arena_cm, t.arena_cm > 0.0, "> 0")?;
         check(
@@ -390,7 +476,30 @@ impl ModelConfig {
                 ))
             }
             (ModelKind::Spiking, Some(s)) => s.validate(self)?,
-            (ModelKind::Rate, _) => {}
+            (ModelKind::Rate, _) | (ModelKind::Brzosko2017, _) => {}
+        }
+        Ok(())
+    }
+
+    /// A `brzosko2017` model: its `[brzosko]` section, and the recording it supports.
+    fn validate_brzosko(&self) -> Result<(), ConfigError> {
+        let b = self.brzosko.as_ref().ok_or_else(|| {
+            ConfigError::Missing("brzosko".into(), "model.kind = \"brzosko2017\" needs a [brzosko] section".into())
+        })?;
+        b.validate()?;
+        let r = &self.recording;
+        if !r.map_trials.is_empty() {
+            return Err(ConfigError::out_of_range(
+                "recording.map_trials",
+                &format!("{:?}", r.map_trials),
+                "[] (a brzosko2017 model has no navigation map; its policy is /weights/final)",
+            ));
+        }
+        if r.synapses.is_some() {
+            return Err(ConfigError::out_of_range("recording.synapses", "a table", "only in spiking models"));
+        }
+        for &k in &r.spike_trials {
+            error::check("recording.spike_trials", k as f64, k >= 1, "trial numbers ≥ 1 (trials count from 1)")?;
         }
         Ok(())
     }

@@ -11,7 +11,8 @@ pub fn apply_override(doc: &mut toml::Value, assignment: &str) -> Result<(), Con
         .split_once('=')
         .ok_or_else(|| ConfigError::Override(assignment.into(), "expected key.path=value".into()))?;
     let path = path.trim();
-    let value = parse_value(raw.trim()).map_err(|e| ConfigError::Override(path.trim().into(), e))?;
+    check_key(path)?;
+    let value = parse_value(raw.trim()).map_err(|e| ConfigError::Override(path.into(), e))?;
     let keys: Vec<&str> = path.split('.').collect();
     let mut node = doc;
     for (i, key) in keys.iter().enumerate() {
@@ -91,17 +92,60 @@ fn edit_distance(a: &str, b: &str) -> usize {
     row[b.len()]
 }
 
-/// A TOML value, or a bare word as a string; a number too large for a 64-bit float
-/// (`1e400`, which TOML refuses) is an error saying so rather than a string.
-fn parse_value(raw: &str) -> Result<toml::Value, String> {
-    if let Some(v) = toml::from_str::<toml::Table>(&format!("v = {raw}")).ok().and_then(|mut t| t.remove("v")) {
+/// An override's key is data, never TOML text: a dotted path of identifiers (letters, digits,
+/// `_`, `-`), each part non-empty. Anything else — an `=`, a space inside, a newline, a `#`, a
+/// quote — is refused naming the key, so no override can smuggle in another assignment.
+fn check_key(path: &str) -> Result<(), ConfigError> {
+    let ok_part = |p: &str| !p.is_empty() && p.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+    if path.split('.').all(ok_part) {
+        return Ok(());
+    }
+    Err(ConfigError::Override(
+        shown(path),
+        "not a key: a key is a dotted path of identifiers (letters, digits, `_`, `-`), e.g. learning.tau_c_ms".into(),
+    ))
+}
+
+/// `text` for an error message: escaped (a newline shows as `\n`) and cut to 80 characters.
+fn shown(text: &str) -> String {
+    /// Characters of an offending input an error repeats.
+    const SHOWN: usize = 80;
+    let esc: String = text.escape_debug().collect();
+    match esc.char_indices().nth(SHOWN) {
+        Some((i, _)) => format!("{}… ({} characters)", &esc[..i], text.chars().count()),
+        None => esc,
+    }
+}
+
+/// `raw` as exactly one TOML value (nothing before or after it), parsed as a value, never
+/// spliced into a document; `None` if it is not one (an `--axis` literal must be).
+pub fn toml_value(raw: &str) -> Option<toml::Value> {
+    use serde::Deserialize;
+    toml::Value::deserialize(toml::de::ValueDeserializer::new(raw)).ok()
+}
+
+/// One TOML value, parsed as a value (never spliced into a document, so nothing after it can
+/// become another key), or a bare word (letters, digits, `_`, `-`, `.`, `/`, `:`) as a string.
+/// Anything else — text after the value, a newline, a `#` or `=` in a bare word — is refused;
+/// a number too large for a 64-bit float (`1e400`, which TOML refuses) is an error saying so.
+pub fn parse_value(raw: &str) -> Result<toml::Value, String> {
+    if let Some(v) = toml_value(raw) {
         return Ok(v);
     }
     match raw.parse::<f64>() {
         Ok(x) if !x.is_finite() => {
             Err(format!("the value {raw} overflows a 64-bit float: allowed finite numbers, |x| ≤ {:e}", f64::MAX))
         }
-        _ => Ok(toml::Value::String(raw.to_string())),
+        _ if !raw.is_empty()
+            && raw.chars().all(|c| c.is_alphanumeric() || matches!(c, '_' | '-' | '.' | '/' | ':' | '+')) =>
+        {
+            Ok(toml::Value::String(raw.to_string()))
+        }
+        _ => Err(format!(
+            "the value {} is not one TOML value (a number, boolean, quoted string, array or inline table) nor a bare \
+             word",
+            shown(raw)
+        )),
     }
 }
 
@@ -136,6 +180,40 @@ mod tests {
         assert!(error("learning.gama=0.8").contains("did you mean `learning.gamma`?"));
         assert!(error("lerning.gamma=0.8").contains("did you mean `learning`?"));
         assert!(!error("learning.zzz=1").contains("did you mean"));
+    }
+
+    /// Overrides are data: a key that is not a dotted path of identifiers, or a value followed
+    /// by more text (a newline and another assignment, a comment), is refused naming it, never
+    /// parsed as TOML text that could set another key.
+    #[test]
+    fn an_override_cannot_inject_another_key() {
+        let mut d = doc();
+        for bad in [
+            "learning.tau_c_ms=0.5\nlearning.gamma=0.1",
+            "learning.tau_c_ms = 0.7 #=1",
+            "learning.tau_c_ms=1 learning.gamma=0.1",
+            "learning.tau_c_ms=\"a\" # x",
+        ] {
+            let e = apply_override(&mut d, bad).unwrap_err().to_string();
+            assert!(e.contains("is not one TOML value"), "{bad:?}: {e}");
+        }
+        for bad in [
+            "learning.gamma #",
+            "learning. gamma",
+            "learning.gamma\nlearning.tau_c_ms",
+            "learning..gamma",
+            "\"learning\".gamma",
+        ] {
+            let e = apply_override(&mut d, &format!("{bad}=1")).unwrap_err().to_string();
+            assert!(e.contains("not a key: a key is a dotted path of identifiers"), "{bad:?}: {e}");
+        }
+        assert_eq!(d, doc(), "nothing was set");
+        apply_override(&mut d, "learning.gamma = 0.5").unwrap();
+        assert_eq!(d["learning"]["gamma"].as_float(), Some(0.5));
+        apply_override(&mut d, "recording.map_trials=[1, 2]").unwrap();
+        let long = format!("learning.gamma=\"{}", "x".repeat(1 << 20));
+        let e = apply_override(&mut d, &long).unwrap_err().to_string();
+        assert!(e.len() < 400, "an error does not echo a megabyte of input: {} bytes", e.len());
     }
 
     #[test]

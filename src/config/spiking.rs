@@ -55,7 +55,7 @@ pub enum Generalisation {
     #[serde(rename = "ring")]
     Lateral,
     /// An *imposed* bump: each cell gets the constant drive that gives it its target rate
-    /// `bump_rate_hz · ²r_i` (inverse f–I curve) minus the ring's mean input; the ring does
+    /// `imposed_bump_rate_hz · ²r_i` (inverse f–I curve) minus the ring's mean input; the ring does
     /// no work. Kept as a reference.
     Imposed,
 }
@@ -144,17 +144,18 @@ pub struct SpikingConfig {
     pub background_rate_hz: f64,
     /// Background input: current jump per event (mV), + for excitatory, − for inhibitory.
     pub background_jump_mv: f64,
-    /// Peak rate of the generalisation bump (Hz): the target of the imposed bump; in ring mode
-    /// the measured peak of the ring's bump, which κ uses.
-    pub bump_rate_hz: f64,
-    /// The bump's rate as the silent mode's pre traces see it (Hz): the mass-equivalent rate F(s)
-    /// of the bump phase weighted by the decay of the evaluation's pre trace,
-    /// `∫ F(s) e^{−s/τ_+} ds / ∫ e^{−s/τ_+} ds`; a measured property of the ring (κ of
-    /// `place_cells_in_generalisation = "silent"`, `spiking::calibration`).
-    pub bump_rate_trace_weighted_hz: f64,
-    /// Bump cells with a target rate below this (Hz) get no compensation of the ring's mean
-    /// drive (see `spiking::lateral`).
-    pub bump_min_rate_hz: f64,
+    /// Imposed mode: the target peak rate of the imposed bump (Hz), `imposed_bump_rate_hz · ²r_i`
+    /// per cell. A parameter of the control, not a measurement: κ takes the bump as the
+    /// calibration measures it in either mode.
+    pub imposed_bump_rate_hz: f64,
+    /// Theta cycles the calibration simulates to measure the bump phase's post spikes
+    /// (`spiking::calibration::bump`): its cost, and its precision (the bump's mass varies by
+    /// ≈ 8 % from phase to phase, so 1000 phases give κ to ≈ 0.3 %).
+    pub calibration_bump_phases: usize,
+    /// An override of the measured bump (Hz): κ then takes a bump firing at this rate · ²r_i
+    /// throughout the phase, whatever the model's bump does. For reproducing a calibration by
+    /// hand; 0 (the shipped models) = the measured bump.
+    pub calibration_bump_rate_override_hz: f64,
     /// Lateral ring: peak local excitation, summed over the ring (mV per spike · N_AC).
     pub ring_excitation_mv: f64,
     /// Lateral ring: uniform inhibition, summed over the ring (mV per spike · N_AC).
@@ -200,6 +201,12 @@ pub fn max_rate_hz(t_ref_ms: f64) -> f64 {
     }
 }
 
+/// Longest STDP trace time constant τ_± accepted (ms): 10 s, 500 times the shipped 20 ms and
+/// longer than any theta cycle's phases. The calibration of κ and η_s integrates the STDP
+/// window against the theta cycle; a τ beyond every time scale of the cycle only makes those
+/// integrals overflow (τ_+ = 1e300 gave NaN weights at step 12), so it is refused by name here.
+const MAX_STDP_TAU_MS: f64 = 1.0e4;
+
 impl SpikingConfig {
     pub fn validate(&self, model: &ModelConfig) -> Result<(), ConfigError> {
         let tau_m = self.tau_m_ms;
@@ -240,16 +247,24 @@ impl SpikingConfig {
         )?;
         check("spiking.gain_hz_per_q", self.gain_hz_per_q, self.gain_hz_per_q > 0.0, "> 0")?;
         check(
-            "spiking.bump_rate_hz",
-            self.bump_rate_hz,
-            self.bump_rate_hz > 0.0 && self.bump_rate_hz < max_rate,
+            "spiking.imposed_bump_rate_hz",
+            self.imposed_bump_rate_hz,
+            self.imposed_bump_rate_hz > 0.0 && self.imposed_bump_rate_hz < max_rate,
             &format!("in (0, 1000/t_ref_ms = {max_rate})"),
         )?;
+        let phases = self.calibration_bump_phases as f64;
         check(
-            "spiking.bump_rate_trace_weighted_hz",
-            self.bump_rate_trace_weighted_hz,
-            self.bump_rate_trace_weighted_hz > 0.0 && self.bump_rate_trace_weighted_hz < max_rate,
-            &format!("in (0, 1000/t_ref_ms = {max_rate})"),
+            "spiking.calibration_bump_phases",
+            phases,
+            (100.0..=1e6).contains(&phases),
+            "in [100, 1000000] (fewer phases leave κ uncertain by more than 1 %)",
+        )?;
+        let f = self.calibration_bump_rate_override_hz;
+        check(
+            "spiking.calibration_bump_rate_override_hz",
+            f,
+            f >= 0.0 && f < max_rate,
+            &format!("in [0, 1000/t_ref_ms = {max_rate}) (0 = the measured bump)"),
         )?;
         check("spiking.cue_width_deg", self.cue_width_deg, self.cue_width_deg > 0.0, "> 0")?;
         check("spiking.cue_mv", self.cue_mv, self.cue_mv >= 0.0, "≥ 0")?;
@@ -268,8 +283,9 @@ impl SpikingConfig {
         )?;
         check("spiking.background_rate_hz", self.background_rate_hz, self.background_rate_hz >= 0.0, "≥ 0")?;
         check("spiking.background_jump_mv", self.background_jump_mv, self.background_jump_mv >= 0.0, "≥ 0")?;
-        check("spiking.tau_plus_ms", self.tau_plus_ms, self.tau_plus_ms > 0.0, "> 0")?;
-        check("spiking.tau_minus_ms", self.tau_minus_ms, self.tau_minus_ms > 0.0, "> 0")?;
+        for (field, tau) in [("spiking.tau_plus_ms", self.tau_plus_ms), ("spiking.tau_minus_ms", self.tau_minus_ms)] {
+            check(field, tau, tau > 0.0 && tau <= MAX_STDP_TAU_MS, &format!("in (0, {MAX_STDP_TAU_MS}] ms"))?;
+        }
         check("spiking.a_plus", self.a_plus, self.a_plus >= 0.0, "≥ 0")?;
         check("spiking.a_minus", self.a_minus, self.a_minus.is_finite(), "finite (< 0: anti-causal potentiation)")?;
         let rule = super::RuleConfig::of_model(model).expect("validating the [spiking] section of this model");
@@ -299,7 +315,6 @@ impl SpikingConfig {
             self.readout_floor_spikes > 0.0 && self.readout_floor_spikes < ceiling,
             &format!("in (0, theta.evaluation_ms/(t_ref_ms + dt_ms) = {ceiling}), the read-out's count ceiling"),
         )?;
-        check("spiking.bump_min_rate_hz", self.bump_min_rate_hz, self.bump_min_rate_hz >= 0.0, "≥ 0")?;
         check("spiking.ring_width_deg", self.ring_width_deg, self.ring_width_deg > 0.0, "> 0")?;
         check("spiking.ring_excitation_mv", self.ring_excitation_mv, self.ring_excitation_mv >= 0.0, "≥ 0")?;
         check("spiking.ring_inhibition_mv", self.ring_inhibition_mv, self.ring_inhibition_mv >= 0.0, "≥ 0")?;

@@ -22,7 +22,7 @@ use crate::task::trial::Divergence;
 use crate::task::{Arena, TrialSummary};
 use anyhow::{ensure, Context, Result};
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The marker's contents.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -41,14 +41,10 @@ struct Marker {
     model: String,
 }
 
-/// `DIR/runs/<name>.diverged.toml` of a planned run.
-pub fn marker_path(run: &PlannedRun, dir: &Path) -> PathBuf {
-    run.path(dir).with_extension("diverged.toml")
-}
-
-/// Record that `run` diverged (`summary` is what its trial loop returned, `d` its divergence):
-/// written beside the run files as `*.tmp`, then renamed, so the marker is always whole.
-pub fn write(run: &PlannedRun, dir: &Path, cfg: &ModelConfig, summary: &TrialSummary, d: &Divergence) -> Result<()> {
+/// Record that `run` diverged (`summary` is what its trial loop returned, `d` its divergence)
+/// in the marker `path` ([`super::folder::marker_path`]): written beside it as `*.tmp`, then
+/// renamed, so the marker is always whole.
+pub fn write(run: &PlannedRun, path: &Path, cfg: &ModelConfig, summary: &TrialSummary, d: &Divergence) -> Result<()> {
     let done: Vec<_> = summary.trials.iter().filter(|t| (t.trial as usize) < d.trial).collect();
     let m = Marker {
         seed: run.run_id.seed,
@@ -60,10 +56,9 @@ pub fn write(run: &PlannedRun, dir: &Path, cfg: &ModelConfig, summary: &TrialSum
         censored: done.iter().map(|t| t.censored).collect(),
         model: cfg.to_toml_string(),
     };
-    let path = marker_path(run, dir);
     let tmp = path.with_extension("toml.tmp");
     std::fs::write(&tmp, toml::to_string(&m)?).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, &path).with_context(|| format!("renaming {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("renaming {}", tmp.display()))?;
     Ok(())
 }
 
@@ -91,9 +86,12 @@ pub fn read(path: &Path, cfg: &ModelConfig, run: &PlannedRun, trials: usize) -> 
     );
     let arena = Arena::new(&cfg.task);
     let mut starts = run.run_id.stream(Purpose::Starts);
-    let optimal_latency = (0..trials).map(|_| arena.optimal_latency(arena.random_start(&mut starts)) as u32).collect();
+    let optimal_latency = match cfg.step_task() {
+        Some(_) => (0..trials).map(|_| arena.optimal_latency(arena.random_start(&mut starts)) as u32).collect(),
+        None => vec![0; trials],
+    };
     let failed = trials - m.latency.len();
-    let max = cfg.task.max_steps as u32;
+    let max = cfg.trial_limit_steps() as u32;
     Ok(RunResult {
         latency: m.latency.iter().copied().chain(std::iter::repeat_n(max, failed)).collect(),
         censored: m.censored.iter().copied().chain(std::iter::repeat_n(true, failed)).collect(),
@@ -101,5 +99,6 @@ pub fn read(path: &Path, cfg: &ModelConfig, run: &PlannedRun, trials: usize) -> 
         map_errors_deg: Vec::new(),
         final_map_error_deg: f64::NAN,
         diverged_in_trial: Some(m.trial),
+        driven: None,
     })
 }

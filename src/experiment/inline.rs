@@ -41,7 +41,7 @@ pub fn axis_of_literals(key: &str, values: &[&str]) -> Result<Axis, ConfigError>
         .iter()
         .map(|v| {
             let v = v.trim();
-            toml::from_str::<toml::Table>(&format!("v = {v}")).ok().and_then(|mut t| t.remove("v")).ok_or_else(|| {
+            crate::config::overrides::toml_value(v).ok_or_else(|| {
                 ConfigError::out_of_range(&format!("axis `{key}`"), v, "a number, boolean or quoted string")
             })
         })

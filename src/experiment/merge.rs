@@ -2,20 +2,12 @@
 //! as `spikenav merge DIR` after the shards of a cluster job. The plan comes from the stored
 //! `DIR/experiment.toml`, so merge needs neither the experiment file nor the model files.
 
-use super::diverged;
+use super::folder::{check_no_unplanned_files, load_plan, read_result};
 use super::plan::{Plan, PlannedRun};
-use super::runner::{stored_experiment, EXPERIMENT_FILE};
-use super::summary::{read_run, RunResult, Summary, TuneTable};
+use super::summary::{RunResult, Summary, TuneTable};
 use super::tune::{Stage, SELECTION_DIR};
 use anyhow::{anyhow, Result};
 use std::path::Path;
-
-/// The plan of the experiment stored in `dir`.
-pub fn load_plan(dir: &Path) -> Result<Plan> {
-    let exp = stored_experiment(dir)?
-        .ok_or_else(|| anyhow!("{} has no {EXPERIMENT_FILE}: not an experiment output folder", dir.display()))?;
-    Ok(Plan::new(exp)?)
-}
 
 /// A planned run without a usable run file, and why.
 #[derive(Debug, Clone)]
@@ -41,25 +33,11 @@ pub fn collect(plan: &Plan, dir: &Path) -> (Vec<Option<RunResult>>, Vec<MissingR
     (results, missing)
 }
 
-/// The summary's row of one planned run: its finished run file or, in a tuned stage, its
-/// divergence marker ([`super::diverged`]); an error naming what is missing or wrong.
-pub fn read_result(plan: &Plan, run: &PlannedRun, dir: &Path) -> Result<RunResult> {
-    let (path, marker) = (run.path(dir), diverged::marker_path(run, dir));
-    let cfg = plan.config(run)?;
-    let trials = plan.experiment.file.trials;
-    if path.exists() {
-        read_run(&path, &cfg, run, trials)
-    } else if plan.experiment.file.tune.is_some() && marker.exists() {
-        diverged::read(&marker, &cfg, run, trials)
-    } else {
-        Err(anyhow!("no file {}", path.display()))
-    }
-}
-
 /// Write `dir/summary.h5` from all run files; an error listing the missing runs if any is
 /// (a missing, truncated or corrupted file, each named with what is wrong with it), and then
 /// a summary already in `dir` is left as it was (the error says so).
 pub fn merge<'a>(plan: &'a Plan, dir: &Path) -> Result<Summary<'a>> {
+    check_no_unplanned_files(plan, dir)?;
     let (results, missing) = collect(plan, dir);
     if !missing.is_empty() {
         /// How many missing runs the error lists by name.

@@ -19,7 +19,6 @@ use super::tune::Stage;
 use crate::config::{ConfigError, ModelConfig};
 use crate::rng::RunId;
 use crate::simulation::Shadow;
-use std::path::{Path, PathBuf};
 
 /// One parameter point: (key, value) per axis, in axis order.
 pub type Point = Vec<(String, toml::Value)>;
@@ -41,16 +40,6 @@ pub struct PlannedRun {
     /// Selection stage of a tuned experiment: the index of the candidate factor.
     pub candidate: Option<usize>,
 }
-
-impl PlannedRun {
-    /// The run's final file `DIR/runs/<name>.h5`.
-    pub fn path(&self, dir: &Path) -> PathBuf {
-        dir.join(RUNS_DIR).join(format!("{}.h5", self.name))
-    }
-}
-
-/// Folder of the run files inside an experiment's output folder.
-pub const RUNS_DIR: &str = "runs";
 
 #[derive(Debug, Clone)]
 pub struct Plan {

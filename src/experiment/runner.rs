@@ -1,47 +1,17 @@
-//! Running (a shard of) a plan: the output folder, resume, the rayon pool and the progress bar.
-//!
-//! Output folder `DIR`:
-//! - `DIR/experiment.toml`: the resolved experiment (models embedded), written once, atomically;
-//!   every later command on `DIR` (another shard, `--resume`, `merge`) must plan the same
-//!   experiment, or it stops instead of mixing results;
-//! - `DIR/runs/<model>_p<point>_s<replicate>.h5`: one run file per run, written as `*.h5.tmp`
-//!   and renamed when complete ([`RunFile`]): a file with the final name is always a finished
-//!   run, whenever the process was killed. A left-over `*.h5.tmp` is removed and created anew
-//!   by the writer that holds the run's lock when the run is redone ([`crate::record::lock`]);
-//! - `DIR/summary.h5`: written only by a command that covers the whole plan, and by `merge`.
-//!
-//! Without `--resume` a non-empty `DIR` is an error, except for shards (SLURM array tasks
-//! share `DIR`): a shard may start in a folder holding the same experiment as long as none
-//! of its own runs is there yet. With `--resume`, a run whose final file exists and reads back
-//! with the planned model, seed, run index and trial count is skipped; every other run of the
-//! slice is (re)done.
-//!
-//! Two commands into one folder: a command that covers the whole plan (`experiment` without
-//! `--shard`, `merge`) holds an exclusive lock on `DIR/.spikenav.lock`; a shard holds it shared
-//! and, exclusively, `DIR/.spikenav.shard-I-of-N.lock`. A second command that would collide
-//! (the same sweep started twice, `--resume` while it runs, the same shard twice, `merge` while
-//! a shard runs) refuses at once with a message; distinct shards of one array run side by side.
-//! Shards of *different* layouts (`--shard 0/2` beside `--shard 0/4`) would share run files, so
-//! a shard also holds `DIR/.spikenav.layout-N.lock` shared and checks, after taking it, that no
-//! other layout's lock is held: the second layout refuses at once (if two start at the same
-//! instant both may refuse; neither writes). The locks are `flock`s, released by the kernel
-//! when a process ends however it ends, so a killed sweep leaves no stale lock. Each run file
-//! also has its own writer lock ([`crate::record::lock`]), so no two processes ever write one.
+//! Running (a shard of) a plan into its output folder ([`super::folder`]: layout, locks,
+//! resume's check): resume, the rayon pool and the progress callback.
 
-use super::config::Experiment;
-use super::plan::{Plan, PlannedRun, Shard, RUNS_DIR};
+use super::folder::{self, DirLock};
+use super::plan::{Plan, PlannedRun, Shard};
 use crate::record::RunFile;
 use crate::simulation::{build_agent, run_agent};
 use crate::task::{run_trials_until, Control, TrialSummary};
 use crate::task::{Agent, MemoryRecorder, Recorder};
-use anyhow::{anyhow, bail, Context, Result};
+use anyhow::{anyhow, Context, Result};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
-
-/// File name of the stored resolved experiment inside `DIR`.
-pub const EXPERIMENT_FILE: &str = "experiment.toml";
 
 /// How to run a plan.
 #[derive(Debug, Clone)]
@@ -80,88 +50,6 @@ pub struct RunReport {
     pub jobs: usize,
 }
 
-/// The experiment stored in `DIR`, if any.
-pub fn stored_experiment(dir: &Path) -> Result<Option<Experiment>> {
-    let path = dir.join(EXPERIMENT_FILE);
-    if !path.exists() {
-        return Ok(None);
-    }
-    let text = crate::config::read_input(&path).map_err(|e| anyhow!("reading {e}"))?;
-    Ok(Some(Experiment::from_resolved_str(&text).map_err(|e| e.in_file(&path))?))
-}
-
-/// Prefix of the lock files in `DIR` (see the module docs); they do not count as contents.
-pub const LOCK_PREFIX: &str = ".spikenav.";
-
-fn is_non_empty_dir(dir: &Path) -> Result<bool> {
-    if !dir.exists() {
-        return Ok(false);
-    }
-    for entry in std::fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))? {
-        let name = entry?.file_name();
-        let name = name.to_string_lossy();
-        if !(name.starts_with(LOCK_PREFIX) && name.ends_with(".lock")) {
-            return Ok(true);
-        }
-    }
-    Ok(false)
-}
-
-/// The locks a command holds on its output folder while it works in it (module docs).
-#[derive(Debug)]
-pub struct DirLock {
-    _files: Vec<std::fs::File>,
-}
-
-impl DirLock {
-    /// Lock `dir` (created if missing) for a command on `shard`: exclusive for the whole plan,
-    /// shared plus the shard's own exclusive lock for a shard. Never waits: an error naming the
-    /// folder when another command holds it.
-    pub fn acquire(dir: &Path, shard: Shard) -> Result<Self> {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-        let open = |name: &str| {
-            let path = dir.join(name);
-            std::fs::OpenOptions::new()
-                .create(true)
-                .truncate(false)
-                .write(true)
-                .open(&path)
-                .with_context(|| format!("creating the lock file {}", path.display()))
-        };
-        let busy = |what: &str| {
-            anyhow!(
-                "{} is in use: {what} is running into it (lock {}). Two sweeps into one folder would write \
-                 the same run files; wait for it to finish (then --resume), or use another --out",
-                dir.display(),
-                dir.join(format!("{LOCK_PREFIX}lock")).display()
-            )
-        };
-        let folder = open(&format!("{LOCK_PREFIX}lock"))?;
-        if shard.is_whole_plan() {
-            folder.try_lock().map_err(|_| busy("another spikenav command (an experiment, a shard or a merge)"))?;
-            return Ok(Self { _files: vec![folder] });
-        }
-        folder
-            .try_lock_shared()
-            .map_err(|_| busy("a spikenav command on the whole plan (an experiment or a merge)"))?;
-        let own = open(&format!("{LOCK_PREFIX}shard-{}-of-{}.lock", shard.index, shard.count))?;
-        own.try_lock().map_err(|_| busy(&format!("shard {}/{} (started twice?)", shard.index, shard.count)))?;
-        let layout = open(&layout_lock_name(shard.count))?;
-        layout.try_lock_shared().map_err(|_| busy("a layout check of another shard"))?;
-        if let Some(other) = other_layout_running(dir, shard.count)? {
-            bail!(
-                "{} is in use by shards of another layout (--shard I/{other}); this is --shard {}/{}: shards of \
-                 two layouts would write the same run files. Use the same N for every shard of a folder, or \
-                 another --out",
-                dir.display(),
-                shard.index,
-                shard.count
-            );
-        }
-        Ok(Self { _files: vec![folder, own, layout] })
-    }
-}
-
 /// Threads of a pool for `runs` runs when `requested` were asked for (`--jobs`,
 /// `$SLURM_CPUS_PER_TASK`): never more than the runs there are, nor more than the CPUs this
 /// process may use (`available_parallelism`, which honours affinity masks and cgroup quotas),
@@ -169,33 +57,6 @@ impl DirLock {
 pub fn pool_size(requested: usize, runs: usize) -> usize {
     let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
     requested.clamp(1, runs.max(1)).min(cpus)
-}
-
-/// The layout lock of shards `I/count` (module docs).
-fn layout_lock_name(count: usize) -> String {
-    format!("{LOCK_PREFIX}layout-{count}.lock")
-}
-
-/// A layout other than `count` whose shards are running in `dir` (its layout lock is held):
-/// probed by taking that lock exclusively for an instant.
-fn other_layout_running(dir: &Path, count: usize) -> Result<Option<usize>> {
-    for entry in std::fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))? {
-        let name = entry?.file_name();
-        let Some(n) = name.to_str().and_then(|n| n.strip_prefix(&format!("{LOCK_PREFIX}layout-"))) else {
-            continue;
-        };
-        let Some(other) = n.strip_suffix(".lock").and_then(|n| n.parse::<usize>().ok()) else { continue };
-        if other == count {
-            continue;
-        }
-        let f =
-            std::fs::File::open(dir.join(&name)).with_context(|| format!("opening {}", dir.join(&name).display()))?;
-        match f.try_lock() {
-            Ok(()) => f.unlock()?,
-            Err(_) => return Ok(Some(other)),
-        }
-    }
-    Ok(None)
 }
 
 /// Refuse the slice before anything is written when one of its runs would not fit in memory
@@ -216,67 +77,61 @@ pub fn check_budget(plan: &Plan, slice: &[&PlannedRun], concurrent: usize) -> Re
     Ok(())
 }
 
-/// Check `DIR` against the plan (see the module docs) and store the experiment in it.
-pub fn prepare_dir(plan: &Plan, opts: &RunOptions) -> Result<()> {
-    let dir = &opts.dir;
-    if is_non_empty_dir(dir)? {
-        match stored_experiment(dir)? {
-            Some(stored) if stored == plan.experiment => {}
-            // More seeds for a sweep in DIR (super::grow): its experiment.toml is replaced by
-            // the larger plan's; the runs already there are kept.
-            Some(stored)
-                if opts.resume && opts.shard.is_whole_plan() && super::grow::adds_seeds(&stored, &plan.experiment) =>
-            {
-                let tmp = sibling_temp(&std::fs::canonicalize(dir)?);
-                std::fs::write(&tmp, plan.experiment.to_toml_string())
-                    .with_context(|| format!("writing {}", tmp.display()))?;
-                std::fs::rename(&tmp, dir.join(EXPERIMENT_FILE))
-                    .with_context(|| format!("renaming {}", tmp.display()))?;
-            }
-            Some(_) => bail!(
-                "{} holds a different experiment (its {EXPERIMENT_FILE} differs from this one, e.g. other seeds, \
-                 trials, axes or model files): use another --out (more seeds alone: --resume --seeds N)",
-                dir.display()
-            ),
-            None => bail!("{} is not empty and holds no {EXPERIMENT_FILE}: use another --out", dir.display()),
+/// The least and the most that the runs of `slice` not yet finished in `dir` will write
+/// ([`crate::config::disk`]), with what drives the least: one entry per (model, point).
+pub fn disk_estimate(plan: &Plan, slice: &[&PlannedRun], dir: &Path) -> Result<(f64, f64, String)> {
+    let mut cells: Vec<((usize, usize), usize)> = Vec::new();
+    for r in slice {
+        if folder::run_path(r, dir).exists() {
+            continue;
         }
-        if !opts.resume {
-            if opts.shard.is_whole_plan() {
-                bail!("{} exists and is not empty: use --resume to continue the experiment in it", dir.display());
-            }
-            if let Some(r) = plan.shard(opts.shard).find(|r| r.path(dir).exists()) {
-                bail!("{} already has run {} of this shard: use --resume to continue", dir.display(), r.name);
-            }
+        match cells.iter_mut().find(|(c, _)| *c == (r.model, r.point)) {
+            Some((_, n)) => *n += 1,
+            None => cells.push(((r.model, r.point), 1)),
         }
     }
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let path = dir.join(EXPERIMENT_FILE);
-    if !path.exists() {
-        // Written next to DIR under a per-process name, then renamed into it: shards starting
-        // together may race here, and DIR must never hold anything but a complete
-        // experiment.toml before its runs/ folder exists.
-        let tmp = sibling_temp(&std::fs::canonicalize(dir)?);
-        std::fs::write(&tmp, plan.experiment.to_toml_string()).with_context(|| format!("writing {}", tmp.display()))?;
-        std::fs::rename(&tmp, &path).with_context(|| format!("renaming {}", tmp.display()))?;
+    let (mut least, mut most, mut drivers) = (0.0, 0.0, Vec::new());
+    let runs: usize = cells.iter().map(|(_, n)| n).sum();
+    for &((m, p), n) in &cells {
+        let r = slice.iter().find(|r| (r.model, r.point) == (m, p)).expect("a run of the cell");
+        let cfg = plan.config(r)?;
+        let e = crate::config::disk::estimate(&cfg, plan.experiment.file.trials);
+        least += n as f64 * e.least();
+        most += n as f64 * e.most();
+        if drivers.len() < 3 {
+            drivers.push(format!(
+                "model `{}` at {}: {n} runs (--seeds, [axes], models) of ≥ {} each: {}",
+                plan.experiment.models[m].name,
+                plan.point_label(p),
+                crate::config::disk::bytes(e.least()),
+                e.drivers(&cfg)
+            ));
+        }
     }
-    if stored_experiment(dir)?.as_ref() != Some(&plan.experiment) {
-        bail!("{} holds a different experiment (written concurrently?): use another --out", dir.display());
+    if cells.len() > 3 {
+        drivers.push(format!("{} more (model, point) cells", cells.len() - 3));
     }
-    std::fs::create_dir_all(dir.join(RUNS_DIR)).with_context(|| format!("creating {}", dir.display()))?;
+    Ok((least, most, format!("{runs} runs to write; {}", drivers.join("; "))))
+}
+
+/// Refuse the runs of `slices` (each a plan, its slice and the folder it goes to) before
+/// anything is written when even their least output exceeds the free space of the filesystem
+/// of `out` ([`crate::config::disk`]); warn (stderr) when their worst case might. A tuned
+/// experiment passes both its stages, so that it is refused before its selection runs.
+pub fn check_disk(slices: &[(&Plan, &[&PlannedRun], &Path)], out: &Path) -> Result<()> {
+    let Some(free) = crate::config::disk::free_bytes(out) else { return Ok(()) };
+    let (mut least, mut most, mut drivers) = (0.0, 0.0, Vec::new());
+    for (plan, slice, dir) in slices {
+        let (l, m, d) = disk_estimate(plan, slice, dir)?;
+        least += l;
+        most += m;
+        drivers.push(d);
+    }
+    crate::config::disk::check_against(least, free, out, "--out", "the experiment", &drivers.join(" | "))?;
+    if let Some(w) = crate::config::disk::warning(most, free, out, "the experiment") {
+        eprintln!("{w}");
+    }
     Ok(())
-}
-
-/// `<DIR>.experiment.<pid>.tmp`, beside DIR (same file system, so the rename is atomic).
-fn sibling_temp(dir: &Path) -> PathBuf {
-    let mut name = dir.file_name().map(|n| n.to_os_string()).unwrap_or_else(|| "experiment".into());
-    name.push(format!(".{EXPERIMENT_FILE}.{}.tmp", std::process::id()));
-    dir.with_file_name(name)
-}
-
-/// Whether `run` has a finished, matching run file in `dir`
-/// (or, in a tuned stage, a matching divergence marker: [`super::diverged`]).
-pub fn is_finished(plan: &Plan, run: &PlannedRun, dir: &Path) -> bool {
-    super::merge::read_result(plan, run, dir).is_ok()
 }
 
 /// Simulate one run of the plan into `rec`: its model at its point, built by
@@ -337,22 +192,24 @@ fn run_one(
     stop: impl FnMut() -> bool,
 ) -> Result<()> {
     let cfg = plan.config(run)?;
-    let path = run.path(dir);
+    let path = folder::run_path(run, dir);
     // In a tuned stage a divergence is a result ([`super::diverged`]); a marker left from an
     // earlier, different attempt must not outlive this one.
     let tuned = plan.experiment.file.tune.is_some();
-    let marker = super::diverged::marker_path(run, dir);
+    let marker = folder::marker_path(run, dir);
     if tuned && marker.exists() {
         std::fs::remove_file(&marker).with_context(|| format!("removing {}", marker.display()))?;
     }
-    let mut file = RunFile::create(&path, &cfg, run.run_id.seed, run.run_id.run_index)?;
+    // The folder is locked and its runs are its own (`--resume` redoes a damaged one).
+    let mut file = RunFile::create(&path, &cfg, run.run_id.seed, run.run_id.run_index)?.replacing(true);
+    file.set_experiment_digest(&plan.experiment.digest())?;
     let trials = plan.experiment.file.trials;
     let simulated = build_agent(&cfg, run.run_id, plan.shadow(run))
         .map(|mut agent| run_trials_until(&cfg, run.run_id, trials, agent.as_mut(), &mut file, trial_done, stop));
     let summary = match simulated {
         Ok(summary) if tuned && summary.stopped_in_trial.is_none() && summary.diverged.is_some() => {
             let d = summary.diverged.as_ref().expect("diverged");
-            super::diverged::write(run, dir, &cfg, &summary, d)?;
+            super::diverged::write(run, &marker, &cfg, &summary, d)?;
             file.abandon();
             return Ok(());
         }
@@ -367,7 +224,7 @@ fn run_one(
     Ok(())
 }
 
-/// Run the slice `opts.shard` of the plan into `opts.dir` (after [`prepare_dir`]), holding the
+/// Run the slice `opts.shard` of the plan into `opts.dir` (after [`folder::prepare_dir`]), holding the
 /// folder's locks meanwhile. `progress` may answer [`Control::Stop`]: the runs in flight stop
 /// before their next step (their files keep the temporary name) and the call returns
 /// [`crate::task::Stopped`].
@@ -378,6 +235,7 @@ pub fn run_plan(
 ) -> Result<RunReport> {
     let slice: Vec<&PlannedRun> = plan.shard(opts.shard).collect();
     check_budget(plan, &slice, pool_size(opts.jobs, slice.len()))?;
+    check_disk(&[(plan, &slice, &opts.dir)], &opts.dir)?;
     let lock = DirLock::acquire(&opts.dir, opts.shard)?;
     run_plan_locked(plan, opts, &lock, progress)
 }
@@ -391,10 +249,10 @@ pub fn run_plan_locked(
     progress: &(dyn Fn(PlanProgress) -> Control + Sync),
 ) -> Result<RunReport> {
     let slice: Vec<&PlannedRun> = plan.shard(opts.shard).collect();
-    prepare_dir(plan, opts)?;
+    folder::prepare_dir(plan, &opts.dir, opts.shard, opts.resume)?;
     let t0 = Instant::now();
     let todo: Vec<&PlannedRun> =
-        slice.iter().copied().filter(|r| !(opts.resume && is_finished(plan, r, &opts.dir))).collect();
+        slice.iter().copied().filter(|r| !(opts.resume && folder::is_finished(plan, r, &opts.dir))).collect();
     let (trials_done, runs_done, stopped) = (AtomicUsize::new(0), AtomicUsize::new(0), AtomicBool::new(false));
     let now = || PlanProgress {
         trials_done: trials_done.load(Ordering::Relaxed),

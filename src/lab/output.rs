@@ -57,15 +57,17 @@ fn write_trace(g: &Group, tr: &Trace, n_post: usize, n_pre: usize) -> Result<()>
     Ok(())
 }
 
-/// Write every variant × swept value to `path` (through a temporary name).
+/// Write every variant × swept value to `path` (through a temporary name; an existing `path`
+/// replaced only when `replace`).
 pub fn write(
     path: &Path,
     name: &str,
     protocol_text: &str,
     sweep: Option<(&str, &[f64])>,
     results: &[VariantResult],
+    replace: bool,
 ) -> Result<()> {
-    write_file(path, |f| write_to(f, name, protocol_text, sweep, results))
+    write_file(path, replace, |f| write_to(f, name, protocol_text, sweep, results))
 }
 
 fn write_to(

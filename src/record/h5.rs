@@ -9,7 +9,7 @@ use super::schema;
 use crate::task::NavigationMap;
 use anyhow::{anyhow, Context, Result};
 use hdf5::types::VarLenUnicode;
-use hdf5::{File, Group, Location};
+use hdf5::{File, Group, Location, LocationType};
 use ndarray::Array2;
 use std::path::{Path, PathBuf};
 
@@ -49,7 +49,148 @@ pub fn verify_datasets(f: &File) -> Result<()> {
         }
         Ok(())
     }
-    walk(f)
+    walk(f)?;
+    verify_attribute_digests(f)
+}
+
+/// Root attribute of every file spikenav writes: one line `PATH@NAME HASH` per other attribute
+/// of the file (the root's, every group's and dataset's), HASH the FNV-1a (64 bit) of its
+/// type, shape and value. HDF5 checksums no attribute, so an edited `/task@goal_x_cm`,
+/// `/@model` or `/@confidence` would read back as if written so; with these lines every reader
+/// ([`verify_datasets`]) names the attribute that no longer matches. A file without the
+/// attribute (written before it existed) reads as before.
+pub const ATTRIBUTE_DIGESTS: &str = "attribute_digests";
+
+/// FNV-1a (64 bit) of `bytes`, continuing from `h`.
+fn fnv(h: &mut u64, bytes: &[u8]) {
+    for &b in bytes {
+        *h = (*h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
+    }
+}
+
+/// FNV-1a (64 bit) of `text`, as 16 hex digits: the digest of a stored text (an experiment's
+/// `experiment.toml`).
+pub fn text_digest(text: &str) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    fnv(&mut h, text.as_bytes());
+    format!("{h:016x}")
+}
+
+/// The hash of an attribute's type, shape and value.
+fn attribute_hash(a: &hdf5::Attribute) -> Result<u64> {
+    use hdf5::types::{FloatSize, IntSize, TypeDescriptor as T};
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let desc = a.dtype()?.to_descriptor()?;
+    fnv(&mut h, format!("{desc:?} {:?}", a.shape()).as_bytes());
+    macro_rules! num {
+        ($t:ty) => {
+            for x in a.read_raw::<$t>()? {
+                fnv(&mut h, &x.to_le_bytes());
+            }
+        };
+    }
+    match desc {
+        T::Float(FloatSize::U8) => num!(f64),
+        T::Float(FloatSize::U4) => num!(f32),
+        T::Unsigned(IntSize::U1) => num!(u8),
+        T::Unsigned(IntSize::U2) => num!(u16),
+        T::Unsigned(IntSize::U4) => num!(u32),
+        T::Unsigned(IntSize::U8) => num!(u64),
+        T::Integer(IntSize::U1) => num!(i8),
+        T::Integer(IntSize::U2) => num!(i16),
+        T::Integer(IntSize::U4) => num!(i32),
+        T::Integer(IntSize::U8) => num!(i64),
+        T::Boolean => {
+            for x in a.read_raw::<bool>()? {
+                fnv(&mut h, &[x as u8]);
+            }
+        }
+        T::VarLenUnicode => {
+            for x in a.read_raw::<VarLenUnicode>()? {
+                fnv(&mut h, x.as_str().as_bytes());
+                fnv(&mut h, &[0]);
+            }
+        }
+        T::Enum(_) => {
+            for x in a.read_raw::<schema::Sorting>()? {
+                fnv(&mut h, &[x as u8]);
+            }
+        }
+        other => anyhow::bail!("type {other:?} is not one spikenav writes"),
+    }
+    Ok(h)
+}
+
+/// (`PATH@NAME`, hash) of every attribute of `f` but [`ATTRIBUTE_DIGESTS`], sorted.
+fn attribute_hashes(f: &File) -> Result<Vec<(String, u64)>> {
+    fn of(loc: &Location, path: &str, out: &mut Vec<(String, u64)>) -> Result<()> {
+        for name in loc.attr_names()? {
+            if path == "/" && name == ATTRIBUTE_DIGESTS {
+                continue;
+            }
+            let at = if path == "/" { format!("/@{name}") } else { format!("{path}@{name}") };
+            let h = attribute_hash(&loc.attr(&name)?).with_context(|| format!("attribute {at}"))?;
+            out.push((at, h));
+        }
+        Ok(())
+    }
+    // Paths are built from the link names on the way down, not asked of HDF5: `Location::name`
+    // of an object `Group::datasets`/`groups` opened (by token) makes HDF5 search the file for
+    // it, which was 40 % of writing a run file (callgrind, issue 31). The same paths, since
+    // run files link every object once (hard links only).
+    fn walk(g: &Group, path: &str, out: &mut Vec<(String, u64)>) -> Result<()> {
+        of(g, path, out)?;
+        let child = |name: &str| if path == "/" { format!("/{name}") } else { format!("{path}/{name}") };
+        let mut subgroups = Vec::new();
+        for name in g.member_names()? {
+            let kind = g.loc_type_by_name(&name)?;
+            if kind == LocationType::Dataset {
+                let d = g.dataset(&name)?;
+                of(&d, &child(&name), out)?;
+            } else if kind == LocationType::Group {
+                subgroups.push(name);
+            }
+        }
+        for name in subgroups {
+            walk(&g.group(&name)?, &child(&name), out)?;
+        }
+        Ok(())
+    }
+    let mut out = Vec::new();
+    walk(f, "/", &mut out)?;
+    out.sort();
+    Ok(out)
+}
+
+/// Store [`ATTRIBUTE_DIGESTS`] in `f`: the last attribute a writer writes, after every other.
+pub fn write_attribute_digests(f: &File) -> Result<()> {
+    let lines: Vec<String> = attribute_hashes(f)?.iter().map(|(at, h)| format!("{at} {h:016x}")).collect();
+    write_str_list_attr(f, ATTRIBUTE_DIGESTS, &lines.iter().map(String::as_str).collect::<Vec<_>>())
+}
+
+/// Check every attribute of `f` against its [`ATTRIBUTE_DIGESTS`] line (when the file has
+/// them): an error naming the first attribute edited, added or removed since writing.
+pub fn verify_attribute_digests(f: &File) -> Result<()> {
+    if !f.attr_names()?.iter().any(|n| n == ATTRIBUTE_DIGESTS) {
+        return Ok(());
+    }
+    let lines: Vec<VarLenUnicode> = f.attr(ATTRIBUTE_DIGESTS)?.read_raw()?;
+    let stored: std::collections::BTreeMap<&str, &str> =
+        lines.iter().filter_map(|l| l.as_str().rsplit_once(' ')).collect();
+    let now = attribute_hashes(f)?;
+    for (at, h) in &now {
+        match stored.get(at.as_str()) {
+            Some(s) if *s == format!("{h:016x}") => {}
+            Some(_) => {
+                anyhow::bail!("attribute {at} does not match its digest in /@{ATTRIBUTE_DIGESTS}: edited after writing")
+            }
+            None => anyhow::bail!("attribute {at} has no digest in /@{ATTRIBUTE_DIGESTS}: added after writing"),
+        }
+    }
+    if let Some(gone) = stored.keys().find(|k| !now.iter().any(|(at, _)| at == *k)) {
+        anyhow::bail!("attribute {gone} is listed in /@{ATTRIBUTE_DIGESTS} but missing: removed after writing");
+    }
+    Ok(())
 }
 
 /// Read all of `d` (in slices, so a large spike dataset needs no more memory than one slice).
@@ -86,17 +227,26 @@ fn read_through(d: &hdf5::Dataset) -> Result<()> {
 }
 
 /// Check the complete temporary file `tmp` and give it its final name `path` (its
-/// [`WriteLock`](super::lock::WriteLock) held by the caller).
-pub fn commit(tmp: &Path, path: &Path) -> Result<()> {
+/// [`WriteLock`](super::lock::WriteLock) held by the caller). Unless `replace` (`--force`, or a
+/// file the caller owns such as the summary of a folder it has locked) the rename never
+/// replaces a file that took the final name after the up-front check
+/// ([`super::output::check_output`]): it fails with [`NameTaken`] and `tmp` keeps the work.
+pub fn commit(tmp: &Path, path: &Path, replace: bool) -> Result<()> {
     verify_readable(tmp)?;
-    std::fs::rename(tmp, path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
+    if replace {
+        return std::fs::rename(tmp, path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()));
+    }
+    super::rename::rename_noreplace(tmp, path)
 }
 
+pub use super::rename::NameTaken;
+
 /// Write a whole file at once: `write` fills `path.tmp`, which is closed, checked and renamed
-/// to `path`, all under `path`'s [`WriteLock`](super::lock::WriteLock); on any error the
-/// temporary file is removed and nothing is left under either name. (A run file, written as
+/// to `path` ([`commit`]; replacing an existing `path` only when `replace`), all under `path`'s
+/// [`WriteLock`](super::lock::WriteLock); on any error but [`NameTaken`] the temporary file is
+/// removed and nothing is left under either name. (A run file, written as
 /// the run goes, uses [`commit`] itself.)
-pub fn write_file(path: &Path, write: impl FnOnce(&File) -> Result<()>) -> Result<()> {
+pub fn write_file(path: &Path, replace: bool, write: impl FnOnce(&File) -> Result<()>) -> Result<()> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
@@ -105,12 +255,15 @@ pub fn write_file(path: &Path, write: impl FnOnce(&File) -> Result<()>) -> Resul
     let written = (|| -> Result<()> {
         let f = super::lock::create_temp_h5(&tmp, &lock)?;
         write(&f)?;
+        write_attribute_digests(&f)?;
         f.flush()?;
         f.close()?;
         Ok(())
     })();
-    let r = written.with_context(|| format!("writing {}", tmp.display())).and_then(|()| commit(&tmp, path));
-    if r.is_err() {
+    let r = written.with_context(|| format!("writing {}", tmp.display())).and_then(|()| commit(&tmp, path, replace));
+    // A complete file whose final name was taken meanwhile keeps its temporary name (the
+    // error says so); anything else is removed.
+    if r.as_ref().is_err_and(|e| e.downcast_ref::<NameTaken>().is_none()) {
         let _ = std::fs::remove_file(&tmp);
     }
     r

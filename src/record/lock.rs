@@ -58,13 +58,7 @@ impl WriteLock {
         check_output_path(path, "output file")?;
         let lock = lock_path(path);
         for _ in 0..RETRIES {
-            let mut file = OpenOptions::new()
-                .read(true)
-                .write(true)
-                .create(true)
-                .truncate(false)
-                .open(&lock)
-                .with_context(|| format!("creating the lock file {}", lock.display()))?;
+            let mut file = open_lock_file(&lock)?;
             match file.try_lock() {
                 Ok(()) => {}
                 Err(TryLockError::WouldBlock) => {
@@ -106,14 +100,55 @@ impl Drop for WriteLock {
     }
 }
 
+/// Open (creating it if missing) the lock file `path` without following a symlink
+/// (`O_NOFOLLOW`), and refuse it unless it is a regular file with one link: a lock file that
+/// someone aimed elsewhere (a symlink, a hard link to another file, a FIFO) would have its
+/// target truncated and overwritten with our pid. Every lock of spikenav is opened here.
+pub fn open_lock_file(path: &Path) -> Result<File> {
+    use std::os::unix::fs::OpenOptionsExt;
+    let file = OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .custom_flags(libc::O_NOFOLLOW | libc::O_NONBLOCK | libc::O_CLOEXEC)
+        .open(path)
+        .map_err(|e| match e.raw_os_error() {
+            Some(libc::ELOOP) => anyhow::anyhow!(
+                "the lock file {} is a symbolic link: refused (a lock is always a regular file of its own; remove \
+                 the link)",
+                path.display()
+            ),
+            _ => anyhow::Error::new(e).context(format!("creating the lock file {}", path.display())),
+        })?;
+    let meta = file.metadata().with_context(|| format!("reading the lock file {}", path.display()))?;
+    if !meta.is_file() || meta.nlink() != 1 {
+        bail!(
+            "the lock file {} is not a regular file with one link ({}): refused (a lock is always a regular file \
+             of its own; remove it)",
+            path.display(),
+            if meta.is_file() { format!("{} links", meta.nlink()) } else { "not a regular file".to_string() }
+        );
+    }
+    Ok(file)
+}
+
 /// Create the temporary file `tmp` of a name whose [`WriteLock`] the caller holds: a left-over
-/// `tmp` is a killed writer's (a live one would hold the lock) and is removed first; then the
-/// file is created exclusively, so nothing another process may hold is ever truncated.
+/// `tmp` is a killed writer's (a live one would hold the lock) and is removed first (a symlink
+/// is removed as a link, its target untouched); then the file is created exclusively
+/// ([`create_new_h5`]), so nothing another process may hold is ever truncated.
 pub fn create_temp_h5(tmp: &Path, _lock: &WriteLock) -> Result<hdf5::File> {
     match std::fs::remove_file(tmp) {
         Ok(()) => {}
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
         Err(e) => return Err(e).with_context(|| format!("removing the left-over {}", tmp.display())),
     }
-    hdf5::File::create_excl(tmp).with_context(|| format!("creating {}", tmp.display()))
+    create_new_h5(tmp)
+}
+
+/// Create the HDF5 file `path` exclusively (`O_CREAT | O_EXCL`): refused when the name exists
+/// in any form, a file or a symlink (which `O_EXCL` never follows), so the second defence
+/// behind the write lock holds even against a name created after the left-over was removed.
+pub fn create_new_h5(path: &Path) -> Result<hdf5::File> {
+    hdf5::File::create_excl(path).with_context(|| format!("creating {} (it must not exist)", path.display()))
 }

@@ -6,7 +6,7 @@
 use super::h5::{has_path, read_map, read_str_attr, verify_datasets};
 use super::schema::{self, root, steps, trials};
 use crate::task::memory::{Matrix, ShadowFinal};
-use crate::task::record::{StepRecord, TrialRecord};
+use crate::task::record::{CalibrationRecord, DrivenTrialRecord, StepRecord, TrialRecord};
 use crate::task::{MemoryRecorder, NavigationMap};
 use anyhow::{ensure, Context, Result};
 use hdf5::{File, Group};
@@ -71,9 +71,25 @@ impl RunFileReader {
         Ok(Self { file, path: path.to_path_buf() })
     }
 
+    /// Open a run file to read its attributes only, without checking its datasets (a cheap look
+    /// at many files; [`Self::open`] for anything that reads data).
+    pub fn open_unverified(path: &Path) -> Result<Self> {
+        let file = File::open(path).with_context(|| format!("opening {}", path.display()))?;
+        Ok(Self { file, path: path.to_path_buf() })
+    }
+
     /// The resolved model text the run was made with.
     pub fn model_text(&self) -> Result<String> {
         read_str_attr(&self.file, root::MODEL)
+    }
+
+    /// The digest of the experiment the run was written for (`/@experiment_digest`), `None` for
+    /// a run outside an experiment folder or written before the attribute existed.
+    pub fn experiment_digest(&self) -> Result<Option<String>> {
+        if !self.file.attr_names()?.iter().any(|n| n == root::EXPERIMENT_DIGEST) {
+            return Ok(None);
+        }
+        read_str_attr(&self.file, root::EXPERIMENT_DIGEST).map(Some)
     }
 
     pub fn seed(&self) -> Result<u64> {
@@ -110,6 +126,12 @@ impl RunFileReader {
                 wall_hits: walls[i],
             })
             .collect())
+    }
+
+    /// The per-trial records of a model that moves itself (`/trials/goal_index`,
+    /// `time_to_goal_ms`, …), one per trial of [`Self::trials`]; empty for a step-task model.
+    pub fn driven_trials(&self, trials: usize) -> Result<Vec<DrivenTrialRecord>> {
+        read_columns(&self.file, &schema::DRIVEN_TRIAL, trials)
     }
 
     /// The step table.
@@ -151,6 +173,11 @@ impl RunFileReader {
         m.steps = self.steps()?;
         m.spiking_steps = read_columns(f, &schema::SPIKING_STEP, m.steps.len())?;
         m.shadow_steps = read_columns(f, &schema::SHADOW_STEP, m.steps.len())?;
+        m.driven_trials = self.driven_trials(m.trials.len())?;
+        let motion = schema::DRIVEN_STEP[0].0;
+        if has_path(f, motion) {
+            m.driven_steps = read_columns(f, &schema::DRIVEN_STEP, f.dataset(motion)?.size())?;
+        }
         if schema::SPIKING_RUN.iter().any(|c| f.attr(c.0).is_ok()) {
             let mut r = Default::default();
             for c in &schema::SPIKING_RUN {
@@ -158,11 +185,25 @@ impl RunFileReader {
             }
             m.spiking_run = Some(r);
         }
-        let trial_maps = f.group(schema::map::GROUP)?.member_names()?;
-        for k in trial_maps.iter().filter_map(|n| n.strip_prefix(schema::map::TRIAL_PREFIX)?.parse().ok()) {
-            m.maps.insert(Some(k), self.navigation_map(Some(k))?);
+        if has_path(f, schema::calibration::GROUP) {
+            use schema::calibration as cal;
+            let g = f.group(cal::GROUP)?;
+            m.calibration = Some(CalibrationRecord {
+                source: read_str_attr(&g, cal::SOURCE)?,
+                inputs: read_str_attr(&g, cal::INPUTS)?,
+                hash: read_str_attr(&g, cal::HASH)?,
+                dt_ms: g.attr(cal::DT_MS)?.read_scalar()?,
+                bump_per_step: f.dataset(cal::BUMP_PER_STEP)?.read_raw()?,
+            });
         }
-        m.maps.insert(None, self.navigation_map(None)?);
+        // A model that moves itself stores no navigation map (its policy is its weights).
+        if has_path(f, schema::map::GROUP) {
+            let trial_maps = f.group(schema::map::GROUP)?.member_names()?;
+            for k in trial_maps.iter().filter_map(|n| n.strip_prefix(schema::map::TRIAL_PREFIX)?.parse().ok()) {
+                m.maps.insert(Some(k), self.navigation_map(Some(k))?);
+            }
+            m.maps.insert(None, self.navigation_map(None)?);
+        }
         m.final_weights = Some(matrix(f, schema::WEIGHTS_FINAL)?);
         if has_path(f, schema::SHADOW_WEIGHTS_FINAL) {
             m.shadow_final = Some(ShadowFinal {

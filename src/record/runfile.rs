@@ -35,6 +35,8 @@ pub struct RunFile {
     error: Option<anyhow::Error>,
     /// Held from before the temporary file exists until it has its final name.
     lock: WriteLock,
+    /// Whether the final name may replace an existing file ([`Self::replacing`]).
+    replace: bool,
 }
 
 impl RunFile {
@@ -52,11 +54,16 @@ impl RunFile {
         write_attr(&file, root::RUN_INDEX, run_index)?;
         write_attr(&file, root::MAGIC, SONATA_MAGIC)?;
         file.new_attr_builder().with_data(&SONATA_VERSION[..]).create(root::SONATA_VERSION)?;
-        write_task_attrs(&file, &cfg.task)?;
-        write_cells(&file, cfg, RunId::new(seed, run_index))?;
+        match &cfg.brzosko {
+            Some(b) => super::brzosko::write_description(&file, b)?,
+            None => {
+                write_task_attrs(&file, &cfg.task)?;
+                write_cells(&file, cfg, RunId::new(seed, run_index))?;
+            }
+        }
         let spikes_group = file.create_group(schema::SPIKES)?;
         let mut spikes = BTreeMap::new();
-        if cfg.spiking.is_some() {
+        if cfg.has_spikes() {
             for pop in [Population::PlaceCells, Population::ActionCells] {
                 spikes.insert(
                     pop,
@@ -65,7 +72,30 @@ impl RunFile {
             }
         }
         file.flush()?;
-        Ok(Self { file, tmp, path: path.to_path_buf(), tables: MemoryRecorder::new(), spikes, error: None, lock })
+        Ok(Self {
+            file,
+            tmp,
+            path: path.to_path_buf(),
+            tables: MemoryRecorder::new(),
+            spikes,
+            error: None,
+            lock,
+            replace: false,
+        })
+    }
+
+    /// Let [`Self::finish`] replace a file that has the final name (`--force`, or a run of a
+    /// locked experiment folder, whose files are the folder's): by default the final name is
+    /// given only if still free ([`super::h5::commit`]).
+    pub fn replacing(mut self, yes: bool) -> Self {
+        self.replace = yes;
+        self
+    }
+
+    /// Store the digest of the experiment the run belongs to (`/@experiment_digest`), under
+    /// the file's attribute digests like every attribute.
+    pub fn set_experiment_digest(&self, digest: &str) -> Result<()> {
+        write_str_attr(&self.file, root::EXPERIMENT_DIGEST, digest)
     }
 
     fn keep_error(&mut self, r: Result<()>) {
@@ -82,14 +112,15 @@ impl RunFile {
         let tmp = self.tmp.clone();
         let writing = || format!("writing {} (the file keeps its temporary name)", tmp.display());
         self.write_tables().with_context(writing)?;
+        super::h5::write_attribute_digests(&self.file).with_context(writing)?;
         self.file.flush().with_context(writing)?;
         // The spike datasets' handles go first: HDF5 closes a file only when its last object
         // is closed, so with them open `close` would return before the last chunks are written
         // and their write errors (a full disk) would surface after the rename, or never.
-        let RunFile { file, tmp, path, spikes, lock, .. } = self;
+        let RunFile { file, tmp, path, spikes, lock, replace, .. } = self;
         drop(spikes);
         file.close().with_context(|| format!("closing {} (the file keeps its temporary name)", tmp.display()))?;
-        commit(&tmp, &path)?;
+        commit(&tmp, &path, replace)?;
         drop(lock);
         Ok(path)
     }
@@ -126,6 +157,8 @@ impl RunFile {
         write_field(&g, steps::DELTA, st, |s| s.delta)?;
         write_columns(f, &schema::SHADOW_STEP, &t.shadow_steps)?;
         write_columns(f, &schema::SPIKING_STEP, &t.spiking_steps)?;
+        write_columns(f, &schema::DRIVEN_TRIAL, &t.driven_trials)?;
+        write_columns(f, &schema::DRIVEN_STEP, &t.driven_steps)?;
 
         for (&trial, map) in &t.maps {
             write_map(f, &schema::map_group(trial), map)?;
@@ -143,6 +176,16 @@ impl RunFile {
             for c in &schema::SPIKING_RUN {
                 write_attr(f, c.0, schema::get(c, r))?;
             }
+        }
+        if let Some(c) = &t.calibration {
+            use schema::calibration as cal;
+            let g = ensure_group(f, cal::GROUP)?;
+            write_str_attr(&g, cal::SOURCE, &c.source)?;
+            write_str_attr(&g, cal::INPUTS, &c.inputs)?;
+            write_str_attr(&g, cal::HASH, &c.hash)?;
+            write_attr(&g, cal::DT_MS, c.dt_ms)?;
+            let (_, name) = split_path(cal::BUMP_PER_STEP);
+            write_vec(&g, name, &c.bump_per_step)?;
         }
         if let Some(s) = &t.synapses {
             super::synapses::write(f, s)?;

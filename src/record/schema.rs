@@ -22,7 +22,9 @@
 //! [`DATASETS`], the one list of what a run file holds.
 
 use crate::config::TaskConfig;
-use crate::task::record::{Population, ShadowStepRecord, SpikingRunRecord, SpikingStepRecord};
+use crate::task::record::{
+    DrivenStepRecord, DrivenTrialRecord, Population, ShadowStepRecord, SpikingRunRecord, SpikingStepRecord,
+};
 
 /// Root attributes.
 pub mod root {
@@ -31,9 +33,24 @@ pub mod root {
     pub const MODEL: &str = "model";
     pub const SEED: &str = "seed";
     pub const RUN_INDEX: &str = "run_index";
+    /// Run files of an experiment folder: the digest of the folder's `experiment.toml`
+    /// (`Experiment::digest`), so that `merge` and `--resume` refuse a run of another experiment.
+    pub const EXPERIMENT_DIGEST: &str = "experiment_digest";
     /// SONATA's `magic` and `version`.
     pub const MAGIC: &str = "magic";
     pub const SONATA_VERSION: &str = "version";
+}
+
+/// The SONATA `sorting` enum of a spike population ([`super::sonata`]), with its member names
+/// exactly as the format defines them: here, beside the other names of the file, so that every
+/// reader of attributes ([`super::h5`]) knows the one enum spikenav writes.
+#[allow(non_camel_case_types)]
+#[derive(hdf5::H5Type, Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Sorting {
+    none = 0,
+    by_id = 1,
+    by_time = 2,
 }
 
 /// The group of the task attributes.
@@ -105,15 +122,57 @@ pub const SHADOW_STEP: [Column<ShadowStepRecord>; 5] = [
     ("shadow/q_spiking", |r| &mut r.q_spiking),
 ];
 
+/// Per-trial datasets of an agent that moves itself (Brzosko et al. 2017): the goal schedule,
+/// the time to the goal, the visits to the previous goal.
+pub const DRIVEN_TRIAL: [Column<DrivenTrialRecord>; 8] = [
+    ("trials/goal_index", |r| &mut r.goal_index),
+    ("trials/goal_x_au", |r| &mut r.goal_x_au),
+    ("trials/goal_y_au", |r| &mut r.goal_y_au),
+    ("trials/goal_radius_au", |r| &mut r.goal_radius_au),
+    ("trials/time_to_goal_ms", |r| &mut r.time_to_goal_ms),
+    ("trials/duration_ms", |r| &mut r.duration_ms),
+    ("trials/old_goal_first_ms", |r| &mut r.old_goal_first_ms),
+    ("trials/old_goal_ms", |r| &mut r.old_goal_ms),
+];
+
+/// Positions of an agent that moves itself, every `brzosko.recording.position_every_ms`.
+pub const DRIVEN_STEP: [Column<DrivenStepRecord>; 4] = [
+    ("motion/trial", |r| &mut r.trial),
+    ("motion/time_ms", |r| &mut r.time_ms),
+    ("motion/x_au", |r| &mut r.x_au),
+    ("motion/y_au", |r| &mut r.y_au),
+];
+
+/// `/cells` of a brzosko2017 run (positions in the model's arbitrary units).
+pub mod driven_cells {
+    pub const CENTRE_AU: &str = "centre_au";
+    pub const HEADING_RAD: &str = "heading_rad";
+}
+
 /// Root attributes of the spiking model's derived constants.
-pub const SPIKING_RUN: [Column<SpikingRunRecord>; 6] = [
+pub const SPIKING_RUN: [Column<SpikingRunRecord>; 8] = [
     ("baseline_drive_mv", |r| &mut r.baseline_drive_mv),
+    ("bump_credit_rate_hz", |r| &mut r.bump_credit_rate_hz),
+    ("bump_mass_rate_hz", |r| &mut r.bump_mass_rate_hz),
     ("eta_s", |r| &mut r.eta_s),
     ("kappa", |r| &mut r.kappa),
     ("psp_mv_per_weight", |r| &mut r.psp_mv_per_weight),
     ("readout_gain_hz_per_q", |r| &mut r.readout_gain_hz_per_q),
     ("readout_mv_per_q", |r| &mut r.readout_mv_per_q),
 ];
+
+/// The calibration a spiking run used (`/calibration`): its attributes and the bump profile.
+pub mod calibration {
+    pub const GROUP: &str = "calibration";
+    /// `measured` or `override`.
+    pub const SOURCE: &str = "source";
+    /// The parameters the bump measurement depends on (TOML text).
+    pub const INPUTS: &str = "inputs";
+    /// FNV-1a of the inputs, 16 hex digits.
+    pub const HASH: &str = "hash";
+    pub const DT_MS: &str = "dt_ms";
+    pub const BUMP_PER_STEP: &str = "calibration/bump_per_step";
+}
 
 /// The agent's weights at the end of the run (N_AC × N_PC).
 pub const WEIGHTS_FINAL: &str = "weights/final";
@@ -250,6 +309,13 @@ pub const DATASETS: &[DatasetDoc] = &[
         "--shadow",
         "the shadow rate model's greedy direction",
     ),
+    ds(
+        "calibration/bump_per_step",
+        "1",
+        &["bump_step"],
+        "spiking model",
+        "calibration: mean action-cell spikes at the end of each dt step of the bump phase, per phase and per unit of sum_i 2r_i",
+    ),
     ds("weights/final", "1", WEIGHTS, "always", "PC->AC weights w_ij at the end of the run (rate-model units)"),
     ds("navigation_map/x_cm", "cm", MAP_POINT, "always", "map sample point x"),
     ds("navigation_map/y_cm", "cm", MAP_POINT, "always", "map sample point y"),
@@ -263,6 +329,20 @@ pub const DATASETS: &[DatasetDoc] = &[
     ds("spikes/place_cells/node_ids", "1", SPIKE, "--record-spikes", "place cell j of the spike (SONATA)"),
     ds("spikes/action_cells/timestamps", "ms", SPIKE, "--record-spikes", "spike time, spike clock (SONATA)"),
     ds("spikes/action_cells/node_ids", "1", SPIKE, "--record-spikes", "action cell i of the spike (SONATA)"),
+    ds("trials/goal_index", "1", TRIAL, "brzosko2017", "goal of the trial in the schedule (0-based)"),
+    ds("trials/goal_x_au", "a.u.", TRIAL, "brzosko2017", "centre x of the trial's goal"),
+    ds("trials/goal_y_au", "a.u.", TRIAL, "brzosko2017", "centre y of the trial's goal"),
+    ds("trials/goal_radius_au", "a.u.", TRIAL, "brzosko2017", "radius of the trial's goal"),
+    ds("trials/time_to_goal_ms", "ms", TRIAL, "brzosko2017", "time of the first step inside the goal (NaN: timeout)"),
+    ds("trials/duration_ms", "ms", TRIAL, "brzosko2017", "simulated time of the trial, post-reward pause included"),
+    ds("trials/old_goal_first_ms", "ms", TRIAL, "brzosko2017", "first step inside the previous goal (NaN: none)"),
+    ds("trials/old_goal_ms", "ms", TRIAL, "brzosko2017", "time spent inside the previous goal"),
+    ds("motion/trial", "1", STEP, "brzosko2017", "trial of the sample (1-based)"),
+    ds("motion/time_ms", "ms", STEP, "brzosko2017", "time in the trial (ms steps, 1-based)"),
+    ds("motion/x_au", "a.u.", STEP, "brzosko2017", "position x after the step's move"),
+    ds("motion/y_au", "a.u.", STEP, "brzosko2017", "position y after the step's move"),
+    ds("cells/place_cells/centre_au", "a.u.", &["place_cell", "xy"], "brzosko2017", "place-field centre (x, y)"),
+    ds("cells/action_cells/heading_rad", "rad", &["action_cell"], "brzosko2017", "heading theta_j, clockwise from +y"),
     ds("synapses/pairs", "1", &["synapse", "ij"], "--record-synapses", "(action cell i, place cell j) per monitor"),
     ds("synapses/time_ms", "ms", SAMPLE, "--record-synapses", "time of the sample, spike clock"),
     ds("synapses/boundary", "1", SAMPLE, "--record-synapses", "phase boundary code (attribute `boundaries`)"),

@@ -6,17 +6,9 @@
 //! a readable file.
 
 use anyhow::{Context, Result};
-use hdf5::{Dataset, Group, H5Type};
+use hdf5::{Dataset, Group};
 
-/// The SONATA `sorting` enum, with its member names exactly as the format defines them.
-#[allow(non_camel_case_types)]
-#[derive(H5Type, Clone, Copy, Debug, PartialEq, Eq)]
-#[repr(u8)]
-pub enum Sorting {
-    none = 0,
-    by_id = 1,
-    by_time = 2,
-}
+pub use super::schema::Sorting;
 
 /// SONATA root attribute `magic`.
 pub const SONATA_MAGIC: u32 = 0x0A7A;

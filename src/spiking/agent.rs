@@ -27,8 +27,8 @@ use super::calibration::Calibration;
 use super::dopamine_delay::PendingDopamine;
 use super::lif::{LifParams, LifPopulation};
 use super::monitor::SynapseMonitor;
-use super::network::{frozen_evaluation, Network, Phase};
-use super::plasticity::StdpParams;
+use super::network::{frozen_evaluation, Network, NetworkOps, Phase};
+use super::plasticity::{StdpParams, SynapseOps};
 use super::poisson::{Background, PoissonPopulation};
 use super::readout::Readout;
 use super::theta::executed::Executed;
@@ -38,7 +38,7 @@ use crate::config::spiking::ReadoutMode;
 use crate::config::{ModelConfig, SpikingConfig};
 use crate::rate;
 use crate::rng::{Purpose, RunId, SimRng};
-use crate::task::record::{Boundary, Population, Recorder, SpikingRunRecord, SpikingStepRecord};
+use crate::task::record::{Boundary, Recorder, SpikingRunRecord, SpikingStepRecord};
 use crate::task::{Agent, Outcome, WeightsView};
 use std::borrow::Cow;
 
@@ -101,6 +101,29 @@ pub struct SpikingAgent {
     r: Vec<f64>,
     /// Synapse monitors (`[recording.synapses]`): read-only samples at phase boundaries.
     monitor: Option<SynapseMonitor>,
+    /// Q̂ read-outs of the learning loop's evaluations and of the navigation maps' points.
+    readouts: u64,
+    map_readouts: u64,
+    /// What the navigation maps' evaluation phases did (their network is not the learning one).
+    map_ops: NetworkOps,
+}
+
+/// What a spiking agent has done since it was built, counted by the code that does it (the
+/// closed-loop bench reports it, [`crate::bench::closed_loop`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct AgentOps {
+    /// The learning network: evaluation and bump phases.
+    pub network: NetworkOps,
+    /// Tag and dopamine weight updates of the learning network's synapses.
+    pub synapses: SynapseOps,
+    pub pc_spikes: u64,
+    pub ac_spikes: u64,
+    /// Q̂ read-outs of the learning loop (one per evaluation phase).
+    pub readouts: u64,
+    /// The navigation maps' evaluation phases (their own cells; frozen weights).
+    pub map_network: NetworkOps,
+    /// Q̂ read-outs of the navigation maps (one per sample point).
+    pub map_readouts: u64,
 }
 
 /// The neuron parameters of a spiking model.
@@ -167,6 +190,9 @@ impl SpikingAgent {
             tag_view: Vec::new(),
             r: Vec::new(),
             monitor: cfg.recording.synapses.as_ref().map(|m| SynapseMonitor::new(m, n_pc)),
+            readouts: 0,
+            map_readouts: 0,
+            map_ops: NetworkOps::default(),
             place,
             geometry,
             net,
@@ -198,6 +224,18 @@ impl SpikingAgent {
         assert!(t_ms >= self.net.now_ms, "tags_at looks forward only");
         self.net.syn.tags_at_into(t_ms, &mut self.tag_view);
         &self.tag_view
+    }
+    /// `Σ_ij Σ_n c_ij(t + n T)`: the tags' credit over their lifetime to pulses every
+    /// `period_ms` from `t_ms` ≥ now, with no new pairing ([`PlasticSynapses::lifetime_tag_sum`]).
+    ///
+    /// [`PlasticSynapses::lifetime_tag_sum`]: super::plasticity::PlasticSynapses::lifetime_tag_sum
+    pub fn lifetime_tag_sum(&self, t_ms: f64, period_ms: f64) -> f64 {
+        assert!(t_ms >= self.net.now_ms, "lifetime_tag_sum looks forward only");
+        self.net.syn.lifetime_tag_sum(t_ms, period_ms)
+    }
+    /// The pre (place-cell) STDP trace x_j now.
+    pub fn pre_trace(&self, j: usize) -> f64 {
+        self.net.syn.pre_trace(j, self.net.now_ms)
     }
     /// Q̂ of the last evaluation phase (the agent's own, not a map's).
     pub fn q_hat(&self) -> &[f64] {
@@ -251,12 +289,22 @@ impl SpikingAgent {
     pub fn calibration(&self) -> &Calibration {
         &self.calibration
     }
+    /// The operations performed since the agent was built.
+    pub fn ops(&self) -> AgentOps {
+        AgentOps {
+            network: self.net.ops,
+            synapses: self.net.syn.ops,
+            pc_spikes: self.net.total_pc_spikes,
+            ac_spikes: self.net.total_ac_spikes,
+            readouts: self.readouts,
+            map_network: self.map_ops,
+            map_readouts: self.map_readouts,
+        }
+    }
 
     fn emit_spikes(&self, rec: &mut dyn Recorder) {
         if self.recording {
-            let l = &self.net.log;
-            rec.spikes(Population::PlaceCells, &l.pc_times_ms, &l.pc_ids);
-            rec.spikes(Population::ActionCells, &l.ac_times_ms, &l.ac_ids);
+            self.net.log.emit(rec);
         }
     }
 
@@ -274,6 +322,7 @@ impl SpikingAgent {
         self.net.run_phase(&self.eval_phase, &mut self.rng);
         self.emit_spikes(rec);
         self.net.syn.flush(self.net.now_ms);
+        self.readouts += 1;
         match self.readout_mode {
             ReadoutMode::Counts => self.readout.q_hat(&self.net.counts, &mut self.q_hat),
             ReadoutMode::Analytic => self.readout.q_analytic(&self.net.syn.weights(), &self.r, &mut self.q_hat),
@@ -302,7 +351,10 @@ impl SpikingAgent {
             psp_mv_per_weight: self.net.psp_mv_per_weight,
             kappa: self.kappa(t_eval),
             eta_s: self.eta_s(t_eval),
+            bump_mass_rate_hz: self.calibration.bump().mass_rate_hz(self.t_gen_ms),
+            bump_credit_rate_hz: self.calibration.credit_rate_hz(),
         });
+        rec.calibration(&self.calibration.record());
     }
 }
 
@@ -416,7 +468,9 @@ impl Agent for SpikingAgent {
             self.eval_phase.steps,
             &mut self.map_rng,
             &mut self.map_counts,
+            &mut self.map_ops,
         );
+        self.map_readouts += 1;
         match self.readout_mode {
             ReadoutMode::Counts => self.readout.q_hat(&self.map_counts, &mut self.map_q),
             ReadoutMode::Analytic => self.readout.q_analytic(&self.net.syn.weights(), &self.r, &mut self.map_q),

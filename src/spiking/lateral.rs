@@ -24,9 +24,12 @@
 //!   bias is subthreshold, so the uniform silent state is stable too and only a cue starts a
 //!   bump).
 //! - **imposed** ([`LateralRing::bump_drive`]): the bump is asked to have the rates
-//!   `f_i = f_bump · ²r_i`; each cell gets the inverse f–I drive μ_i = F⁻¹(f_i) minus the
-//!   ring's mean supply `Σ_k W_ik f_k τ_syn`. The profile is then imposed cell by cell and the
-//!   ring does no work (ring weights 0 give the same bump); kept as a reference.
+//!   `f_i = f_bump · ²r_i`; each cell gets the inverse f–I drive μ_i = F⁻¹(f_i), and the ring's
+//!   connections are off for the phase. The profile is then imposed cell by cell and the ring
+//!   does no work; kept as a reference. (Compensating the ring's mean supply instead, as an
+//!   earlier revision did, worked for a weak ring; the attractor ring of the shipped model
+//!   amplifies the residue, and the bump then formed up to 77° off a^x and the agent did not
+//!   learn.)
 
 use super::lif::{LifParams, State};
 use crate::cells::action::circular_distance;
@@ -105,32 +108,29 @@ impl LateralRing {
         }));
     }
 
-    /// Imposed mode: constant drive (mV) per cell for a generalisation phase around `a_x`: the bump rates
-    /// `f_bump · ²r_i` through the inverse f–I curve, minus the ring's mean contribution
-    /// (when `ring_on`). Also returns the target rates in `target_hz`.
-    #[allow(clippy::too_many_arguments)]
+    /// Imposed mode: constant drive (mV) per cell for a generalisation phase around `a_x` that
+    /// runs with the ring's connections off: the bump rates `f_bump · ²r_i` through the inverse
+    /// f–I curve. Also returns the target rates in `target_hz`.
     pub fn bump_drive(
         &self,
         geometry: &ActionRing,
         lif: &LifParams,
         a_x: f64,
         f_bump_hz: f64,
-        min_rate_hz: f64,
-        ring_on: bool,
         target_hz: &mut Vec<f64>,
-        scratch: &mut Vec<f64>,
         drive_mv: &mut Vec<f64>,
     ) {
         geometry.profile_into(a_x, target_hz);
         target_hz.iter_mut().for_each(|f| *f *= f_bump_hz);
-        self.drive_for_rates(lif, target_hz, ring_on.then_some(min_rate_hz), scratch, drive_mv);
+        // No compensation, so no scratch space either (an empty Vec does not allocate).
+        self.drive_for_rates(lif, target_hz, None, &mut Vec::new(), drive_mv);
     }
 
     /// The constant drive (mV) that holds each cell at its target rate with the lateral
     /// connections on: the inverse f–I curve of the rate minus the mean lateral input that the
     /// targets themselves produce (for cells whose target is at least `compensate_from_hz`;
-    /// `None`: no lateral input, the inverse f–I alone). The imposed bump and the bench's
-    /// uniform operating point both use it.
+    /// `None`: no lateral input, the inverse f–I alone). The imposed bump (`None`) and the
+    /// bench's uniform operating point (compensated) both use it.
     pub fn drive_for_rates(
         &self,
         lif: &LifParams,

@@ -323,7 +323,12 @@ fn integrate_cells(v: &mut [State], isyn: &mut [State], until: &mut [State], vin
         let free = *until <= c.now;
         let fire = free & (vn >= c.theta);
         *v = if free & !fire { vn } else { c.reset };
-        *until = if fire { c.until_if_fired } else { *until };
+        // `if fire { until_if_fired } else { *until }`, written as a max that is always
+        // stored: the select form compiles to a masked store (`vmaskmovps`), which AMD cores
+        // run microcoded at a quarter of this loop's time. Equal bit for bit, since
+        // `refractory_until` holds whole numbers ≥ 0 and a cell fires only when
+        // `*until ≤ now < until_if_fired`.
+        *until = until.max(if fire { c.until_if_fired } else { 0.0 });
         fired += fire as u32;
     }
     fired as u64

@@ -29,8 +29,8 @@
 //! - the place cells in the generalisation phase: silent (theta gating; the pre traces of the
 //!   evaluation decay through it), spiking without current (a device), or with current:
 //!   `place_cells_in_generalisation` ([`theta`]); tags grow only in that phase;
-//! - η_s from the credit profile ([`calibration`]; η/κ for the exponential tag, with κ analytic
-//!   for the pairing of the bump phase, [`plasticity::StdpParams::expected_tag_per_unit`]),
+//! - η_s from the credit profile ([`calibration`]; η/κ for the exponential tag, with κ closed
+//!   form in the rule over the bump the calibration measures, [`calibration::kappa`]),
 //!   checked against simulated tags in `tests/spiking_kappa.rs` and `tests/credit_profile.rs`:
 //!   `eta_from_kappa`;
 //! - the bump made by the ring (an attractor; weak broad cue, theta reset): `generalisation`,

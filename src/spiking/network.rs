@@ -17,6 +17,7 @@ use super::lateral::LateralRing;
 use super::lif::LifPopulation;
 use super::plasticity::PlasticSynapses;
 use super::poisson::{Background, PoissonPopulation};
+use crate::task::record::SpikeLog;
 use rand::Rng;
 
 /// What a phase switches on.
@@ -47,24 +48,6 @@ pub struct NetworkOps {
     pub lateral_psp_deliveries: u64,
     /// Background events delivered (one cell each).
     pub background_events: u64,
-}
-
-/// Spikes of one phase, per population in time order, for a recorder.
-#[derive(Debug, Clone, Default)]
-pub struct SpikeLog {
-    pub pc_times_ms: Vec<f64>,
-    pub pc_ids: Vec<u64>,
-    pub ac_times_ms: Vec<f64>,
-    pub ac_ids: Vec<u64>,
-}
-
-impl SpikeLog {
-    pub fn clear(&mut self) {
-        self.pc_times_ms.clear();
-        self.pc_ids.clear();
-        self.ac_times_ms.clear();
-        self.ac_ids.clear();
-    }
 }
 
 #[derive(Debug, Clone)]
@@ -187,8 +170,7 @@ impl Network {
             }
             self.total_ac_spikes += self.spiked.len() as u64;
             if self.log_spikes {
-                self.log.ac_times_ms.extend(self.spiked.iter().map(|_| t_end));
-                self.log.ac_ids.extend(self.spiked.iter().map(|&i| i as u64));
+                self.log.action_cells(t_end, self.spiked.iter().map(|&i| i as u64));
             }
         }
         self.now_ms = t0 + phase.steps as f64 * dt;
@@ -211,7 +193,7 @@ impl Network {
 /// An evaluation phase that changes nothing of the learning network: its own action cells and
 /// place cells (`lif`, `pcs`, already set up by the caller), the weights of `syn` as they are
 /// (read only; exact after a flush), no ring, no plasticity, its own clock from 0. Counts per
-/// action cell go to `counts`. Navigation maps use it.
+/// action cell go to `counts`, the operations performed are added to `ops`. Navigation maps use it.
 #[allow(clippy::too_many_arguments)]
 pub fn frozen_evaluation<R: Rng>(
     lif: &mut LifPopulation,
@@ -222,6 +204,7 @@ pub fn frozen_evaluation<R: Rng>(
     steps: usize,
     rng: &mut R,
     counts: &mut Vec<u32>,
+    ops: &mut NetworkOps,
 ) {
     assert!(syn.is_synced(), "frozen_evaluation needs the synapses synced (PlasticSynapses::sync)");
     counts.clear();
@@ -229,6 +212,7 @@ pub fn frozen_evaluation<R: Rng>(
     let dt = lif.params.dt_ms;
     let (mut buf, mut spiked) = (Vec::new(), Vec::new());
     bg.schedule(steps, dt, rng);
+    let (mut pc_delivered, mut bg_events) = (0u64, 0u64);
     for k in 0..steps {
         buf.clear();
         let t_end = (k + 1) as f64 * dt;
@@ -236,11 +220,16 @@ pub fn frozen_evaluation<R: Rng>(
         for &(_, j) in &buf {
             syn.deliver_frozen(j as usize, psp_mv_per_weight, 0.0, &mut lif.i_syn);
         }
-        bg.deliver_step(k, &mut lif.i_syn);
+        pc_delivered += buf.len() as u64;
+        bg_events += bg.deliver_step(k, &mut lif.i_syn);
         spiked.clear();
         lif.step(&mut spiked);
         for &i in &spiked {
             counts[i as usize] += 1;
         }
     }
+    let n_ac = lif.len() as u64;
+    ops.lif_updates += steps as u64 * n_ac;
+    ops.pc_psp_deliveries += pc_delivered * n_ac;
+    ops.background_events += bg_events;
 }

@@ -11,7 +11,7 @@
 //!
 //! After the last step of a trial the loop calls [`Agent::end_trial`].
 
-use super::record::{Recorder, WeightsView};
+use super::record::{Recorder, TrialRecord, WeightsView};
 
 /// What the move of this step did, as the agent needs it to learn.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -58,4 +58,24 @@ pub trait Agent {
     /// Called once after the last trial, before the final map and weights are taken
     /// (e.g. to write the shadow model's own map and weights).
     fn finish(&mut self, _rec: &mut dyn Recorder) {}
+
+    /// An agent that moves itself (acting every 1 ms with its own kinematics and goal
+    /// schedule) runs whole trials through this; the step loop's methods above are then never
+    /// called. `None` (the default): the trial loop drives the agent step by step.
+    fn self_driven(&mut self) -> Option<&mut dyn SelfDriven> {
+        None
+    }
+}
+
+/// An agent that drives its own trials.
+pub trait SelfDriven {
+    /// Run trial `trial` (1-based) to its end, reporting its steps and spikes (`record_spikes`)
+    /// to `rec`; `stop` is asked between steps (a `true` ends the trial early: return `None`).
+    fn run_trial(
+        &mut self,
+        trial: usize,
+        record_spikes: bool,
+        rec: &mut dyn Recorder,
+        stop: &mut dyn FnMut() -> bool,
+    ) -> Option<TrialRecord>;
 }

@@ -6,8 +6,8 @@
 
 use super::record::WeightsView;
 use super::record::{
-    Population, Recorder, ShadowFinalRecord, ShadowStepRecord, SpikingRunRecord, SpikingStepRecord, StepRecord,
-    SynapseRecord, TrialRecord,
+    CalibrationRecord, DrivenStepRecord, DrivenTrialRecord, Population, Recorder, ShadowFinalRecord, ShadowStepRecord,
+    SpikingRunRecord, SpikingStepRecord, StepRecord, SynapseRecord, TrialRecord,
 };
 use super::NavigationMap;
 use std::collections::BTreeMap;
@@ -39,7 +39,10 @@ pub struct MemoryRecorder {
     pub trials: Vec<TrialRecord>,
     pub spiking_steps: Vec<SpikingStepRecord>,
     pub shadow_steps: Vec<ShadowStepRecord>,
+    pub driven_trials: Vec<DrivenTrialRecord>,
+    pub driven_steps: Vec<DrivenStepRecord>,
     pub spiking_run: Option<SpikingRunRecord>,
+    pub calibration: Option<CalibrationRecord>,
     /// The agent's navigation maps: after trial K (`Some(K)`) and the final one (`None`).
     pub maps: BTreeMap<Option<usize>, NavigationMap>,
     pub final_weights: Option<Matrix>,
@@ -71,8 +74,17 @@ impl Recorder for MemoryRecorder {
     fn shadow_step(&mut self, step: &ShadowStepRecord) {
         self.shadow_steps.push(*step);
     }
+    fn driven_trial(&mut self, trial: &DrivenTrialRecord) {
+        self.driven_trials.push(*trial);
+    }
+    fn driven_step(&mut self, step: &DrivenStepRecord) {
+        self.driven_steps.push(*step);
+    }
     fn spiking_run(&mut self, run: &SpikingRunRecord) {
         self.spiking_run = Some(*run);
+    }
+    fn calibration(&mut self, record: &CalibrationRecord) {
+        self.calibration = Some(record.clone());
     }
     fn navigation_map(&mut self, trial: Option<usize>, map: &NavigationMap) {
         self.maps.insert(trial, map.clone());
@@ -111,8 +123,17 @@ impl<T: TablesInMemory> Recorder for T {
     fn shadow_step(&mut self, step: &ShadowStepRecord) {
         self.tables().shadow_step(step);
     }
+    fn driven_trial(&mut self, trial: &DrivenTrialRecord) {
+        self.tables().driven_trial(trial);
+    }
+    fn driven_step(&mut self, step: &DrivenStepRecord) {
+        self.tables().driven_step(step);
+    }
     fn spiking_run(&mut self, run: &SpikingRunRecord) {
         self.tables().spiking_run(run);
+    }
+    fn calibration(&mut self, record: &CalibrationRecord) {
+        self.tables().calibration(record);
     }
     fn spikes(&mut self, population: Population, times_ms: &[f64], node_ids: &[u64]) {
         TablesInMemory::spikes(self, population, times_ms, node_ids);

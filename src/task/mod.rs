@@ -5,13 +5,15 @@
 
 pub mod agent;
 pub mod arena;
+pub mod driven;
 pub mod edit;
 pub mod map;
 pub mod memory;
 pub mod record;
+pub mod summary;
 pub mod trial;
 
-pub use agent::{Agent, Outcome};
+pub use agent::{Agent, Outcome, SelfDriven};
 pub use arena::{Arena, MoveOutcome};
 pub use map::NavigationMap;
 pub use memory::{MemoryRecorder, TablesInMemory};

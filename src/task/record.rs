@@ -37,6 +37,36 @@ pub struct TrialRecord {
     pub wall_hits: u32,
 }
 
+/// What an agent that moves itself (continuous control, [`super::SelfDriven`]) adds to each
+/// trial: the goal in force (the schedule), the time to it and the visits to the previous goal.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DrivenTrialRecord {
+    /// Index (0-based) of the goal of the trial in the schedule.
+    pub goal_index: f64,
+    pub goal_x_au: f64,
+    pub goal_y_au: f64,
+    pub goal_radius_au: f64,
+    /// Time (ms) at which the agent was first inside the goal; NaN when it never was.
+    pub time_to_goal_ms: f64,
+    /// Simulated time of the trial (ms), the post-reward pause included.
+    pub duration_ms: f64,
+    /// First time (ms) inside the previous goal of the schedule; NaN: no visit (or no previous goal).
+    pub old_goal_first_ms: f64,
+    /// Time (ms) spent inside the previous goal.
+    pub old_goal_ms: f64,
+}
+
+/// A self-moving agent's position at one time of a trial.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DrivenStepRecord {
+    pub trial: f64,
+    /// Time in the trial (ms, 1-based steps).
+    pub time_ms: f64,
+    /// Position after the step's move (a.u. of the model).
+    pub x_au: f64,
+    pub y_au: f64,
+}
+
 /// What the spiking agent adds to each action step (one per theta cycle), reported at the end
 /// of the generalisation phase (times on the spike clock, ms).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -77,6 +107,27 @@ pub struct SpikingRunRecord {
     pub psp_mv_per_weight: f64,
     pub kappa: f64,
     pub eta_s: f64,
+    /// The measured bump's mass-equivalent rate over the phase (Hz; the calibration).
+    pub bump_mass_rate_hz: f64,
+    /// The constant bump rate that gives the calibration's κ (Hz).
+    pub bump_credit_rate_hz: f64,
+}
+
+/// The calibration a spiking run used (`spiking::calibration`), reported once per run: what the
+/// bump measurement was computed from and what it gave.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct CalibrationRecord {
+    /// `measured` (the model's own bump phase, simulated) or `override` (a flat bump).
+    pub source: String,
+    /// The parameters the measurement depends on, as TOML text (the override's one line).
+    pub inputs: String,
+    /// FNV-1a hash of `inputs`, 16 hex digits (also the seed of the measurement's stream).
+    pub hash: String,
+    /// Step of the bump profile (ms).
+    pub dt_ms: f64,
+    /// Mean action-cell spikes at the end of each step of the bump phase, per phase and per
+    /// unit of Σ_i ²r_i (empty for the override).
+    pub bump_per_step: Vec<f64>,
 }
 
 /// Weights of the PC→AC projection as a dense row-major N_AC × N_PC matrix: borrowed where the
@@ -102,6 +153,47 @@ pub struct ShadowFinalRecord<'a> {
 pub enum Population {
     PlaceCells,
     ActionCells,
+}
+
+/// Spikes of both populations, each in time order, kept for a recorder: one buffer for every
+/// model that records spikes (the 2003 model's phase, a Brzosko trial), so that their spikes
+/// reach the run file through the same two calls.
+#[derive(Debug, Clone, Default)]
+pub struct SpikeLog {
+    pub pc_times_ms: Vec<f64>,
+    pub pc_ids: Vec<u64>,
+    pub ac_times_ms: Vec<f64>,
+    pub ac_ids: Vec<u64>,
+}
+
+impl SpikeLog {
+    pub fn clear(&mut self) {
+        self.pc_times_ms.clear();
+        self.pc_ids.clear();
+        self.ac_times_ms.clear();
+        self.ac_ids.clear();
+    }
+
+    /// Place cells `ids` spiked at `t_ms`.
+    pub fn place_cells(&mut self, t_ms: f64, ids: impl IntoIterator<Item = u64>) {
+        Self::push(&mut self.pc_times_ms, &mut self.pc_ids, t_ms, ids);
+    }
+
+    /// Action cells `ids` spiked at `t_ms`.
+    pub fn action_cells(&mut self, t_ms: f64, ids: impl IntoIterator<Item = u64>) {
+        Self::push(&mut self.ac_times_ms, &mut self.ac_ids, t_ms, ids);
+    }
+
+    fn push(times: &mut Vec<f64>, out: &mut Vec<u64>, t_ms: f64, ids: impl IntoIterator<Item = u64>) {
+        out.extend(ids);
+        times.resize(out.len(), t_ms);
+    }
+
+    /// Report both populations' spikes to `rec` (place cells first, as the run file groups them).
+    pub fn emit(&self, rec: &mut dyn Recorder) {
+        rec.spikes(Population::PlaceCells, &self.pc_times_ms, &self.pc_ids);
+        rec.spikes(Population::ActionCells, &self.ac_times_ms, &self.ac_ids);
+    }
 }
 
 /// Where in the theta cycle a synapse monitor takes a sample.
@@ -160,8 +252,17 @@ pub trait Recorder {
     /// Shadow mode's part of the current step.
     fn shadow_step(&mut self, _step: &ShadowStepRecord) {}
 
+    /// A self-moving agent's part of the trial (before [`Recorder::trial`]).
+    fn driven_trial(&mut self, _trial: &DrivenTrialRecord) {}
+
+    /// A self-moving agent's position at one time of a trial.
+    fn driven_step(&mut self, _step: &DrivenStepRecord) {}
+
     /// The spiking model's derived constants (once per run).
     fn spiking_run(&mut self, _run: &SpikingRunRecord) {}
+
+    /// The calibration the spiking model used (once per run).
+    fn calibration(&mut self, _record: &CalibrationRecord) {}
 
     /// A batch of spikes of one population, in time order within the batch.
     fn spikes(&mut self, _population: Population, _times_ms: &[f64], _node_ids: &[u64]) {}

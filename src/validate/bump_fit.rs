@@ -110,3 +110,22 @@ pub fn profile_shape(offsets_deg: &[f64], rates: &[f64]) -> ProfileShape {
         half_width_5pct_deg: pairs().filter(|(_, &p)| p >= 0.05 * peak).map(|(d, _)| d.abs()).fold(0.0, f64::max),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// V3's fit recovers a Gaussian with a known non-zero baseline: σ, b and A. Fitted without its
+    /// baseline (b forced to 0), the same profile reads ≈ 10 % wider and fails here.
+    #[test]
+    fn fit_recovers_width_baseline_and_amplitude() {
+        let offsets: Vec<f64> = (0..72).map(|k| -180.0 + 5.0 * k as f64).collect();
+        for (sigma, b, a) in [(30.0, 12.0, 150.0), (22.0, 4.0, 200.0), (45.0, 20.0, 90.0)] {
+            let rates: Vec<f64> = offsets.iter().map(|d| b + a * (-d * d / (2.0 * sigma * sigma)).exp()).collect();
+            let (s, fb, fa) = fit_gaussian(&offsets, &rates);
+            assert!((s - sigma).abs() < 0.11, "σ {s} vs {sigma}");
+            assert!((fb - b).abs() < 0.05 * b, "baseline {fb} vs {b}");
+            assert!((fa - a).abs() < 0.01 * a, "amplitude {fa} vs {a}");
+        }
+    }
+}

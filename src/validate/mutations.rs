@@ -42,15 +42,6 @@ pub const MUTATIONS: &[Mutation] = &[
         edit: NO_EDIT,
     },
     Mutation {
-        // A rise–decay tag whose kernel peaks one theta cycle (one move, 100 ms) after the
-        // pairing: τ_c τ_r/(τ_c − τ_r)·ln(τ_c/τ_r) = 100.6 ms for τ_c = 448 ms, τ_r = 37 ms. η_s
-        // is calibrated by its credit as for any kernel; the rate twin keeps the exponential p.
-        name: "credit_one_move_late",
-        what: "a tag kernel whose credit lands one move late",
-        set: &["spiking.tag_kernel=rise_decay", "spiking.tau_rise_ms=37"],
-        edit: NO_EDIT,
-    },
-    Mutation {
         // The cue (38 mV on the 16 mV bias: 54 mV, above the 20 mV rheobase) for the whole
         // 50 ms generalisation phase: the cue, not the ring, makes the bump.
         name: "cue_tonic",
@@ -62,6 +53,33 @@ pub const MUTATIONS: &[Mutation] = &[
         name: "analytic_readout",
         what: "Q̂ := Σ w r (analytic read-out)",
         set: &["spiking.readout=analytic"],
+        edit: NO_EDIT,
+    },
+    Mutation {
+        // The calibration frozen at the default bump (the flat 233 Hz earlier revisions typed
+        // into the model file) while the cue narrows to 22.5°: the bump carries less credit
+        // than that calibration assumes (0.85 of the twin's, tests/credit_profile.rs).
+        name: "calibration_frozen_cue_narrow",
+        what: "the calibration frozen at the default while the cue width changes (22.5°)",
+        set: &["spiking.cue_width_deg=22.5", "spiking.calibration_bump_rate_override_hz=233"],
+        edit: NO_EDIT,
+    },
+    Mutation {
+        // The same frozen calibration while τ_+ shortens to 5 ms: the early volley weighs more
+        // than the default bump's weighting assumed (1.13 of the twin's credit); τ_+ leaves the
+        // bump itself alone, so only the calibration is broken.
+        name: "calibration_frozen_tau_plus_5",
+        what: "the calibration frozen at the default while τ_+ changes (5 ms)",
+        set: &["spiking.tau_plus_ms=5", "spiking.calibration_bump_rate_override_hz=233"],
+        edit: NO_EDIT,
+    },
+    Mutation {
+        // δ̂ = R − Q̂(s, a^x): the TD error without its bootstrap term on the spiking side (the
+        // twin keeps γ = 0.9). Tags, read-out and bump are untouched, so V1–V3 pass; only
+        // learning can tell (value reaches only the goal's neighbourhood through the trace).
+        name: "delta_without_bootstrap",
+        what: "δ̂ without its bootstrap term γ Q̂(s', a^o) (γ = 0 on the spiking side)",
+        set: &["learning.gamma=0"],
         edit: NO_EDIT,
     },
     Mutation {

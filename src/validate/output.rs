@@ -19,8 +19,9 @@ pub fn write(
     s: &ValidationSeries,
     cfg: &ModelConfig,
     quick: bool,
+    replace: bool,
 ) -> Result<()> {
-    write_file(path, |f| {
+    write_file(path, replace, |f| {
         crate::record::h5::write_provenance(f)?;
         write_str_attr(f, root::MODEL, &cfg.to_toml_string())?;
         write_task_attrs(f, &cfg.task)?;
@@ -90,8 +91,14 @@ pub fn write(
 /// `spikenav validate --mutations --out FILE.h5`: per row of the table a group
 /// `/mutations/NAME` (the shipped model is `shipped`) with every figure as an attribute, its
 /// `all_pass`, `what` and `how`; the Markdown table as `/mutations@table`.
-pub fn write_mutations(path: &Path, table: &MutationTable, cfg: &ModelConfig, quick: bool) -> Result<()> {
-    write_file(path, |f| {
+pub fn write_mutations(
+    path: &Path,
+    table: &MutationTable,
+    cfg: &ModelConfig,
+    quick: bool,
+    replace: bool,
+) -> Result<()> {
+    write_file(path, replace, |f| {
         write_str_attr(f, root::SPIKENAV_VERSION, env!("CARGO_PKG_VERSION"))?;
         write_str_attr(f, root::MODEL, &cfg.to_toml_string())?;
         let m = f.create_group("mutations")?;

@@ -49,7 +49,7 @@ impl ValidationPlan {
             v2_seeds: 20,
             v2_training_trials: 30,
             v3_samples: 10000,
-            v4_seeds: 100,
+            v4_seeds: 400,
             v4_trials: 50,
             v5_trials: [10, 50],
         }

@@ -159,11 +159,9 @@ fn cfg_cue_width(cfg: &ModelConfig) -> f64 {
 
 fn v4_v5(plan: &ValidationPlan, s: &ValidationSeries, l: &Learned) -> Vec<Figure> {
     let quick = plan.v4_seeds < ValidationPlan::full().v4_seeds;
-    let (m, lm, map_margin) = if quick {
-        (tol::V4_TTC_MARGIN_QUICK, tol::V4_LATENCY_RATIO_MARGIN_QUICK, tol::V5_MAP_ERR_MARGIN_DEG_QUICK)
-    } else {
-        (tol::V4_TTC_MARGIN_FULL, tol::V4_LATENCY_RATIO_MARGIN_FULL, tol::V5_MAP_ERR_MARGIN_DEG_FULL)
-    };
+    let map_margin = if quick { tol::V5_MAP_ERR_MARGIN_DEG_QUICK } else { tol::V5_MAP_ERR_MARGIN_DEG_FULL };
+    let (m, lm) =
+        (tol::v4_margin(tol::V4_TTC_GOAL, plan.v4_seeds), tol::v4_margin(tol::V4_LATENCY_RATIO_GOAL, plan.v4_seeds));
     let mut f = vec![
         Figure::report("v4_trials_to_criterion_rate", "V4 trials to criterion, rate", mean(l.ttc_rate)),
         Figure::report("v4_trials_to_criterion_spiking", "V4 trials to criterion, spiking", mean(l.ttc_spiking)),

@@ -57,12 +57,22 @@ pub const V3_CUE_WIDTHS_DEG: [f64; 3] = [22.5, 45.0, 90.0];
 pub const V3_CUE_WIDTH_SPREAD: f64 = 0.36;
 pub const V3_CUE_WIDTH_GOAL: f64 = 0.10;
 
-/// V4, paired spiking − rate trials to criterion: both ends of the 95 % interval inside ±margin.
-pub const V4_TTC_MARGIN_FULL: f64 = 10.0;
-pub const V4_TTC_MARGIN_QUICK: f64 = 20.0;
-/// V4, latency over trials 21–30, spiking / rate per seed: the 95 % interval inside 1 ± margin.
-pub const V4_LATENCY_RATIO_MARGIN_FULL: f64 = 0.08;
-pub const V4_LATENCY_RATIO_MARGIN_QUICK: f64 = 0.20;
+/// V4 is an equivalence test whose margins come from the science, not from the shipped model's
+/// spread (docs/model.md §4, V4): on [`V4_GOAL_SEEDS`] paired seeds, the paired spiking − rate
+/// difference in trials to criterion has its 95 % interval inside ±[`V4_TTC_GOAL`] (≈ 25 % of
+/// the rate model's ≈ 11 trials) and the late latency ratio inside 1 ± [`V4_LATENCY_RATIO_GOAL`].
+pub const V4_TTC_GOAL: f64 = 3.0;
+pub const V4_LATENCY_RATIO_GOAL: f64 = 0.08;
+pub const V4_GOAL_SEEDS: u64 = 400;
+
+/// A V4 goal for a plan of `seeds` paired seeds: the interval of an equivalent model is
+/// ∝ 1/√seeds wide, so a plan with fewer seeds gets the goal scaled by √(400/seeds) (the quick
+/// plan's 20 seeds: ±13.4 trials, 1 ± 0.36), the same test at its own resolution; never tighter
+/// than the goal.
+pub fn v4_margin(goal: f64, seeds: u64) -> f64 {
+    // Rounded up to 0.01, so that the band prints as it is judged.
+    (goal * (V4_GOAL_SEEDS as f64 / seeds as f64).sqrt().max(1.0) * 100.0).ceil() / 100.0
+}
 
 /// V5, paired spiking − rate map error (deg) after 10 and after 50 trials: the 95 % interval
 /// inside ±margin.

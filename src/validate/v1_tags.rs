@@ -6,10 +6,14 @@
 //! eligibility traces and measures three things:
 //! - the Pearson correlation of the N_AC × N_PC matrices c and p after the phase (as
 //!   `/shadow/corr_tag_trace` of a run file);
-//! - the **credit ratio** of the step: the weight change per unit of δ this step's pairing adds,
-//!   spiking over rate, `η_s·ΣΔc / (η·ΣΔp)` summed over the matrix, with Δc the tags after the
-//!   phase minus the tags before it carried to the same time, Δp = p − α·p_before (= ²r_i·r_j).
-//!   1 when η_s = η/κ is calibrated; a mis-normalised kernel moves it;
+//! - the **credit ratio** of the step: the weight change per unit of δ this step's pairing hands
+//!   out over its lifetime, spiking over rate. Spiking: `η_s Σ_n ΣΔc(t_n)`, the step's tag
+//!   increment Δc (the tags' lifetime sum after the phase minus before it) at every later pulse
+//!   t_n = t_end + T_eval + n T of ordinary moves, with that pulse's η_s. Rate: the twin's Δp
+//!   = p − α·p_before (= ²r_i·r_j) times its trace's total weight `η/(1 − α)` (the calibration's
+//!   total for every kernel). 1 when calibrated by credit, whatever the kernel's shape: a
+//!   rise–decay tag delivers most of its credit moves later, which one step's increment misses;
+//!   a kernel whose total is off (η_s from κ at the pulse for rise–decay) moves it;
 //! - the **action-cell profile** of the increments summed over the place cells, aligned on a^x
 //!   (Σ_j Δc_ij against ²r_i·Σ_j r_j): where the credit goes on the ring and how wide it is.
 //!
@@ -51,8 +55,15 @@ pub struct V1Series {
 
 /// V1's measurements around each generalisation phase of a shadow run.
 struct Probe {
-    /// η_s / η for a pulse at the end of the generalisation phase (delay 0).
+    /// η_s / η for a pulse at the end of the generalisation phase (delay 0): the increment
+    /// profile's scale.
     credit_scale: f64,
+    /// η_s(T_eval) (1 − α) / η: the lifetime credit's scale (pulses of ordinary moves).
+    lifetime_scale: f64,
+    /// T_eval and T_cycle: the first pulse after a phase and the pulses' period.
+    t_eval_ms: f64,
+    cycle_ms: f64,
+    lifetime_before: f64,
     t_gen_ms: f64,
     trial: usize,
     /// The last outcome was a direct reward (this step follows it).
@@ -68,10 +79,17 @@ struct Probe {
 }
 
 impl Probe {
-    fn new(n_ac: usize, credit_scale: f64, t_gen_ms: f64) -> Self {
+    fn new(cfg: &ModelConfig, twin: &ModelConfig, spiking: &crate::spiking::SpikingAgent) -> Self {
+        let n_ac = cfg.action_cells.n_ac;
+        let (t_eval_ms, cycle_ms) = (cfg.theta.evaluation_ms, cfg.theta.cycle_ms());
+        let alpha = twin.learning.alpha(cycle_ms);
         Self {
-            credit_scale,
-            t_gen_ms,
+            credit_scale: spiking.eta_s(0.0) / twin.learning.eta,
+            lifetime_scale: spiking.eta_s(t_eval_ms) * (1.0 - alpha) / twin.learning.eta,
+            t_eval_ms,
+            cycle_ms,
+            lifetime_before: 0.0,
+            t_gen_ms: cfg.theta.generalisation_ms,
             trial: 0,
             after_direct_reward: false,
             tags_before: Vec::new(),
@@ -104,6 +122,7 @@ impl ShadowObserver for Probe {
         let end = twins.now_ms() + self.t_gen_ms;
         self.tags_before.clear();
         self.tags_before.extend_from_slice(twins.tags_at(end));
+        self.lifetime_before = twins.lifetime_tag_sum(end + self.t_eval_ms, self.cycle_ms);
         self.trace_before = twins.rate.trace();
     }
 
@@ -115,12 +134,14 @@ impl ShadowObserver for Probe {
             self.corr_after_direct_reward.push(r);
         }
         let scale = self.credit_scale;
+        let pulse = twins.now_ms() + self.t_eval_ms;
+        let lifetime = self.lifetime_scale * (twins.lifetime_tag_sum(pulse, self.cycle_ms) - self.lifetime_before);
         let c = twins.tags();
         let dc: Vec<f64> = c.iter().zip(&self.tags_before).map(|(a, b)| scale * (a - b)).collect();
         let dp: Vec<f64> = p.iter().zip(&self.trace_before).map(|(a, b)| a - alpha * b).collect();
-        let (sc, sp) = (dc.iter().sum::<f64>(), dp.iter().sum::<f64>());
+        let sp = dp.iter().sum::<f64>();
         if sp > 0.0 {
-            self.ratio.push(sc / sp);
+            self.ratio.push(lifetime / sp);
         }
         Self::row_sums(&dc, n_ac, &mut self.scratch);
         self.tag_profile.add(twins.ring(), &self.scratch, a_x);
@@ -147,8 +168,7 @@ pub fn v1_tags_vs_traces(
         .map(|r| -> Result<Probe> {
             let run = RunId::new(plan.seed, r);
             let spiking = spiking_agent(cfg, run)?;
-            let probe =
-                Probe::new(cfg.action_cells.n_ac, spiking.eta_s(0.0) / twin.learning.eta, cfg.theta.generalisation_ms);
+            let probe = Probe::new(cfg, twin, &spiking);
             let mut agent = ShadowAgent::with_twin(spiking, twin, run, edit, probe);
             run_agent(&mut agent, cfg, run, plan.v1_trials, &mut NullRecorder, |_| {})?;
             Ok(agent.observer)

@@ -265,6 +265,15 @@ impl Experiment {
         exp
     }
 
+    /// The digest a run file of this experiment stores (`/@experiment_digest`): of its TOML
+    /// text with `seeds` left out, since a run does not depend on how many replicates there are
+    /// and a folder grown by `--resume --seeds N` (`experiment::grow`) keeps its runs.
+    pub fn digest(&self) -> String {
+        let mut e = self.file.clone();
+        e.seeds = 0;
+        crate::record::h5::text_digest(&toml::to_string(&e).expect("a resolved experiment serialises"))
+    }
+
     /// The resolved experiment as TOML text (stored in the output folder).
     pub fn to_toml_string(&self) -> String {
         toml::to_string(&self.file).expect("a resolved experiment serialises")

@@ -37,8 +37,11 @@ use crate::task::Arena;
 use anyhow::{ensure, Result};
 use std::path::Path;
 
+pub mod driven;
 mod tune_table;
 mod write;
+
+use driven::{DrivenGroup, DrivenRun};
 
 pub use tune_table::TuneTable;
 
@@ -57,12 +60,31 @@ pub struct RunResult {
     /// Tuned stages only: the trial the run diverged in ([`super::diverged`]); it never reaches
     /// the criterion and has no map error.
     pub diverged_in_trial: Option<usize>,
+    /// A model that moves itself (no step task): its goal, time to the goal and old-goal visits
+    /// per trial ([`driven`]); `None` for the 2003 model's kinds.
+    pub driven: Option<DrivenRun>,
 }
 
 /// Read a finished run file and check that it is the run the plan expects: same resolved
 /// model, seed, run index and number of trials. Any mismatch or damage is an error.
-pub fn read_run(path: &Path, cfg: &ModelConfig, run: &PlannedRun, trials: usize) -> Result<RunResult> {
+pub fn read_run(
+    path: &Path,
+    cfg: &ModelConfig,
+    run: &PlannedRun,
+    trials: usize,
+    experiment_digest: &str,
+) -> Result<RunResult> {
     let f = RunFileReader::open(path)?;
+    // A run file of another experiment.toml (the folder's was replaced or edited); a file
+    // without the attribute was written before it existed and is checked as before.
+    if let Some(d) = f.experiment_digest()? {
+        ensure!(
+            d == experiment_digest,
+            "{}: written for another experiment (its /@experiment_digest {d}; the folder's experiment.toml gives \
+             {experiment_digest}): the folder's experiment.toml was replaced or edited after the run",
+            path.display()
+        );
+    }
     ensure!(f.model_text()? == cfg.to_toml_string(), "{}: its model differs from the plan's", path.display());
     let (seed, run_index) = (f.seed()?, f.run_index()?);
     ensure!(
@@ -80,7 +102,19 @@ pub fn read_run(path: &Path, cfg: &ModelConfig, run: &PlannedRun, trials: usize)
     for &k in cfg.recording.map_trials.iter().filter(|&&k| k <= trials) {
         map_errors_deg.push((k, f.navigation_map(Some(k))?.error_deg(&arena)));
     }
-    let final_map_error_deg = f.navigation_map(None)?.error_deg(&arena);
+    // A model that moves itself has no navigation map (its policy is its weights).
+    let final_map_error_deg = match cfg.step_task() {
+        Some(_) => f.navigation_map(None)?.error_deg(&arena),
+        None => f64::NAN,
+    };
+    let driven = match cfg.step_task() {
+        Some(_) => None,
+        None => {
+            let d = f.driven_trials(trials)?;
+            ensure!(d.len() == trials, "{}: no /trials/time_to_goal_ms of a model that moves itself", path.display());
+            Some(DrivenRun::new(&d))
+        }
+    };
     Ok(RunResult {
         latency: table.iter().map(|t| t.latency).collect(),
         censored: table.iter().map(|t| t.censored).collect(),
@@ -88,6 +122,7 @@ pub fn read_run(path: &Path, cfg: &ModelConfig, run: &PlannedRun, trials: usize)
         map_errors_deg,
         final_map_error_deg,
         diverged_in_trial: None,
+        driven,
     })
 }
 
@@ -96,7 +131,7 @@ pub fn read_run(path: &Path, cfg: &ModelConfig, run: &PlannedRun, trials: usize)
 /// this model (an error naming the file instead of a wrong summary). Every latency is in 1..=max_steps, a censored
 /// trial took exactly max_steps, and each optimal latency is the one of its start position.
 fn check_trials(path: &Path, cfg: &ModelConfig, arena: &Arena, table: &[TrialRecord]) -> Result<()> {
-    let max = cfg.task.max_steps;
+    let max = cfg.trial_limit_steps();
     for (i, t) in table.iter().enumerate() {
         let (k, l, c, o) = (i + 1, t.latency, t.censored, t.optimal_latency);
         ensure!(
@@ -105,7 +140,7 @@ fn check_trials(path: &Path, cfg: &ModelConfig, arena: &Arena, table: &[TrialRec
             path.display()
         );
         // The same cast as the writer's (`TrialRecord::optimal_latency` is a u32).
-        let expected = arena.optimal_latency(t.start_cm) as u32;
+        let expected = if cfg.step_task().is_some() { arena.optimal_latency(t.start_cm) as u32 } else { 0 };
         ensure!(
             o == expected,
             "{}: trial {k} has optimal latency {o}, its start position gives {expected}: the file is damaged",
@@ -148,6 +183,9 @@ pub struct GroupStats {
     pub diverged: usize,
     pub map_error_mean: f64,
     pub map_error_ci: f64,
+    /// The measures of a model that moves itself, where the criterion and the map errors do
+    /// not apply (they are NaN then).
+    pub driven: Option<DrivenGroup>,
 }
 
 /// The summary of a complete plan: one result per run, in plan order.
@@ -174,7 +212,7 @@ impl<'a> Summary<'a> {
                 let lat: Vec<f64> = r.latency.iter().map(|&x| x as f64).collect();
                 let opt: Vec<f64> = r.optimal_latency.iter().map(|&x| x as f64).collect();
                 trials_to_criterion(&lat, &opt, rep.criterion_window, rep.criterion_factor)
-                    .filter(|_| r.diverged_in_trial.is_none())
+                    .filter(|_| r.diverged_in_trial.is_none() && r.driven.is_none())
             })
             .collect();
         let blocks = blocks(plan);
@@ -207,6 +245,7 @@ impl<'a> Summary<'a> {
                     diverged: 0,
                     map_error_mean: f64::NAN,
                     map_error_ci: f64::NAN,
+                    driven: None,
                 }),
             }
         }
@@ -235,6 +274,12 @@ impl<'a> Summary<'a> {
             let maps: Vec<f64> =
                 rs.iter().filter(|r| r.diverged_in_trial.is_none()).map(|r| r.final_map_error_deg).collect();
             (g.map_error_mean, g.map_error_ci) = mean_ci(&maps);
+            let driven: Vec<&DrivenRun> = rs.iter().filter_map(|r| r.driven.as_ref()).collect();
+            if !driven.is_empty() {
+                // No optimal latency to reach a criterion against: the kind's own measures.
+                g.driven = Some(DrivenGroup::new(&driven, &blocks));
+                (g.criterion_mean, g.criterion_ci) = (f64::NAN, f64::NAN);
+            }
         }
         Summary { plan, results, criterion, groups, blocks, map_trials, tune: None }
     }
@@ -261,18 +306,25 @@ impl<'a> Summary<'a> {
     pub fn table(&self) -> String {
         let file = &self.plan.experiment.file;
         let pct = (CONFIDENCE * 100.0).round();
+        let has_step = self.groups.iter().any(|g| g.driven.is_none());
         let mut s = format!(
-            "{}: {} ({} × {}); latency (steps) = mean ± {pct}% CI over seeds (n/a below 3); map errors \
-             in degrees; criterion = first trial \
-             from which every {}-trial mean latency ≤ {}× optimal (not reached counted as {})\n",
+            "{}: {} ({} × {}); ",
             file.name,
             plural(self.plan.runs.len(), "run"),
             plural(file.seeds, "seed"),
             plural(file.trials, "trial"),
-            file.report.criterion_window,
-            file.report.criterion_factor,
-            criterion_value(None, file.trials)
         );
+        if has_step {
+            s.push_str(&format!(
+                "latency (steps) = mean ± {pct}% CI over seeds (n/a below 3); map errors in degrees; criterion = first \
+                 trial from which every {}-trial mean latency ≤ {}× optimal (not reached counted as {})\n",
+                file.report.criterion_window,
+                file.report.criterion_factor,
+                criterion_value(None, file.trials)
+            ));
+        } else {
+            s.push_str(&format!("per block: mean over seeds of each run's block mean ± {pct}% CI (n/a below 3)\n"));
+        }
         match &file.tune {
             Some(t) => s.push_str(&format!(
                 "{} tuned per cell: {}\n",
@@ -298,8 +350,10 @@ impl<'a> Summary<'a> {
             head.push_str(&format!(" {:>8}", format!("map@{k}")));
         }
         head.push_str(&format!(" {:>9}\n", "map final"));
-        s.push_str(&head);
-        for g in &self.groups {
+        if has_step {
+            s.push_str(&head);
+        }
+        for g in self.groups.iter().filter(|g| g.driven.is_none()) {
             let label = match g.candidate {
                 Some(_) => self.plan.cell_label(&self.plan.runs[g.runs[0]]),
                 None => self.plan.point_label(g.point),
@@ -324,6 +378,34 @@ impl<'a> Summary<'a> {
             }
             line.push_str(&format!(" {:>9.1}\n", g.map_error_mean));
             s.push_str(&line);
+        }
+        s.push_str(&self.driven_table());
+        s
+    }
+
+    /// The table of the groups of a model that moves itself: per measure of
+    /// [`driven::MEASURES`] one line per (model, point), a column per block.
+    fn driven_table(&self) -> String {
+        let groups: Vec<(&GroupStats, &DrivenGroup)> =
+            self.groups.iter().filter_map(|g| g.driven.as_ref().map(|d| (g, d))).collect();
+        if groups.is_empty() {
+            return String::new();
+        }
+        let mut s = format!("{:<10} {:<34} {:<20}", "model", "point", "measure");
+        for b in &self.blocks {
+            s.push_str(&format!(" {:>17}", format!("trials {}-{}", b[0], b[1])));
+        }
+        s.push('\n');
+        for (k, (name, _)) in driven::MEASURES.iter().enumerate() {
+            let decimals = if k == 2 { 1 } else { 2 };
+            for (g, d) in &groups {
+                let mut line = format!("{:<10} {:<34} {:<20}", g.model, self.plan.point_label(g.point), name);
+                for c in d.cells(k, decimals) {
+                    line.push_str(&format!(" {c:>17}"));
+                }
+                s.push_str(&line);
+                s.push('\n');
+            }
         }
         s
     }

@@ -11,7 +11,8 @@ use std::path::Path;
 impl Summary<'_> {
     /// Write `DIR/summary.h5` (as `summary.h5.tmp`, renamed when complete).
     pub fn write(&self, dir: &Path) -> Result<()> {
-        write_file(&dir.join(SUMMARY_FILE), |f| self.write_into(f))
+        // The summary of a locked folder is the command's to write (a merge again replaces it).
+        write_file(&dir.join(SUMMARY_FILE), true, |f| self.write_into(f))
     }
 
     fn write_into(&self, f: &File) -> Result<()> {
@@ -54,6 +55,28 @@ impl Summary<'_> {
                 write_vec(&by_key, key, &params.iter().skip(k).step_by(names.len()).copied().collect::<Vec<_>>())?;
             }
             write_matrix(&runs, "params", pr.len(), names.len(), &params)?;
+        }
+        // The calibration each run used (spiking runs; "" for the rate model), and each distinct
+        // one once under /calibrations/<hash> (what it was computed from and the bump it measured).
+        let cals = pr
+            .iter()
+            .map(|r| plan.config(r).map(|c| crate::simulation::calibration(&c)))
+            .collect::<Result<Vec<_>, _>>()?;
+        write_strings(
+            &runs,
+            "calibration_hash",
+            &cals.iter().map(|c| c.as_ref().map_or(String::new(), |c| c.hash.clone())).collect::<Vec<_>>(),
+        )?;
+        let by_hash = f.create_group("calibrations")?;
+        let mut written = std::collections::BTreeSet::new();
+        for c in cals.iter().flatten() {
+            if written.insert(&c.hash) {
+                let g = by_hash.create_group(&c.hash)?;
+                write_str_attr(&g, "source", &c.source)?;
+                write_str_attr(&g, "inputs", &c.inputs)?;
+                write_attr(&g, "dt_ms", c.dt_ms)?;
+                write_vec(&g, "bump_per_step", &c.bump_per_step)?;
+            }
         }
         let n = file.trials;
         let flat = |g: &dyn Fn(&RunResult) -> Vec<u32>| self.results.iter().flat_map(g).collect::<Vec<u32>>();
@@ -111,6 +134,7 @@ impl Summary<'_> {
         write_vec(&groups, "criterion_reached", &gs.iter().map(|g| g.criterion_reached as u32).collect::<Vec<_>>())?;
         write_vec(&groups, "final_map_error_mean", &scalar(&|g| g.map_error_mean))?;
         write_vec(&groups, "final_map_error_ci95", &scalar(&|g| g.map_error_ci))?;
+        self.write_driven(&runs, &groups)?;
         if let Some(t) = &file.tune {
             write_vec(&groups, "diverged", &gs.iter().map(|g| g.diverged as u32).collect::<Vec<_>>())?;
             let div_trial = |r: &RunResult| r.diverged_in_trial.map_or(0, |k| k as u32);
@@ -141,6 +165,44 @@ impl Summary<'_> {
             write_matrix(&g, "selection_reached", n, k, &reached)?;
             let diverged: Vec<u32> = t.diverged.iter().flatten().map(|&d| d as u32).collect();
             write_matrix(&g, "selection_diverged", n, k, &diverged)?;
+        }
+        Ok(())
+    }
+}
+
+impl Summary<'_> {
+    /// The measures of a model that moves itself ([`super::driven`]), when the experiment has
+    /// one: `/runs/{time_to_goal_ms, old_goal_first_ms, goal_index}` (runs × trials; NaN for a
+    /// run of the 2003 model's kinds) and per measure `/groups/<measure>`, `<measure>_ci95`
+    /// and `<measure>_n` (groups × blocks; NaN and 0 for a group of the 2003 model's kinds).
+    fn write_driven(&self, runs: &hdf5::Group, groups: &hdf5::Group) -> Result<()> {
+        if self.groups.iter().all(|g| g.driven.is_none()) {
+            return Ok(());
+        }
+        let (n, t) = (self.results.len(), self.plan.experiment.file.trials);
+        let nan = vec![f64::NAN; t];
+        for (name, col) in [
+            ("time_to_goal_ms", (|d: &super::DrivenRun| &d.time_to_goal_ms) as fn(&super::DrivenRun) -> &Vec<f64>),
+            ("old_goal_first_ms", |d| &d.old_goal_first_ms),
+            ("goal_index", |d| &d.goal_index),
+        ] {
+            let flat: Vec<f64> =
+                self.results.iter().flat_map(|r| r.driven.as_ref().map_or(&nan, col).iter().copied()).collect();
+            write_matrix(runs, name, n, t, &flat)?;
+        }
+        let b = self.blocks.len();
+        let gs = &self.groups;
+        for (k, (name, _)) in super::driven::MEASURES.iter().enumerate() {
+            let per = |f: &dyn Fn(&super::DrivenGroup) -> Vec<f64>| -> Vec<f64> {
+                gs.iter().flat_map(|g| g.driven.as_ref().map_or(vec![f64::NAN; b], f)).collect()
+            };
+            write_matrix(groups, name, gs.len(), b, &per(&|d| d.mean[k].clone()))?;
+            write_matrix(groups, &format!("{name}_ci95"), gs.len(), b, &per(&|d| d.ci[k].clone()))?;
+            let counts: Vec<u32> = gs
+                .iter()
+                .flat_map(|g| g.driven.as_ref().map_or(vec![0; b], |d| d.n[k].iter().map(|&x| x as u32).collect()))
+                .collect();
+            write_matrix(groups, &format!("{name}_n"), gs.len(), b, &counts)?;
         }
         Ok(())
     }

@@ -9,8 +9,7 @@
 //! | LTD on a pre spike of j | `c_ij −= A_- y_i` | [`StdpParams::depress_scale`] |
 //! | tag kernel | how c decays between events | [`TagKernel::components`] |
 //! | dopamine | `w += η_s δ̂ c` (pulse) or `dw/dt = η_s D c` | [`Dopamine`], [`StdpParams::dopamine_integral`] |
-//! | κ | expected tag per unit of ²r_i r_j | [`StdpParams::expected_tag_per_unit`] |
-//! | η_s, credit k_n | from κ, per kernel | [`crate::spiking::calibration`] |
+//! | κ, η_s, credit k_n | from the rule and the measured bump, per kernel | [`crate::spiking::calibration`] |
 //!
 //! A tag kernel is a sum of exponential *components*, `c(t) = Σ_m amp_m ĉ_m e^{−(t − t_0)/τ_m}`,
 //! every STDP event adding the same increment to each ĉ_m. The engine knows only components, so
@@ -207,7 +206,7 @@ impl Dopamine {
 }
 
 /// What the place cells do in the plastic phase, as κ needs it
-/// ([`StdpParams::expected_tag_per_unit`]).
+/// ([`crate::spiking::calibration::kappa`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Pairing {
     /// Place cell j fires at `ρ_max r_j` through the phase, independently of the action cells
@@ -358,105 +357,6 @@ impl StdpParams {
             g -= b * tag_part;
         }
         g
-    }
-
-    /// κ: the expected tag c_ij, per unit of ²r_i · r_j, `delay_ms` after the end of one
-    /// generalisation phase of length T = `t_gen_ms` in which action cell i fires at
-    /// `f_bump ²r_i` and place cell j does what `pairing` says. Analytic, not calibrated (checked
-    /// against simulated tags in `tests/spiking_kappa.rs`). The part of the tag added at time s
-    /// of the phase has decayed by `e^{−(T + delay − s)/τ_c}` at the dopamine time.
-    ///
-    /// [`Pairing::Independent`] (place cell j fires at `ρ_max r_j` through the phase,
-    /// independently of i): the LTP rate is `A_+ ν_post ⟨x⟩ = A_+ τ_+ ν_pre ν_post` (the pre
-    /// trace runs through the evaluation phase, so it is stationary), which gives the window
-    /// `W = τ_c (1 − e^{−T/τ_c}) e^{−delay/τ_c}` (T for τ_c = 0). The post trace restarts at
-    /// each generalisation phase ([`super::PlasticSynapses::restart_post_trace`]), so the LTD
-    /// term sees `⟨y(s)⟩ = τ_- ν_post (1 − e^{−s/τ_-})`:
-    ///
-    /// `κ = ρ_max f_bump · (A_+ τ_+ W − A_- τ_- (W − V))`,
-    /// `V = e^{−(T + delay)/τ_c} (1 − e^{−kT})/k`, `k = 1/τ_- − 1/τ_c`.
-    ///
-    /// [`Pairing::Silent`] (the place cells are silent in the phase, theta gating): the pre trace
-    /// at its start is what an evaluation phase of `t_eval_ms` left, in expectation
-    /// `X_0 = ρ_max r_j τ_+ (1 − e^{−T_eval/τ_+})` (x jumps by 1 per spike, [`ExpTrace`]; the
-    /// rest of the cycle before, ≤ e^{−T_gen/τ_+} of it, is neglected), and then decays with τ_+
-    /// while i fires; no pre spike, so no LTD term:
-    ///
-    /// `κ = ρ_max f_bump · A_+ τ_+ (1 − e^{−T_eval/τ_+}) e^{−(T + delay)/τ_c} (1 − e^{−qT})/q`,
-    /// `q = 1/τ_+ − 1/τ_c`. Here a post spike at s counts `e^{−s/τ_+}`, so `f_bump` must be the
-    /// bump's rate weighted by that decay, not its mean (the calibration passes
-    /// `bump_rate_trace_weighted_hz`, [`crate::spiking::calibration`]).
-    ///
-    /// Each summed over the kernel's components (each with its τ for τ_c, weighted by its amp).
-    pub fn expected_tag_per_unit(
-        &self,
-        pairing: Pairing,
-        rho_max_hz: f64,
-        f_bump_hz: f64,
-        t_gen_ms: f64,
-        delay_ms: f64,
-    ) -> f64 {
-        self.per_unit(pairing, rho_max_hz, f_bump_hz, t_gen_ms, delay_ms, |_| 1.0)
-    }
-
-    /// `Σ_m amp_m pair_m · per(c_m)` times the rates: κ with `per = 1` (see above); the
-    /// credit calibration ([`crate::spiking::calibration`]) weighs the components otherwise.
-    pub(crate) fn per_unit(
-        &self,
-        pairing: Pairing,
-        rho_max_hz: f64,
-        f_bump_hz: f64,
-        t_gen_ms: f64,
-        delay_ms: f64,
-        per: impl Fn(&Component) -> f64,
-    ) -> f64 {
-        // ∫_0^T e^{−a s} ds.
-        let integral = |a: f64| if a.abs() < 1e-12 { t_gen_ms } else { (1.0 - (-a * t_gen_ms).exp()) / a };
-        let mut sum = 0.0;
-        for c in self.components().as_slice() {
-            let (tau, inv) = (c.tau_ms, c.inv_tau);
-            let pair = match pairing {
-                Pairing::Independent => {
-                    let w = if tau > 0.0 {
-                        tau * (1.0 - (-t_gen_ms / tau).exp()) * (-delay_ms / tau).exp()
-                    } else {
-                        t_gen_ms
-                    };
-                    let v = (-(t_gen_ms + delay_ms) * inv).exp() * integral(1.0 / self.tau_minus_ms - inv);
-                    self.a_plus * self.tau_plus_ms * w - self.a_minus * self.tau_minus_ms * (w - v)
-                }
-                Pairing::Silent { t_eval_ms } => {
-                    let x0 = self.tau_plus_ms * (1.0 - (-t_eval_ms / self.tau_plus_ms).exp());
-                    let q = 1.0 / self.tau_plus_ms - inv;
-                    self.a_plus * x0 * (-(t_gen_ms + delay_ms) * inv).exp() * integral(q)
-                }
-            };
-            sum += c.amp * pair * per(c);
-        }
-        sum * (rho_max_hz / 1000.0) * (f_bump_hz / 1000.0)
-    }
-
-    /// The expected weight change per unit of ²r_i r_j and per unit of η_s δ̂, for dopamine
-    /// `delay_ms` after the generalisation phase: κ in pulse mode; in the decaying mode, where
-    /// one unit of D acts on component m for τ_dc,m, `Σ_m amp_m κ_m τ_dc,m`. η_s is derived
-    /// from it in [`crate::spiking::calibration`].
-    pub fn dopamine_per_unit(
-        &self,
-        pairing: Pairing,
-        rho_max_hz: f64,
-        f_bump_hz: f64,
-        t_gen_ms: f64,
-        delay_ms: f64,
-    ) -> f64 {
-        let (rho, f, t, d) = (rho_max_hz, f_bump_hz, t_gen_ms, delay_ms);
-        match self.dopamine {
-            DopamineMode::Pulse => self.expected_tag_per_unit(pairing, rho, f, t, d),
-            // One component: κ τ_dc, in this order (bit-identical to the formula before kernels).
-            DopamineMode::Decaying if self.components().len() == 1 => {
-                self.expected_tag_per_unit(pairing, rho, f, t, d) * self.tau_dc_ms()
-            }
-            DopamineMode::Decaying => self.per_unit(pairing, rho, f, t, d, |c| self.tau_dc_of(c)),
-        }
     }
 }
 

@@ -1,6 +1,7 @@
 //! `generalisation = "imposed"` (a control, the model before the ring): each cell gets the
-//! constant drive that gives it the target rate `bump_rate_hz · ²r_i` (inverse f–I curve) minus
-//! the ring's mean input, so the profile is imposed and the ring does no work.
+//! constant drive that gives it the target rate `imposed_bump_rate_hz · ²r_i` (inverse f–I curve),
+//! and the phase runs with the ring's connections off, so the profile is imposed and the ring
+//! does no work.
 
 use super::super::network::{Network, Phase};
 use crate::cells::ActionRing;
@@ -10,24 +11,22 @@ use crate::rng::SimRng;
 #[derive(Debug, Clone)]
 pub struct ImposedBump {
     bump_rate_hz: f64,
-    min_rate_hz: f64,
     /// Each cell at a random phase of its own bump-rate cycle at the phase start.
     reset: bool,
     phase: Phase,
     target_hz: Vec<f64>,
-    scratch: Vec<f64>,
     drive_mv: Vec<f64>,
 }
 
 impl ImposedBump {
-    pub fn new(s: &SpikingConfig, phase: Phase) -> Self {
+    /// The bump phase of `phase` with the ring's connections off (`Phase::lateral`).
+    pub fn new(s: &SpikingConfig, mut phase: Phase) -> Self {
+        phase.lateral = false;
         Self {
-            bump_rate_hz: s.bump_rate_hz,
-            min_rate_hz: s.bump_min_rate_hz,
+            bump_rate_hz: s.imposed_bump_rate_hz,
             reset: s.reset_at_generalisation,
             phase,
             target_hz: Vec::new(),
-            scratch: Vec::new(),
             drive_mv: Vec::new(),
         }
     }
@@ -39,10 +38,7 @@ impl ImposedBump {
             &net.lif.params,
             a_x,
             self.bump_rate_hz,
-            self.min_rate_hz,
-            self.phase.lateral,
             &mut self.target_hz,
-            &mut self.scratch,
             &mut self.drive_mv,
         );
         if self.reset {

@@ -4,6 +4,7 @@
 
 use super::{Matrices, PlasticSynapses, StdpParams};
 use crate::config::spiking::DopamineMode;
+use crate::spiking::plasticity::Component;
 
 impl PlasticSynapses {
     pub fn params(&self) -> &StdpParams {
@@ -90,9 +91,23 @@ impl PlasticSynapses {
         self.combine(t_ms, out);
     }
 
-    /// Each component's contribution `amp_m ĉ^{(m)}_ij e^{−(t − t_0)/τ_m}` to the tag c_ij at
-    /// t (their sum is c_ij; [`crate::spiking::plasticity::TagKernel::precursor`] reads e from them). Reads only.
-    pub fn tag_components_at(&self, i: usize, j: usize, t_ms: f64) -> Vec<f64> {
+    /// `Σ_ij Σ_{n ≥ 0} c_ij(t + n T)`: what the tags as they stand would hand out over their
+    /// lifetime to dopamine pulses every `period_ms` from t on, with no new pairing and no clear —
+    /// the credit a pairing delivers, for kernels that deliver it later than at once (rise–decay).
+    /// Closed form per component, `amp_m Σ ĉ_m e^{−(t − t_0)/τ_m} / (1 − e^{−T/τ_m})`; a component
+    /// that does not decay (τ_c = 0: tags cleared at each bump phase) meets one pulse. Reads only.
+    pub fn lifetime_tag_sum(&self, t_ms: f64, period_ms: f64) -> f64 {
+        self.per_component(t_ms, |c, raw| {
+            let pulses = if c.inv_tau > 0.0 { -1.0 / (-period_ms * c.inv_tau).exp_m1() } else { 1.0 };
+            pulses * raw.iter().sum::<f64>()
+        })
+        .iter()
+        .sum()
+    }
+
+    /// For each kernel component m: `amp_m e^{−(t − t_0)/τ_m} · f(c_m, ĉ^{(m)})`, with ĉ^{(m)} the
+    /// component's scaled tags (row-major N_AC × N_PC, deferred post spikes replayed).
+    fn per_component(&self, t_ms: f64, f: impl Fn(&Component, &[f64]) -> f64) -> Vec<f64> {
         let mut raw = Vec::new();
         self.raw_tags_into(&mut raw);
         let size = self.n_post * self.n_pre;
@@ -100,8 +115,14 @@ impl PlasticSynapses {
             .as_slice()
             .iter()
             .enumerate()
-            .map(|(m, c)| c.amp * c.factor(t_ms, self.tag_t0_ms) * raw[m * size + i * self.n_pre + j])
+            .map(|(m, c)| c.amp * c.factor(t_ms, self.tag_t0_ms) * f(c, &raw[m * size..(m + 1) * size]))
             .collect()
+    }
+
+    /// Each component's contribution `amp_m ĉ^{(m)}_ij e^{−(t − t_0)/τ_m}` to the tag c_ij at
+    /// t (their sum is c_ij; [`crate::spiking::plasticity::TagKernel::precursor`] reads e from them). Reads only.
+    pub fn tag_components_at(&self, i: usize, j: usize, t_ms: f64) -> Vec<f64> {
+        self.per_component(t_ms, |_, raw| raw[i * self.n_pre + j])
     }
 
     /// The tags c_ij at time t (rescales the stored tags to t; tests and tools).

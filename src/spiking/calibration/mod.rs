@@ -4,10 +4,10 @@
 //! The credit profile k_n is the expected weight change that one dopamine pulse at move t makes
 //! on the pairs formed at move t − n (n = 0, 1, 2 …), per unit of δ̂ and of ²r_i·r_j. A pulse
 //! `delay_ms` after the end of a bump phase meets the tags that phase left as κ(delay) per unit
-//! ([`StdpParams::expected_tag_per_unit`]); the pairs of move t − n are n cycles T older, so
+//! ([`kappa::expected_tag_per_unit`], over the bump [`bump`] measures); the pairs of move t − n are n cycles T older, so
 //!
 //! `k_n = η_s(d) · κ(d + n T)` (pulse mode; decaying dopamine weights each kernel component by
-//! its τ_dc, [`StdpParams::dopamine_per_unit`]).
+//! its τ_dc).
 //!
 //! The rate model's profile is `η α^n` (α = e^{−T/τ_c}), total `η/(1 − α)`. η_s is chosen so that
 //! the spiking model hands out that total:
@@ -30,31 +30,17 @@
 //! The reward delay D never enters: η_s is that of the move's own pulse time, whatever D is
 //! (docs/model.md §9), or the experiment would cancel what it measures.
 
+pub mod bump;
+pub mod kappa;
+
 use super::plasticity::{Component, Pairing, StdpParams, TagKernel};
 use super::theta::PlaceCellGating;
 use crate::config::spiking::DopamineMode;
 use crate::config::ModelConfig;
 use crate::rate::RateTrace;
-
-/// The bump rate F that κ takes the bump phase's post spikes at (F·²r_i), for `pairing`.
-///
-/// - Independent trains: the pre trace is stationary through the phase, so only the number of
-///   post spikes counts: the bump's mass-equivalent rate averaged over the phase, `bump_rate_hz`.
-/// - Silent place cells: the pre trace decays from the phase start, `x(s) = X_0 e^{−s/τ_+}`, so a
-///   post spike at s counts `e^{−s/τ_+}` as much as one at the start. The ring's bump is not
-///   constant in time: the theta reset puts every cell at rest and the brief cue fires the centre
-///   in one synchronous volley ≈ 3 ms in, then the rate rings (≈ 5 ms period) down to its
-///   plateau. κ therefore takes the rate weighted by the trace's decay,
-///   `bump_rate_trace_weighted_hz = ∫ F(s) e^{−s/τ_+} ds / ∫ e^{−s/τ_+} ds` (measured 233 Hz
-///   against the phase mean 211 Hz; `tests/spiking_bump.rs` holds it to the ring). The weight
-///   in κ is `e^{−q s}`, `q = 1/τ_+ − 1/τ_c`; the τ_c part changes the weighted rate by < 2 %
-///   from τ_c 100 ms to ∞ and is neglected. Imposed by calibration, like `bump_rate_hz`.
-fn bump_rate_for(pairing: Pairing, s: &crate::config::spiking::SpikingConfig) -> f64 {
-    match pairing {
-        Pairing::Independent => s.bump_rate_hz,
-        Pairing::Silent { .. } => s.bump_rate_trace_weighted_hz,
-    }
-}
+use crate::task::record::CalibrationRecord;
+use bump::{BumpInputs, BumpProfile};
+use std::sync::Arc;
 
 /// The quantities the credit of one pulse depends on.
 #[derive(Debug, Clone, PartialEq)]
@@ -63,8 +49,11 @@ pub struct Calibration {
     /// How pre and post spikes pair in the bump phase (`place_cells_in_generalisation`).
     pairing: Pairing,
     rho_max_hz: f64,
-    /// The bump rate κ takes the post spikes at ([`bump_rate_for`]).
-    f_bump_hz: f64,
+    /// The bump's post spikes as κ takes them: measured from the model's own bump phase, or
+    /// the flat override.
+    bump: Arc<BumpProfile>,
+    /// What the measurement was computed from (`None` with the override).
+    inputs: Option<BumpInputs>,
     t_gen_ms: f64,
     /// Time from the end of a bump phase to the pulse of an ordinary move: the evaluation at s'.
     t_eval_ms: f64,
@@ -80,11 +69,19 @@ impl Calibration {
         let s = cfg.spiking.as_ref().expect("a spiking model has a [spiking] section");
         let cycle_ms = cfg.theta.cycle_ms();
         let pairing = PlaceCellGating::from_config(s.place_cells_in_generalisation, cfg.theta.evaluation_ms).pairing();
+        let (bump, inputs) = match s.calibration_bump_rate_override_hz {
+            rate_hz if rate_hz > 0.0 => (Arc::new(BumpProfile::Flat { rate_hz }), None),
+            _ => {
+                let inputs = BumpInputs::of(cfg);
+                (bump::profile_for(cfg, &inputs), Some(inputs))
+            }
+        };
         Self {
             rule: StdpParams::from_config(cfg),
             pairing,
             rho_max_hz: cfg.place_cells.rho_max_hz,
-            f_bump_hz: bump_rate_for(pairing, s),
+            bump,
+            inputs,
             t_gen_ms: cfg.theta.generalisation_ms,
             t_eval_ms: cfg.theta.evaluation_ms,
             cycle_ms,
@@ -105,7 +102,55 @@ impl Calibration {
 
     /// κ: the expected tag per unit of ²r_i·r_j, `delay_ms` after the end of a bump phase.
     pub fn kappa(&self, delay_ms: f64) -> f64 {
-        self.rule.expected_tag_per_unit(self.pairing, self.rho_max_hz, self.f_bump_hz, self.t_gen_ms, delay_ms)
+        kappa::expected_tag_per_unit(&self.rule, self.pairing, self.rho_max_hz, &self.bump, self.t_gen_ms, delay_ms)
+    }
+
+    /// [`kappa::per_unit`] for this model's rule, pairing and bump.
+    fn per_unit(&self, delay_ms: f64, per: impl Fn(&Component) -> f64) -> f64 {
+        kappa::per_unit(&self.rule, self.pairing, self.rho_max_hz, &self.bump, self.t_gen_ms, delay_ms, per)
+    }
+
+    /// The bump's post spikes as this calibration takes them.
+    pub fn bump(&self) -> &BumpProfile {
+        &self.bump
+    }
+
+    /// What the bump measurement was computed from (`None` with the override).
+    pub fn inputs(&self) -> Option<&BumpInputs> {
+        self.inputs.as_ref()
+    }
+
+    /// What the run file records of this calibration (`/calibration`).
+    pub fn record(&self) -> CalibrationRecord {
+        match (&self.inputs, &*self.bump) {
+            (Some(inputs), BumpProfile::Measured { dt_ms, per_step }) => CalibrationRecord {
+                source: "measured".into(),
+                inputs: inputs.text().into(),
+                hash: inputs.hash_hex(),
+                dt_ms: *dt_ms,
+                bump_per_step: per_step.clone(),
+            },
+            (_, bump) => {
+                let inputs =
+                    format!("spiking.calibration_bump_rate_override_hz = {:?}\n", bump.mass_rate_hz(self.t_gen_ms));
+                let hash = BumpInputs::hash_of(&inputs);
+                CalibrationRecord {
+                    source: "override".into(),
+                    inputs,
+                    hash: format!("{hash:016x}"),
+                    ..Default::default()
+                }
+            }
+        }
+    }
+
+    /// The constant bump rate (Hz) that would give this κ at the pulse of an ordinary move: the
+    /// measured bump summarised as one number (`bump_credit_rate_hz` of the run file).
+    pub fn credit_rate_hz(&self) -> f64 {
+        let d = self.pulse_delay_ms();
+        let flat = BumpProfile::Flat { rate_hz: 1.0 };
+        let one_hz = kappa::expected_tag_per_unit(&self.rule, self.pairing, self.rho_max_hz, &flat, self.t_gen_ms, d);
+        self.kappa(d) / one_hz
     }
 
     /// The weight of one kernel component in the credit per unit of η_s δ̂: 1 for a pulse, τ_dc
@@ -120,16 +165,19 @@ impl Calibration {
     /// The expected weight change per unit of η_s δ̂ and of ²r_i·r_j, on pairs formed in a bump
     /// phase that ended `delay_ms` before the pulse: k_n/η_s for `delay_ms = d + n T`.
     pub fn weight_per_unit(&self, delay_ms: f64) -> f64 {
-        self.rule.dopamine_per_unit(self.pairing, self.rho_max_hz, self.f_bump_hz, self.t_gen_ms, delay_ms)
+        match self.rule.dopamine {
+            DopamineMode::Pulse => self.kappa(delay_ms),
+            // One component: κ τ_dc, in this order (the formula before kernels, bit for bit).
+            DopamineMode::Decaying if self.rule.components().len() == 1 => self.kappa(delay_ms) * self.rule.tau_dc_ms(),
+            DopamineMode::Decaying => self.per_unit(delay_ms, |c| self.rule.tau_dc_of(c)),
+        }
     }
 
     /// Σ_n (weight per unit at `delay_ms + n T`), in closed form per component; restricted to
     /// the components `select` weighs (1 for all).
     fn summed_per_unit(&self, delay_ms: f64, select: impl Fn(&Component) -> f64) -> f64 {
         let t = self.cycle_ms;
-        self.rule.per_unit(self.pairing, self.rho_max_hz, self.f_bump_hz, self.t_gen_ms, delay_ms, |c| {
-            self.dopamine_weight(c) * select(c) / (1.0 - (-t * c.inv_tau).exp())
-        })
+        self.per_unit(delay_ms, |c| self.dopamine_weight(c) * select(c) / (1.0 - (-t * c.inv_tau).exp()))
     }
 
     /// Whether the tag at the pulse stands for the whole trace (κ(d + nT) = κ(d) α^n): the
@@ -166,14 +214,8 @@ impl Calibration {
         let scale = 1.0 / ((1.0 - self.alpha) * self.summed_per_unit(d, |_| 1.0));
         let is_rise = |c: &Component| c.tau_ms == tau_rise_ms;
         // h_n = A α^n + B α_rise^n: the decay and rise components' credit at the pulse.
-        let a = scale
-            * self.rule.per_unit(self.pairing, self.rho_max_hz, self.f_bump_hz, self.t_gen_ms, d, |c| {
-                self.dopamine_weight(c) * if is_rise(c) { 0.0 } else { 1.0 }
-            });
-        let b = scale
-            * self.rule.per_unit(self.pairing, self.rho_max_hz, self.f_bump_hz, self.t_gen_ms, d, |c| {
-                self.dopamine_weight(c) * if is_rise(c) { 1.0 } else { 0.0 }
-            });
+        let a = scale * self.per_unit(d, |c| self.dopamine_weight(c) * if is_rise(c) { 0.0 } else { 1.0 });
+        let b = scale * self.per_unit(d, |c| self.dopamine_weight(c) * if is_rise(c) { 1.0 } else { 0.0 });
         Some(RateTrace::new(self.alpha, (-self.cycle_ms / tau_rise_ms).exp(), a, b))
     }
 }

@@ -1,0 +1,170 @@
+#!/usr/bin/env python3
+"""The paper's Fig. 4 measures for Brzosko et al. 2017 (experiments/brzosko2017.toml,
+docs/brzosko2017.md), spikenav beside the original code's own runs in Octave.
+
+    brzosko2017.py RESULTS_DIR [--original DIR] [-o FIG.png] [--table]
+
+RESULTS_DIR is a `spikenav experiment experiments/brzosko2017.toml --out RESULTS_DIR` folder:
+its run files RESULTS_DIR/runs/ach_on_*.h5 and ach_off_*.h5 (per trial /trials/time_to_goal_ms,
+NaN when the goal was not reached, and /trials/old_goal_first_ms, NaN without a visit to the
+previous goal). --original is a folder of the original's runs as scripts/brzosko-original-runs.sh
+writes them (ach1/seed*.csv, ach0/seed*.csv: one row per trial; 0 = not reached / no visit).
+
+Per trial and condition (+ACh, −ACh), each with a 95 % band of the mean over simulations
+(normal approximation, mean ± 1.96·s/√n; the paper's bands):
+  (a) the fraction of simulations that reach the goal in force;
+  (b) the cumulative fraction that have found it at least once (goal 1 from trial 1, goal 2 from
+      the move on);
+  (c) the mean time to reward over the simulations that reached it (s);
+  (d) after the move, the fraction of simulations that enter the previous goal.
+--table prints the per-block means (blocks 1–5, 6–20, 21–25, 26–40) with their 95 % intervals,
+and says where spikenav's mean lies inside the original's interval.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+from pathlib import Path
+
+import warnings
+
+import h5py
+import numpy as np
+
+warnings.filterwarnings("ignore", category=RuntimeWarning)  # means of empty trials are NaN, as meant
+
+TRIALS = 40
+MOVE = 21  # first trial of goal 2 (models/brzosko2017.toml)
+BLOCKS = [(1, 5), (6, 20), (21, 25), (26, 40)]
+
+
+def spikenav_runs(folder: Path, condition: str):
+    """(time to goal in ms, NaN = not reached; first old-goal entry, NaN = none), sims × trials."""
+    t, o = [], []
+    for f in sorted((folder / "runs").glob(f"{condition}_*.h5")):
+        with h5py.File(f, "r") as h:
+            t.append(h["trials/time_to_goal_ms"][:])
+            o.append(h["trials/old_goal_first_ms"][:])
+    return np.array(t, dtype=float), np.array(o, dtype=float)
+
+
+def original_runs(folder: Path, ach: int):
+    t, o = [], []
+    for f in sorted((folder / f"ach{ach}").glob("seed*.csv")):
+        rows = list(csv.DictReader(open(f)))
+        if len(rows) != TRIALS:
+            continue
+        t.append([float(r["time_to_goal_ms"]) if r["rewarded"] == "1" else math.nan for r in rows])
+        o.append([float(r["old_goal_first_ms"]) if float(r["old_goal_first_ms"]) > 0 else math.nan for r in rows])
+    return np.array(t, dtype=float).reshape(-1, TRIALS), np.array(o, dtype=float).reshape(-1, TRIALS)
+
+
+def band(x: np.ndarray):
+    """Mean and 95 % half-width over axis 0 (NaNs left out)."""
+    n = np.sum(~np.isnan(x), axis=0)
+    m = np.nanmean(x, axis=0) if x.size else np.full(x.shape[1:], np.nan)
+    s = np.nanstd(x, axis=0, ddof=1) if x.shape[0] > 1 else np.full(x.shape[1:], np.nan)
+    return m, 1.96 * s / np.sqrt(np.maximum(n, 1)), n
+
+
+def measures(t: np.ndarray, o: np.ndarray):
+    found = ~np.isnan(t)
+    cum = np.zeros_like(found, dtype=float)
+    cum[:, : MOVE - 1] = np.maximum.accumulate(found[:, : MOVE - 1], axis=1)
+    cum[:, MOVE - 1 :] = np.maximum.accumulate(found[:, MOVE - 1 :], axis=1)
+    old = (~np.isnan(o)).astype(float)
+    old[:, : MOVE - 1] = np.nan
+    return {
+        "success": found.astype(float),
+        "discovered": cum,
+        "time_s": t / 1000.0,
+        "old_goal": old,
+    }
+
+
+LABELS = {
+    "success": "fraction reaching the goal",
+    "discovered": "cumulative first discovery",
+    "time_s": "time to reward (s), successful sims",
+    "old_goal": "fraction visiting the old goal",
+}
+
+
+def block_stat(x: np.ndarray, a: int, b: int):
+    """Per-simulation mean over trials a..b, then mean and 95 % half-width over simulations."""
+    per_sim = np.nanmean(x[:, a - 1 : b], axis=1) if x.size else np.array([])
+    per_sim = per_sim[~np.isnan(per_sim)]
+    n = len(per_sim)
+    if n == 0:
+        return math.nan, math.nan, 0
+    half = 1.96 * per_sim.std(ddof=1) / math.sqrt(n) if n > 1 else math.nan
+    return per_sim.mean(), half, n
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("results", type=Path)
+    ap.add_argument("--original", type=Path)
+    ap.add_argument("-o", "--out", type=Path)
+    ap.add_argument("--table", action="store_true")
+    a = ap.parse_args()
+    data = {}
+    for cond, ach in [("ach_on", 1), ("ach_off", 0)]:
+        data[("spikenav", cond)] = measures(*spikenav_runs(a.results, cond))
+        if a.original:
+            data[("original", cond)] = measures(*original_runs(a.original, ach))
+    counts = {k: v["success"].shape[0] for k, v in data.items()}
+    if a.table:
+        print("| measure | block | " + " | ".join(f"{s} {c} (n={counts[(s, c)]})" for s, c in data) + " | spikenav inside the original's 95 % |")
+        print("|---|---|" + "---|" * len(data) + "---|")
+        for key in LABELS:
+            for blk in BLOCKS:
+                if key == "old_goal" and blk[1] < MOVE:
+                    continue
+                cells, inside = [], []
+                stats = {k: block_stat(v[key], *blk) for k, v in data.items()}
+                for k in data:
+                    m, h, n = stats[k]
+                    cells.append(f"{m:.3g} ± {h:.2g}" if not math.isnan(m) else "–")
+                for cond in ["ach_on", "ach_off"]:
+                    if ("original", cond) in stats:
+                        m, _, _ = stats[("spikenav", cond)]
+                        mo, ho, no = stats[("original", cond)]
+                        if no >= 3 and not math.isnan(ho):
+                            inside.append(f"{cond}: {'yes' if abs(m - mo) <= ho else 'no'}")
+                print(f"| {LABELS[key]} | {blk[0]}–{blk[1]} | " + " | ".join(cells) + f" | {', '.join(inside) or '–'} |")
+    if a.out:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, axes = plt.subplots(2, 2, figsize=(11, 7.5), sharex=True)
+        trials = np.arange(1, TRIALS + 1)
+        colours = {"ach_on": "tab:red", "ach_off": "tab:blue"}
+        for ax, key in zip(axes.flat, LABELS):
+            for (src, cond), v in data.items():
+                m, h, _ = band(v[key])
+                name = f"{src} {'+' if cond == 'ach_on' else '−'}ACh (n={counts[(src, cond)]})"
+                if src == "spikenav":
+                    ax.plot(trials, m, color=colours[cond], label=name)
+                    ax.fill_between(trials, m - h, m + h, color=colours[cond], alpha=0.2)
+                else:
+                    ax.errorbar(trials, m, yerr=h, color=colours[cond], fmt="o", ms=3, alpha=0.6, label=name)
+            ax.axvline(MOVE - 0.5, color="grey", lw=0.8, ls=":")
+            ax.set_title(LABELS[key], fontsize=10)
+            ax.set_xlabel("trial")
+        axes[0, 0].legend(fontsize=7)
+        title = "Brzosko et al. 2017, Fig. 4 measures: spikenav (lines, bands: 95 % of the mean)"
+        if a.original:
+            title += "; the original in Octave (points, 95 % bars)"
+        fig.suptitle(title)
+        fig.tight_layout()
+        fig.savefig(a.out, dpi=120)
+        print(f"wrote {a.out}")
+
+
+if __name__ == "__main__":
+    main()
