@@ -7,8 +7,9 @@
 #   - the command run again (`--resume` for experiments, a fresh run otherwise, after a merge's
 #     folder is restored) finishes and its output equals the reference of an uninterrupted run
 #     (validate: after every fifth kill, its rerun taking a minute).
-# Writers: run, experiment, merge, validate --quick --out, protocol --out. Slow (minutes); not
-# part of the suite. Uses this tree's release binary (or $SPIKENAV).
+# Writers: run, experiment, merge, validate --quick --out, protocol --out, and Python's
+# spikenav.experiment (the venv's python, or $PYTHON). Slow (minutes); not part of the suite.
+# Uses this tree's release binary (or $SPIKENAV).
 #   scripts/kill-walk.sh [N]        (N kills per writer, default 10)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -110,5 +111,21 @@ for k in $(seq 0 $((n - 1))); do
   same "$work/proto_ref.h5" "$out"
 done
 
+echo "== Python spikenav.experiment ($n kills: Ctrl-C, SIGTERM, SIGKILL in turn; each resumed)"
+py=${PYTHON:-$PWD/.venv/bin/python}
+# The Python call into folder $1, with extra arguments $2. A background job starts with SIGINT
+# ignored, so the call first puts back Python's own Ctrl-C handler (what a terminal gives it).
+pycode() { echo "import signal, spikenav; signal.signal(signal.SIGINT, signal.default_int_handler); spikenav.experiment('fig2', out='$1', seeds=2, trials=8, jobs=2, progress=False$2)"; }
+span=$(timed "$py" -c "$(pycode "$work/pyexp_ref" "")")
+for k in $(seq 0 $((n - 1))); do
+  out="$work/pyexp_$k"
+  case $((k % 3)) in 0) sig=INT ;; 1) sig=TERM ;; *) sig=KILL ;; esac
+  kill_after "$(delay_of "$k" "$span")" "$sig" "$py" -c "$(pycode "$out" "")"
+  whole "$out"
+  "$py" -c "$(pycode "$out" ", resume=True")" >/dev/null 2>&1 || { echo "Python resume failed: $out"; fail=1; }
+  same "$work/pyexp_ref/summary.h5" "$out/summary.h5"
+done
+same "$work/exp_ref/summary.h5" "$work/pyexp_ref/summary.h5"
+
 if (( fail )); then echo "kill walk: FAILED"; exit 1; fi
-echo "kill walk: $((5 * n)) kills, no corrupt final name, every rerun equal to its reference"
+echo "kill walk: $((6 * n)) kills, no corrupt final name, every rerun equal to its reference"
