@@ -17,7 +17,11 @@ Kinds (`scripts/tables.py KIND --help` for the options of each):
 
     tuned REPORT FIXED…   per cell (model × axis point): trials to criterion at the fixed η and
                           at the tuned η (mean ± 95 % t, reached/N), the paired difference
-                          tuned − fixed over the same seeds, and the η chosen
+                          tuned − fixed over the same seeds, and the η chosen; with
+                          --holdout HOLDOUT the replication: the chosen η on the held-back seeds
+    holdout REPORT HOLDOUT  the selection rule's out-of-sample check per cell: the chosen η and
+                          the best η on the held-back seeds (DIR/holdout/summary.h5), and the
+                          paired difference chosen − best there
     grid SUMMARY          a rows × columns grid of two axes per model (default D × τ_c):
                           "mean ± ci (reached/N)"; with --fixed FIXED "fixed → tuned, η"
     selection REPORT      the selection table of a tuned experiment (analysis/tune.py --table)
@@ -191,6 +195,9 @@ def kind_tuned(a) -> str:
     base = {round(v / f, 12) for v, f in zip(t["tuned"], t["factor"])}
     eta = f" {next(iter(base)):g}" if len(base) == 1 else ""
     head = ["model", *(label(k) for k in t["axes"]), f"fixed η{eta}", "tuned", "tuned − fixed", "η chosen"]
+    held = read_holdout(a.holdout, t) if a.holdout else None
+    if held:
+        head.append(f"replication: chosen η, {held['cells'][0].shape[1]} held-back seeds")
     rows = []
     for model in models:
         for i in [i for i, m in enumerate(t["model"]) if m == model]:
@@ -208,6 +215,72 @@ def kind_tuned(a) -> str:
                 diff,
                 f"{t['tuned'][i]:.2g}",
             ])
+            if held:
+                j = int(np.flatnonzero(np.isclose(held["factors"], t["factor"][i]))[0])
+                rows[-1].append(held_back_text(held["cells"][i][j], held["trials"]))
+    return markdown(head, rows)
+
+
+def read_holdout(path: str, report: dict) -> dict:
+    """The held-back stage of a tuned experiment (`DIR/holdout/summary.h5`: a selection-stage
+    summary, groups = cell × candidate): per report cell, trials to criterion per candidate
+    and held-back seed, shape (k, n). Checked: the same cells and candidates as the report,
+    and no run index the report used."""
+    h = read_summary(path)
+    try:
+        with sio.open_h5(ROOT / path) as f:
+            factors = np.asarray(f["groups/tune_factor"][()], float)
+            plan = np.asarray(f["runs/plan_index"][()], int)
+        with sio.open_h5(ROOT / report["path"]) as f:
+            k_all = np.asarray(f["tune/factors"][()], float)
+    except (sio.LayoutError, KeyError, OSError) as e:
+        raise TableError(f"{path}: {e}") from None
+    k = len(k_all)
+    if len(h["model"]) != k * len(report["model"]) or not np.array_equal(factors, np.tile(k_all, len(report["model"]))):
+        raise TableError(f"{path}: not the held-back stage of {report['path']} (other cells or candidates)")
+    if set(h["run_index"].tolist()) & set(report["run_index"].tolist()):
+        raise TableError(f"{path}: shares run indices with {report['path']} (not held-back seeds)")
+    cells = []
+    for c, (model, label) in enumerate(zip(report["model"], report["label"])):
+        if (h["model"][c * k], h["label"][c * k]) != (model, label):
+            raise TableError(f"{path}: cell {c} is {h['model'][c * k]} {h['label'][c * k]}, "
+                             f"the report's is {model} {label}")
+        rows = np.flatnonzero((h["run_model"] == model) & (h["run_point"] == h["point"][c * k]))
+        cells.append(h["ttc"][rows[np.argsort(plan[rows])]].reshape(k, -1))
+    return {"factors": k_all, "cells": cells, "trials": h["trials"]}
+
+
+def held_back_text(x: np.ndarray, trials: int) -> str:
+    m, lo, hi, _ = sio.mean_ci(x)
+    return mean_ci_text(m, (hi - lo) / 2, int(np.sum(x <= trials)), len(x))
+
+
+def best_index(cell: np.ndarray, factors: np.ndarray) -> int:
+    """The fewest mean; a tie to the factor nearest 1 (in log), then the smaller (tune.rs's order)."""
+    return min(range(len(factors)), key=lambda j: (cell[j].mean(), abs(np.log(factors[j])), factors[j]))
+
+
+def kind_holdout(a) -> str:
+    t = read_summary(a.report)
+    if t["factor"] is None:
+        raise TableError(f"{a.report}: no /tune/chosen_factor (not a tuned report)")
+    h = read_holdout(a.holdout, t)
+    n = h["cells"][0].shape[1]
+    head = ["model", *(label(k) for k in t["axes"]), "η chosen", f"chosen η, held-back seeds (n = {n})",
+            "best η there", "chosen − best, paired"]
+    rows = []
+    for i, cell in enumerate(h["cells"]):
+        base = t["tuned"][i] / t["factor"][i]
+        chosen = int(np.flatnonzero(np.isclose(h["factors"], t["factor"][i]))[0])
+        best = best_index(cell, h["factors"])
+        if best == chosen:
+            diff = "(same)"
+        else:
+            m, lo, hi, _ = sio.mean_ci(cell[chosen] - cell[best])
+            diff = f"{signed(m)} [{signed(lo)}, {signed(hi)}]"
+        rows.append([t["model"][i], *(f"{axis_value(t, t['point'][i], k):g}" for k in t["axes"]),
+                     f"{t['tuned'][i]:.2g}", held_back_text(cell[chosen], h["trials"]),
+                     f"{base * h['factors'][best]:.2g}: {held_back_text(cell[best], h['trials'])}", diff])
     return markdown(head, rows)
 
 
@@ -304,7 +377,12 @@ def parser() -> argparse.ArgumentParser:
     t.add_argument("report", help="the tuned report's summary (DIR/report/summary.h5)")
     t.add_argument("fixed", nargs="+", help="the fixed-η summaries on the same seeds (--fixed-eta runs)")
     t.add_argument("--models", help="comma-separated model names (default: all, in the summary's order)")
+    t.add_argument("--holdout", help="the held-back stage's summary (DIR/holdout/summary.h5): a replication column")
     t.set_defaults(run=kind_tuned)
+    h = sub.add_parser("holdout", help="the selection rule's out-of-sample check: chosen vs best η on held-back seeds")
+    h.add_argument("report", help="the tuned report's summary (DIR/report/summary.h5)")
+    h.add_argument("holdout", help="the held-back stage's summary (DIR/holdout/summary.h5)")
+    h.set_defaults(run=kind_holdout)
     for name, fn, what in [("grid", kind_grid, "trials to criterion"), ("latency", kind_latency, "latency / optimal")]:
         g = sub.add_parser(name, help=f"{what} on a rows × columns grid of two axes")
         g.add_argument("summary")

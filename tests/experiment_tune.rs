@@ -7,10 +7,15 @@ mod common;
 
 use common::{assert_same_summary, rate_model, run_ok, s, scratch};
 use spikenav::experiment::folder::{load_plan, run_path};
-use spikenav::experiment::summary::{read_run, TuneTable};
+use spikenav::experiment::summary::{read_run, HeldBack, TuneTable};
 use std::path::{Path, PathBuf};
 
 fn tuned_experiment(dir: &Path) -> PathBuf {
+    tuned_experiment_with(dir, "")
+}
+
+/// The tuned experiment with `extra` lines appended to its `[tune]` section.
+fn tuned_experiment_with(dir: &Path, extra: &str) -> PathBuf {
     let text = format!(
         r#"name = "tuned"
 models = ["{}"]
@@ -30,7 +35,7 @@ key = "learning.eta"
 factors = [0.25, 1.0, 4.0]
 selection_seeds = 2
 selection_first_run_index = 500
-"#,
+{extra}"#,
         rate_model()
     );
     let path = dir.join("tuned.toml");
@@ -85,6 +90,85 @@ fn each_cell_reports_the_eta_its_selection_seeds_chose_on_other_seeds() {
     assert_eq!(chosen, tuned);
     let mean: Vec<f64> = f.dataset("tune/selection_criterion_mean").unwrap().read_raw().unwrap();
     assert_eq!(mean, table.mean.concat(), "the whole selection table is stored");
+}
+
+#[test]
+fn the_held_back_check_reruns_every_candidate_on_seeds_neither_stage_used() {
+    let dir = scratch("tune_holdout");
+    let exp = tuned_experiment_with(&dir, "holdout_seeds = 3\nholdout_first_run_index = 700\n");
+    let out = dir.join("out");
+    let printed = common::stdout(&run_ok(&["experiment", s(&exp), "--out", s(&out), "--jobs", "2"]));
+    assert!(printed.contains("held-back check (3 seeds per candidate, run indices from 700"), "{printed}");
+
+    let (sel, rep, held) = (
+        load_plan(&out.join("selection")).unwrap(),
+        load_plan(&out.join("report")).unwrap(),
+        load_plan(&out.join("holdout")).unwrap(),
+    );
+    // 2 points × 3 candidates × 3 held-back seeds, on run indices no other stage used.
+    assert_eq!(held.runs.len(), 18);
+    let indices = |p: &spikenav::experiment::Plan| -> std::collections::BTreeSet<u64> {
+        p.runs.iter().map(|r| r.run_id.run_index).collect()
+    };
+    assert_eq!(indices(&held), [700, 701, 702].into());
+    assert!(indices(&held).is_disjoint(&indices(&sel)) && indices(&held).is_disjoint(&indices(&rep)));
+    // Every candidate, with its own η, as in the selection.
+    let base = common::rate_model_config(&[]).learning.eta;
+    for r in &held.runs {
+        let want = base * held.factor(r).unwrap();
+        assert!((held.config(r).unwrap().learning.eta - want).abs() < 1e-15, "{}", r.name);
+    }
+    // The stages before it store the text they had before the check existed.
+    for stage in ["selection", "report"] {
+        let text = std::fs::read_to_string(out.join(stage).join("experiment.toml")).unwrap();
+        assert!(!text.contains("holdout"), "{stage}: {text}");
+    }
+
+    // The check, recomputed: the chosen candidate is the selection's; the best is the fewest
+    // mean on the held-back seeds; chosen − best is their paired difference.
+    let table = TuneTable::from_selection(&spikenav::experiment::merge::merge(&sel, &out.join("selection")).unwrap());
+    let hs = spikenav::experiment::merge::merge(&held, &out.join("holdout")).unwrap();
+    let check = HeldBack::new(&table, &hs).unwrap();
+    assert_eq!(check.chosen, table.chosen);
+    for (c, means) in check.mean.iter().enumerate() {
+        assert!(means.iter().all(|&m| means[check.best[c]] <= m), "cell {c}: best {} of {means:?}", check.best[c]);
+        let (d, _) = check.chosen_minus_best[c];
+        assert!((d - (means[check.chosen[c]] - means[check.best[c]])).abs() < 1e-9, "cell {c}");
+        // The held-back means are those of the held-back runs, not of the selection's.
+        let k = check.factors.len();
+        assert_eq!(hs.groups[c * k].criterion_mean, means[0]);
+    }
+    // scripts/tables.py's holdout kind (the docs' tables) reads the same numbers from the two
+    // summaries as the check the command printed: chosen and best, cell by cell.
+    let py = std::process::Command::new(common::venv_python())
+        .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/tables.py"))
+        .args(["holdout", s(&out.join("report/summary.h5")), s(&out.join("holdout/summary.h5"))])
+        .output()
+        .unwrap();
+    assert!(py.status.success(), "{}", common::describe("tables.py holdout", &py));
+    let table = common::stdout(&py);
+    let printed_cells: Vec<Vec<String>> = printed
+        .lines()
+        .skip_while(|l| !l.starts_with("held-back check"))
+        .skip(2)
+        .take(2)
+        .map(|l| l.split('×').skip(1).map(|c| c.split_once(' ').unwrap().1.trim().to_string()).collect())
+        .collect();
+    assert_eq!(printed_cells.len(), 2, "{printed}");
+    for (cell, line) in printed_cells.iter().zip(table.lines().skip(2)) {
+        let cols: Vec<&str> = line.trim_matches('|').split('|').map(str::trim).collect();
+        let best = cols[4].split_once(": ").unwrap().1;
+        assert_eq!(
+            (cell[0].as_str(), cell[1].split("  ").next().unwrap().trim()),
+            (cols[3], best),
+            "{line}\n{printed}"
+        );
+    }
+    // Overlapping run indices are refused before anything runs, naming the field.
+    let bad = tuned_experiment_with(&dir, "holdout_seeds = 3\nholdout_first_run_index = 501\n");
+    let o = common::spikenav().args(["experiment", s(&bad), "--out", s(&dir.join("bad"))]).output().unwrap();
+    let e = common::stderr(&o);
+    assert!(!o.status.success() && e.contains("tune.holdout_first_run_index") && !dir.join("bad").exists(), "{e}");
 }
 
 #[test]

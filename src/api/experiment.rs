@@ -5,8 +5,8 @@ use super::Control;
 use crate::experiment::config::CliOverrides;
 use crate::experiment::merge::{collect, merge, selection_table};
 use crate::experiment::runner::{check_budget, check_disk, pool_size};
-use crate::experiment::summary::{GroupStats, RunResult as SummaryRun, SUMMARY_FILE};
-use crate::experiment::tune::{Stage, REPORT_DIR, SELECTION_DIR};
+use crate::experiment::summary::{GroupStats, HeldBack, RunResult as SummaryRun, SUMMARY_FILE};
+use crate::experiment::tune::{Stage, HOLDOUT_DIR, REPORT_DIR, SELECTION_DIR};
 use crate::experiment::{run_plan_locked, DirLock, Experiment, Plan, RunOptions, RunReport, Shard};
 use anyhow::{ensure, Context, Result};
 use std::path::{Path, PathBuf};
@@ -86,6 +86,21 @@ pub struct Tuning {
     /// The selection table as printed (candidate per cell, the chosen one marked), once the
     /// selection is complete.
     pub table: Option<String>,
+    /// The held-back check (`out/holdout`), with `[tune] holdout_seeds`.
+    pub held_back: Option<HeldBackStage>,
+}
+
+/// The held-back check of a tuned experiment (`out/holdout`): every candidate on seeds that
+/// neither chose nor reported ([`crate::experiment::tune`]).
+#[derive(Debug, Clone)]
+pub struct HeldBackStage {
+    /// Its folder, and what this call ran of it.
+    pub dir: PathBuf,
+    pub report: RunReport,
+    /// The check per cell, once the stage is complete (its summary is `out/holdout/summary.h5`).
+    pub check: Option<HeldBack>,
+    /// The check as printed.
+    pub table: Option<String>,
 }
 
 /// The summary of a whole plan, owned; the same numbers as `out/summary.h5`.
@@ -142,12 +157,20 @@ pub fn experiment(
     let (sel_slice, rep_slice): (Vec<_>, Vec<_>) =
         (sel_plan.shard(sel_opts.shard).collect(), probe.shard(sel_opts.shard).collect());
     let rep_dir = opts.out.join(REPORT_DIR);
-    check_disk(&[(&sel_plan, &sel_slice, &sel_opts.dir), (&probe, &rep_slice, &rep_dir)], &opts.out)
-        .map_err(|e| e.context(format!("experiment {}", path.display())))?;
+    let held_plan = exp.holdout_stage().map(Plan::new).transpose()?;
+    let held_dir = opts.out.join(HOLDOUT_DIR);
+    let held_slice: Vec<_> = held_plan.iter().flat_map(|p| p.shard(sel_opts.shard)).collect();
+    let mut stages: Vec<(&Plan, &[_], &Path)> =
+        vec![(&sel_plan, &sel_slice, &sel_opts.dir), (&probe, &rep_slice, &rep_dir)];
+    if let Some(p) = &held_plan {
+        stages.push((p, &held_slice, &held_dir));
+    }
+    check_disk(&stages, &opts.out).map_err(|e| e.context(format!("experiment {}", path.display())))?;
     let sel_report = run_stage(&sel_plan, &sel_opts, path, &progress)?;
     let (_, missing) = collect(&sel_plan, &sel_opts.dir);
     if !missing.is_empty() {
-        let tuning = Tuning { dir: sel_opts.dir, report: sel_report, missing: missing.len(), table: None };
+        let tuning =
+            Tuning { dir: sel_opts.dir, report: sel_report, missing: missing.len(), table: None, held_back: None };
         return Ok(ExperimentOutcome { plan: sel_plan, report: sel_report, summary: None, tuning: Some(tuning) });
     }
     let table = selection_table(&sel_opts.dir)?;
@@ -156,11 +179,41 @@ pub fn experiment(
         .flat_map(|m| (0..rep_plan.points.len()).map(move |p| (m, p)))
         .map(|(m, p)| format!("{} {}", exp.models[m].name, rep_plan.point_label(p)))
         .collect();
-    let tuning = Tuning { dir: sel_opts.dir, report: sel_report, missing: 0, table: Some(table.text(&labels)) };
-    let rep_opts = RunOptions { dir: opts.out.join(REPORT_DIR), ..run_opts };
+    let rep_opts = RunOptions { dir: opts.out.join(REPORT_DIR), ..run_opts.clone() };
     let report = run_stage(&rep_plan, &rep_opts, path, &progress)?;
     let summary = summarise(&rep_plan, &rep_opts)?;
+    let held_back = match held_plan {
+        Some(plan) => {
+            let held_opts = RunOptions { dir: held_dir, ..run_opts };
+            Some(held_back_stage(&plan, &held_opts, &table, &labels, path, &progress)?)
+        }
+        None => None,
+    };
+    let tuning =
+        Tuning { dir: sel_opts.dir, report: sel_report, missing: 0, table: Some(table.text(&labels)), held_back };
     Ok(ExperimentOutcome { plan: rep_plan, report, summary, tuning: Some(tuning) })
+}
+
+/// Run (the slice of) the held-back stage and, once it is complete, its check against the
+/// selection's choice.
+fn held_back_stage(
+    plan: &Plan,
+    opts: &RunOptions,
+    selection: &crate::experiment::summary::TuneTable,
+    labels: &[String],
+    file: &Path,
+    progress: &(dyn Fn(ExperimentProgress) -> Control + Sync),
+) -> Result<HeldBackStage> {
+    let report = run_stage(plan, opts, file, progress)?;
+    let (_, missing) = collect(plan, &opts.dir);
+    let mut stage = HeldBackStage { dir: opts.dir.clone(), report, check: None, table: None };
+    if missing.is_empty() {
+        let s = merge(plan, &opts.dir)?;
+        let check = HeldBack::new(selection, &s).context("the held-back stage's cells differ from the selection's")?;
+        stage.table = Some(check.text(labels));
+        stage.check = Some(check);
+    }
+    Ok(stage)
 }
 
 /// Run the slice of one plan into `opts.dir`: the pool capped at the slice and the CPUs

@@ -117,6 +117,16 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
         }
         None => println!("when every shard is done: spikenav merge {}", dir.display()),
     }
+    if let Some(h) = tuning.as_ref().and_then(|t| t.held_back.as_ref()) {
+        print_stage(name, &h.dir, shard, &h.report);
+        match &h.table {
+            Some(table) => {
+                print!("{table}");
+                println!("wrote {}", h.dir.join(crate::experiment::summary::SUMMARY_FILE).display());
+            }
+            None => println!("when every shard is done: the same commands again with --resume for the check"),
+        }
+    }
     Ok(())
 }
 

@@ -9,6 +9,8 @@
 //! selection_seeds = 6                  # replicates per candidate in the selection stage
 //! selection_first_run_index = 1000     # selection replicate r runs as RunId(seed, 1000 + r)
 //! switch_margin_se = 1.0               # keep ×1 unless beaten by more than 1 paired s.e.
+//! holdout_seeds = 20                   # optional: every candidate again on held-back seeds
+//! holdout_first_run_index = 2000       # held-back replicate r runs as RunId(seed, 2000 + r)
 //! ```
 //!
 //! A tuned experiment runs in two stages, each an ordinary experiment folder (resumable and
@@ -17,7 +19,12 @@
 //!   indices from `selection_first_run_index` on (disjoint from the report's 0..seeds);
 //! - `DIR/report`: every model × grid point × report replicate with the chosen factor
 //!   ([`TuneOptions::choose`]). Choosing and reporting on the same seeds would flatter every
-//!   cell.
+//!   cell;
+//! - `DIR/holdout` (only with `holdout_seeds > 0`): every candidate again, on a third set of run
+//!   indices that neither chose the value nor produced the report. It is the rule's
+//!   out-of-sample check — the chosen candidate against the best one on seeds the choice never
+//!   saw — and the replication of each reported cell at its chosen value. Structurally it is a
+//!   selection stage (same layout, same summary) with its own seeds and run indices.
 //!
 //! **The choice.** The candidate with the fewest mean trials to criterion on the selection
 //! seeds (not reached counted as trials + 1; a tie goes to the factor nearest 1, then the
@@ -42,6 +49,8 @@ use serde::{Deserialize, Serialize};
 pub const SELECTION_DIR: &str = "selection";
 /// Folder of the report stage inside a tuned experiment's output folder.
 pub const REPORT_DIR: &str = "report";
+/// Folder of the held-back check inside a tuned experiment's output folder.
+pub const HOLDOUT_DIR: &str = "holdout";
 
 /// The `[tune]` section.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -62,6 +71,14 @@ pub struct TuneOptions {
     /// wins). Ignored when `factors` has no 1.
     #[serde(default = "default_switch_margin_se")]
     pub switch_margin_se: f64,
+    /// Replicates per candidate of the held-back check (`DIR/holdout`); 0: none. Left out of the
+    /// stored text when 0, so experiments without it keep their digests.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub holdout_seeds: usize,
+    /// Run index of held-back replicate 0; its range must miss the report's and the
+    /// selection's run indices.
+    #[serde(default = "default_holdout_first_run_index", skip_serializing_if = "is_default_holdout_index")]
+    pub holdout_first_run_index: u64,
     /// Which stage this (derived) experiment is; written by spikenav into `DIR/selection` and
     /// `DIR/report`, absent in a hand-written file.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -84,6 +101,21 @@ pub const DEFAULT_SELECTION_FIRST_RUN_INDEX: u64 = 1000;
 
 fn default_first_run_index() -> u64 {
     DEFAULT_SELECTION_FIRST_RUN_INDEX
+}
+
+/// Default [`TuneOptions::holdout_first_run_index`].
+pub const DEFAULT_HOLDOUT_FIRST_RUN_INDEX: u64 = 2000;
+
+fn default_holdout_first_run_index() -> u64 {
+    DEFAULT_HOLDOUT_FIRST_RUN_INDEX
+}
+
+fn is_default_holdout_index(i: &u64) -> bool {
+    *i == DEFAULT_HOLDOUT_FIRST_RUN_INDEX
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 /// Default [`TuneOptions::switch_margin_se`]: one standard error.
@@ -109,6 +141,22 @@ impl TuneOptions {
             self.selection_first_run_index >= seeds as u64,
             &format!("≥ seeds = {seeds} (selection and report replicates on disjoint run indices)"),
         )?;
+        if self.holdout_seeds > 0 {
+            let (h, hn) = (self.holdout_first_run_index, self.holdout_seeds as u64);
+            let (sel, sn) = (self.selection_first_run_index, self.selection_seeds as u64);
+            let misses = |a: u64, n: u64| h.saturating_add(hn) <= a || h >= a.saturating_add(n);
+            check(
+                "tune.holdout_first_run_index",
+                h as f64,
+                misses(0, seeds as u64) && misses(sel, sn) && h.checked_add(hn).is_some(),
+                &format!(
+                    "a range of {hn} run indices that misses the report's 0–{} and the selection's {sel}–{} \
+                     (held-back seeds are seeds neither stage used)",
+                    seeds.saturating_sub(1),
+                    sel + sn.saturating_sub(1)
+                ),
+            )?;
+        }
         match self.stage {
             Some(Stage::Report) => check(
                 "tune.chosen_factors",
@@ -123,6 +171,20 @@ impl TuneOptions {
                 "empty outside the report stage (spikenav writes it)",
             ),
         }
+    }
+
+    /// The held-back check as a selection stage of its own: every candidate on
+    /// `holdout_seeds` replicates from `holdout_first_run_index` on (`None` without one).
+    pub fn holdout_as_selection(&self) -> Option<TuneOptions> {
+        (self.holdout_seeds > 0).then(|| TuneOptions {
+            selection_seeds: self.holdout_seeds,
+            selection_first_run_index: self.holdout_first_run_index,
+            holdout_seeds: 0,
+            holdout_first_run_index: DEFAULT_HOLDOUT_FIRST_RUN_INDEX,
+            stage: Some(Stage::Selection),
+            chosen_factors: vec![],
+            ..self.clone()
+        })
     }
 
     /// The index of the factor to choose from the selection's trials to criterion per
@@ -165,6 +227,8 @@ mod tests {
             selection_seeds: 4,
             selection_first_run_index: 1000,
             switch_margin_se: 0.0,
+            holdout_seeds: 0,
+            holdout_first_run_index: DEFAULT_HOLDOUT_FIRST_RUN_INDEX,
             stage: None,
             chosen_factors: vec![],
         }
@@ -212,5 +276,24 @@ mod tests {
         assert!(t.validate(10, 1).unwrap_err().to_string().contains("tune.chosen_factors"));
         t.chosen_factors = vec![2.0];
         t.validate(10, 1).unwrap();
+    }
+
+    #[test]
+    fn held_back_seeds_must_miss_the_report_and_the_selection() {
+        let mut t = tune(&[1.0, 2.0]); // selection 1000–1003, report 0–9
+        t.holdout_seeds = 5;
+        for bad in [5, 998, 1003] {
+            t.holdout_first_run_index = bad;
+            let e = t.validate(10, 1).unwrap_err().to_string();
+            assert!(e.contains("tune.holdout_first_run_index") && e.contains(&bad.to_string()), "{bad}: {e}");
+        }
+        for good in [10, 995, 1004, 2000] {
+            t.holdout_first_run_index = good;
+            t.validate(10, 1).unwrap();
+        }
+        let h = t.holdout_as_selection().unwrap();
+        assert_eq!((h.selection_seeds, h.selection_first_run_index, h.holdout_seeds), (5, 2000, 0));
+        assert_eq!(h.stage, Some(Stage::Selection));
+        assert!(tune(&[1.0]).holdout_as_selection().is_none());
     }
 }

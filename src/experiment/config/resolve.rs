@@ -262,7 +262,20 @@ impl Experiment {
         let t = exp.file.tune.as_mut().expect("a tuned experiment");
         t.stage = Some(stage);
         t.chosen_factors = chosen_factors;
+        // The held-back check is a stage of its own (`holdout_stage`): a selection or report
+        // folder stores the text it had before the check existed.
+        t.holdout_seeds = 0;
+        t.holdout_first_run_index = crate::experiment::tune::DEFAULT_HOLDOUT_FIRST_RUN_INDEX;
         exp
+    }
+
+    /// The held-back check of a tuned experiment as its own selection-stage experiment
+    /// (`DIR/holdout`; [`crate::experiment::tune`]), `None` without `holdout_seeds`.
+    pub fn holdout_stage(&self) -> Option<Self> {
+        let h = self.file.tune.as_ref()?.holdout_as_selection()?;
+        let mut exp = self.clone();
+        exp.file.tune = Some(h);
+        Some(exp)
     }
 
     /// The digest a run file of this experiment stores (`/@experiment_digest`): of its TOML

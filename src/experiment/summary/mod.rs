@@ -38,11 +38,13 @@ use anyhow::{ensure, Result};
 use std::path::Path;
 
 pub mod driven;
+mod held_back;
 mod tune_table;
 mod write;
 
 use driven::{DrivenGroup, DrivenRun};
 
+pub use held_back::HeldBack;
 pub use tune_table::TuneTable;
 
 /// File name of the summary inside an experiment's output folder.

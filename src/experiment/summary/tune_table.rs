@@ -25,6 +25,20 @@ pub struct TuneTable {
     pub chosen: Vec<usize>,
 }
 
+/// Per cell, per candidate: trials to criterion per replicate of a complete selection-stage
+/// summary (groups in plan order: cell, then candidate; plan order within a group is replicate
+/// order, the same replicates for every candidate); not reached counts as trials + 1.
+pub(super) fn per_seed(sel: &Summary) -> Vec<Vec<Vec<f64>>> {
+    let k = sel.plan.experiment.file.tune.as_ref().expect("a tuned experiment").factors.len();
+    let n_trials = sel.plan.experiment.file.trials;
+    sel.groups
+        .chunks(k)
+        .map(|c| {
+            c.iter().map(|g| g.runs.iter().map(|&i| criterion_value(sel.criterion[i], n_trials)).collect()).collect()
+        })
+        .collect()
+}
+
 impl TuneTable {
     /// The table of a complete selection stage (groups in plan order: cell, then candidate).
     pub fn from_selection(sel: &Summary) -> Self {
@@ -35,17 +49,7 @@ impl TuneTable {
             cells.iter().map(|c| c.iter().map(f).collect()).collect()
         };
         let mean = per(&|g| g.criterion_mean);
-        // Per cell, per candidate: trials to criterion per selection replicate (plan order
-        // within a group is replicate order, the same replicates for every candidate).
-        let n_trials = sel.plan.experiment.file.trials;
-        let per_seed: Vec<Vec<Vec<f64>>> = cells
-            .iter()
-            .map(|c| {
-                c.iter()
-                    .map(|g| g.runs.iter().map(|&i| criterion_value(sel.criterion[i], n_trials)).collect())
-                    .collect()
-            })
-            .collect();
+        let per_seed = per_seed(sel);
         TuneTable {
             key: t.key.clone(),
             factors: t.factors.clone(),
