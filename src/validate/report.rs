@@ -246,3 +246,42 @@ pub fn figures(cfg: &ModelConfig, plan: &ValidationPlan, s: &ValidationSeries, l
     f.extend(v6(plan, s, l));
     ValidationReport::new(f)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Whether V4's two judged intervals pass on the quick plan when its 20 paired seeds give
+    /// `ttc` (spiking − rate trials to criterion) and `ratio` (late latency, spiking / rate),
+    /// every seed's value that centre ± a small spread.
+    fn v4_passes(ttc: f64, ratio: f64) -> (bool, bool) {
+        let plan = ValidationPlan::quick();
+        let n = plan.v4_seeds as usize;
+        let around = |c: f64, d: f64| (0..n).map(|i| c + if i % 2 == 0 { d } else { -d }).collect::<Vec<_>>();
+        let s = ValidationSeries {
+            v4_ttc_difference: around(ttc, 0.5),
+            v4_latency_ratio: around(ratio, 0.005),
+            v5_map_err_difference: [vec![0.0; n], vec![0.0; n]],
+            ..ValidationSeries::default()
+        };
+        let l = Learned { rate: &[], spiking: &[], ttc_rate: &[], ttc_spiking: &[] };
+        let r = ValidationReport::new(v4_v5(&plan, &s, &l));
+        let pass =
+            |key: &str| ["_ci_lo", "_ci_hi"].iter().all(|end| r.get(&format!("{key}{end}")).expect(key).passes());
+        (pass("v4_ttc_difference"), pass("v4_latency_spiking_over_rate"))
+    }
+
+    /// V4's margins are the science's (±3 trials, 1 ± 0.08 on 400 seeds) scaled to the quick
+    /// plan's 20 seeds: ±13.42 trials and 1 ± 0.36, written out here. An interval about one
+    /// trial (0.06) inside them passes and one as far outside fails, on either side, so margins
+    /// doubled or halved (in `v4_margin` or where V4 applies it) fail here.
+    /// `tests/validate_mutations.rs`'s δ̂-without-bootstrap row cannot tell: it fails V4 by more
+    /// than twice the margin.
+    #[test]
+    fn v4_judges_by_the_quick_plans_margins() {
+        for sign in [1.0, -1.0] {
+            assert_eq!(v4_passes(sign * 12.4, 1.0 + sign * 0.30), (true, true), "inside the margins ({sign:+})");
+            assert_eq!(v4_passes(sign * 14.4, 1.0 + sign * 0.42), (false, false), "outside the margins ({sign:+})");
+        }
+    }
+}
