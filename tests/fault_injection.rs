@@ -359,6 +359,53 @@ fn the_temporary_file_is_created_exclusively_never_through_an_existing_name() {
     create_new_h5(&dir.join("fresh.h5.tmp")).expect("a new name is created");
 }
 
+/// The write path reaches that exclusive creation: every HDF5 file spikenav creates is created
+/// through `create_new_h5` (`create_temp_h5` calls it after removing a left-over), and no other
+/// source file creates one. The window it defends, between the left-over's removal and the
+/// creation, cannot be entered from a test, so a `File::create` there (which truncates through
+/// a symlink or another writer's file) would pass every test above: this reads the sources.
+#[test]
+fn every_hdf5_file_is_created_through_the_exclusive_create() {
+    fn walk(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+        for e in std::fs::read_dir(dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                walk(&p, out);
+            } else if p.extension().is_some_and(|x| x == "rs") {
+                out.push(p);
+            }
+        }
+    }
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = Vec::new();
+    walk(&root.join("src"), &mut files);
+    walk(&root.join("bindings"), &mut files);
+    let mut creates = Vec::new();
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap();
+        for (i, line) in text.lines().enumerate() {
+            let code = line.split("//").next().unwrap();
+            for (at, _) in code.match_indices("File::create") {
+                let before = &code[..at];
+                let ident = before.chars().last().is_some_and(|c| c.is_alphanumeric() || c == '_');
+                if !ident && !before.ends_with("fs::") {
+                    creates.push(format!("{}:{}: {}", f.strip_prefix(root).unwrap().display(), i + 1, line.trim()));
+                }
+            }
+        }
+    }
+    assert!(
+        creates.len() == 1
+            && creates[0].starts_with("src/record/lock.rs:")
+            && creates[0].contains("File::create_excl(path)"),
+        "HDF5 files must be created only by record::lock::create_new_h5 (File::create_excl); found:\n{}",
+        creates.join("\n")
+    );
+    let lock = std::fs::read_to_string(root.join("src/record/lock.rs")).unwrap();
+    let body = lock.split("pub fn create_temp_h5").nth(1).unwrap().split("\n}\n").next().unwrap();
+    assert!(body.contains("create_new_h5(tmp)"), "create_temp_h5 does not create through create_new_h5:\n{body}");
+}
+
 /// Read-back before rename: a temporary file that was written and closed cleanly but does not
 /// read back (cut short, as a full disk or a file-size limit can leave it after the writes
 /// were accepted; or one byte of a chunk changed) is never renamed to its final name.
