@@ -164,6 +164,10 @@ fn the_held_back_check_reruns_every_candidate_on_seeds_neither_stage_used() {
             "{line}\n{printed}"
         );
     }
+    // `merge` given the tuned folder itself names its stages and the summary.
+    let o = common::spikenav().args(["merge", s(&out)]).output().unwrap();
+    let e = common::stderr(&o);
+    assert!(!o.status.success() && e.contains("tuned experiment's folder") && e.contains("report/summary.h5"), "{e}");
     // Overlapping run indices are refused before anything runs, naming the field.
     let bad = tuned_experiment_with(&dir, "holdout_seeds = 3\nholdout_first_run_index = 501\n");
     let o = common::spikenav().args(["experiment", s(&bad), "--out", s(&dir.join("bad"))]).output().unwrap();

@@ -219,8 +219,23 @@ pub fn is_finished(plan: &Plan, run: &PlannedRun, dir: &Path) -> bool {
 
 /// The plan of the experiment stored in `dir`.
 pub fn load_plan(dir: &Path) -> Result<Plan> {
-    let exp = stored_experiment(dir)?
-        .ok_or_else(|| anyhow!("{} has no {EXPERIMENT_FILE}: not an experiment output folder", dir.display()))?;
+    let Some(exp) = stored_experiment(dir)? else {
+        // A tuned experiment's folder holds one ordinary folder per stage: name them.
+        let stages: Vec<String> = [super::tune::SELECTION_DIR, super::tune::REPORT_DIR, super::tune::HOLDOUT_DIR]
+            .iter()
+            .filter(|s| dir.join(s).join(EXPERIMENT_FILE).is_file())
+            .map(|s| dir.join(s).display().to_string())
+            .collect();
+        if !stages.is_empty() {
+            bail!(
+                "{} is a tuned experiment's folder, one folder per stage: use {} (the experiment's summary is {})",
+                dir.display(),
+                stages.join(", "),
+                dir.join(super::tune::REPORT_DIR).join(super::summary::SUMMARY_FILE).display()
+            );
+        }
+        bail!("{} has no {EXPERIMENT_FILE}: not an experiment output folder", dir.display());
+    };
     Ok(Plan::new(exp)?)
 }
 
