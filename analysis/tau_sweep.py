@@ -161,7 +161,9 @@ def main(argv=None) -> int:
             ax.fill_between(xs, p[:, 2], p[:, 3], color=c, alpha=0.2, lw=0)
             z = s[s[:, 0] == 0] if log_x else s[:0]
             if len(z):
-                ax.errorbar([x_zero * shift], z[:, 1], yerr=[z[:, 1] - z[:, 2], z[:, 3] - z[:, 1]],
+                # Clipped at 0: at 50/50 the Wilson bound can round a hair below the mean.
+                err = np.maximum(0.0, [z[:, 1] - z[:, 2], z[:, 3] - z[:, 1]])
+                ax.errorbar([x_zero * shift], z[:, 1], yerr=err,
                             fmt="s", color=c, ms=4, capsize=2.5, lw=1.0)
         if not log_x:
             if values.size <= 12:

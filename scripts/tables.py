@@ -22,6 +22,8 @@ Kinds (`scripts/tables.py KIND --help` for the options of each):
     holdout REPORT HOLDOUT  the selection rule's out-of-sample check per cell: the chosen η and
                           the best η on the held-back seeds (DIR/holdout/summary.h5), and the
                           paired difference chosen − best there
+    rules SELECTION HOLDOUT  the selection rule at several margins, each judged on the held-back
+                          seeds: cells slower than their best there, and the mean cost in trials
     grid SUMMARY          a rows × columns grid of two axes per model (default D × τ_c):
                           "mean ± ci (reached/N)"; with --fixed FIXED "fixed → tuned, η"
     selection REPORT      the selection table of a tuned experiment (analysis/tune.py --table)
@@ -250,6 +252,57 @@ def read_holdout(path: str, report: dict) -> dict:
     return {"factors": k_all, "cells": cells, "trials": h["trials"]}
 
 
+def candidate_cells(path: str) -> dict:
+    """A selection-stage summary (DIR/selection or DIR/holdout): per cell, trials to criterion
+    per candidate and seed, shape (k, n), with the factors, the cells' labels and the margin."""
+    s = read_summary(path)
+    try:
+        with sio.open_h5(ROOT / path) as f:
+            factors = np.asarray(f["groups/tune_factor"][()], float)
+            plan = np.asarray(f["runs/plan_index"][()], int)
+    except (sio.LayoutError, KeyError, OSError) as e:
+        raise TableError(f"{path}: {e}") from None
+    k = len(np.unique(factors))
+    cells, labels = [], []
+    for c in range(0, len(s["model"]), k):
+        rows = np.flatnonzero((s["run_model"] == s["model"][c]) & (s["run_point"] == s["point"][c]))
+        cells.append(s["ttc"][rows[np.argsort(plan[rows])]].reshape(k, -1))
+        labels.append((s["model"][c], s["label"][c]))
+    return {"factors": factors[:k], "cells": cells, "labels": labels}
+
+
+def choose(cell: np.ndarray, factors: np.ndarray, margin: float) -> int:
+    """src/experiment/tune.rs's rule: the fewest mean replaces ×1 only by more than `margin`
+    paired standard errors."""
+    best = best_index(cell, factors)
+    base = np.flatnonzero(factors == 1.0)
+    if len(base) == 0 or best == base[0] or cell.shape[1] < 2:
+        return best
+    d = cell[best] - cell[base[0]]
+    return best if d.mean() < -margin * d.std(ddof=1) / np.sqrt(len(d)) else int(base[0])
+
+
+def kind_rules(a) -> str:
+    sel, held = candidate_cells(a.selection), candidate_cells(a.holdout)
+    if sel["labels"] != held["labels"] or not np.array_equal(sel["factors"], held["factors"]):
+        raise TableError(f"{a.selection} and {a.holdout}: not the same cells and candidates")
+    n_sel, n_held = sel["cells"][0].shape[1], held["cells"][0].shape[1]
+    head = [f"rule on {n_sel} selection seeds", f"cells slower than the held-back best (interval clear of 0), of {len(sel['cells'])}",
+            f"chosen − best on {n_held} held-back seeds, mean over cells", "largest"]
+    rows = []
+    for m in (float(x) for x in a.margins.split(",")):
+        worse, regret = 0, []
+        for c, h in zip(sel["cells"], held["cells"]):
+            ch, hb = choose(c, sel["factors"], m), best_index(h, held["factors"])
+            if ch != hb:
+                _, lo, _, _ = sio.mean_ci(h[ch] - h[hb])
+                worse += int(lo > 0)
+            regret.append(h[ch].mean() - h[hb].mean())
+        rule = "fewest mean" if m == 0 else f"margin {m:g} s.e."
+        rows.append([rule, str(worse), f"{np.mean(regret):.2f}", f"{np.max(regret):.1f}"])
+    return markdown(head, rows)
+
+
 def held_back_text(x: np.ndarray, trials: int) -> str:
     m, lo, hi, _ = sio.mean_ci(x)
     return mean_ci_text(m, (hi - lo) / 2, int(np.sum(x <= trials)), len(x))
@@ -383,6 +436,11 @@ def parser() -> argparse.ArgumentParser:
     h.add_argument("report", help="the tuned report's summary (DIR/report/summary.h5)")
     h.add_argument("holdout", help="the held-back stage's summary (DIR/holdout/summary.h5)")
     h.set_defaults(run=kind_holdout)
+    r = sub.add_parser("rules", help="selection rules (margins) judged on the held-back seeds")
+    r.add_argument("selection", help="the selection stage's summary (DIR/selection/summary.h5)")
+    r.add_argument("holdout", help="the held-back stage's summary (DIR/holdout/summary.h5)")
+    r.add_argument("--margins", default="0,0.5,1,2", help="comma-separated margins in paired standard errors")
+    r.set_defaults(run=kind_rules)
     for name, fn, what in [("grid", kind_grid, "trials to criterion"), ("latency", kind_latency, "latency / optimal")]:
         g = sub.add_parser(name, help=f"{what} on a rows × columns grid of two axes")
         g.add_argument("summary")
