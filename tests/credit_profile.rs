@@ -194,3 +194,25 @@ fn credit_matches_the_twin_across_the_legitimate_range() {
     }
     assert!(bad.is_empty(), "credit / twin outside 0.98–1.02: {bad:?}");
 }
+
+/// V1 judges a rise–decay tag's credit over its lifetime against its rate twin's pairing of
+/// the move: 1 for every kernel the calibration matches (the grid above), however long the
+/// rise. V1 once took the twin's pairing as p − α·p_before, which is the exponential trace's
+/// recursion: a rise–decay twin's p also moves by older pairings through its precursor, and
+/// V1 read 1.07 at τ_rise 100 ms and 4.0 at τ_rise 1 s for models this file finds matched.
+#[test]
+fn v1_credits_a_rise_decay_tag_as_its_twin() {
+    use spikenav::validate::{mutations::AgentEdit, plan::ValidationPlan, tolerances, v1_tags::v1_tags_vs_traces};
+    let (lo, hi) = tolerances::V1_CREDIT_RATIO;
+    let sets: [&[&str]; 2] = [
+        &["spiking.tag_kernel=rise_decay", "spiking.tau_rise_ms=100"],
+        &["spiking.tag_kernel=rise_decay", "learning.tau_c_ms=1950", "spiking.tau_rise_ms=1000"],
+    ];
+    for set in sets {
+        let cfg = common::spiking_model(set);
+        let plan = ValidationPlan { v1_seeds: 2, v1_trials: 10, ..ValidationPlan::quick() };
+        let s = v1_tags_vs_traces(&cfg, &cfg, AgentEdit::default(), &plan).unwrap();
+        let m = s.credit_ratio.iter().sum::<f64>() / s.credit_ratio.len() as f64;
+        assert!((lo..=hi).contains(&m), "{set:?}: V1's credit ratio {m:.3} outside {lo}–{hi}");
+    }
+}

@@ -98,14 +98,21 @@ fn a_sweep_of_too_many_seeds_is_refused_before_its_folder_is_created() {
 
 #[test]
 fn a_tuned_experiment_is_refused_when_its_report_stage_cannot_fit_although_its_selection_can() {
-    // experiments/tau_sweep.toml: 192 selection runs (≥ 26 MiB) fit in 64 MiB, 192 + 800 report
-    // runs (≥ 131 MiB) do not. A check of the selection stage alone would start 192 runs.
-    let fs = Tmpfs::mount("disk_tuned", 64);
+    // experiments/tau_sweep.toml: 512 selection runs (≥ 68 MiB) fit in 100 MiB, with the 800
+    // report and 1280 held-back runs (≥ 343 MiB in all) they do not. A check of the selection
+    // stage alone would start 512 runs.
+    let fs = Tmpfs::mount("disk_tuned", 100);
     let dir = fs.0.join("out");
     let out = prompt(&["experiment", &repo("experiments/tau_sweep.toml"), "--out", s(&dir)]);
     assert_refused(
         &out,
-        &["estimated disk use", "192 runs to write", "800 runs to write", "experiments/tau_sweep.toml"],
+        &[
+            "estimated disk use",
+            "512 runs to write",
+            "800 runs to write",
+            "1280 runs to write",
+            "experiments/tau_sweep.toml",
+        ],
     );
     assert!(!dir.exists(), "the folder was created");
 }

@@ -170,6 +170,13 @@ impl RateAgent {
     pub fn alpha(&self) -> f64 {
         self.alpha
     }
+    /// This move's pairing, the input the trace took in `act`: the action-cell profile
+    /// ²r(a^x) and the place-cell rates r (its outer product ²r_i r_j). With the exponential
+    /// trace it is p − α·p_before; with the rise–decay twin's trace p also moves by older
+    /// pairings (its precursor), so V1 reads the pairing itself.
+    pub fn pairing(&self) -> (&[f64], &[f64]) {
+        (&self.profile, &self.r)
+    }
     /// The eligibility trace p as a row-major N_AC × N_PC copy (the layout of the spiking
     /// model's tags, which shadow mode correlates it with).
     pub fn trace(&self) -> Vec<f64> {

@@ -9,9 +9,11 @@
 //! - the **credit ratio** of the step: the weight change per unit of δ this step's pairing hands
 //!   out over its lifetime, spiking over rate. Spiking: `η_s Σ_n ΣΔc(t_n)`, the step's tag
 //!   increment Δc (the tags' lifetime sum after the phase minus before it) at every later pulse
-//!   t_n = t_end + T_eval + n T of ordinary moves, with that pulse's η_s. Rate: the twin's Δp
-//!   = p − α·p_before (= ²r_i·r_j) times its trace's total weight `η/(1 − α)` (the calibration's
-//!   total for every kernel). 1 when calibrated by credit, whatever the kernel's shape: a
+//!   t_n = t_end + T_eval + n T of ordinary moves, with that pulse's η_s. Rate: the twin's
+//!   pairing ²r_i·r_j of this move (read from the twin: with the exponential trace it is
+//!   p − α·p_before, with a rise–decay twin p also moves by older pairings) times its trace's
+//!   total weight `η/(1 − α)` (the calibration's total for every kernel). 1 when calibrated by
+//!   credit, whatever the kernel's shape: a
 //!   rise–decay tag delivers most of its credit moves later, which one step's increment misses;
 //!   a kernel whose total is off (η_s from κ at the pulse for rise–decay) moves it;
 //! - the **action-cell profile** of the increments summed over the place cells, aligned on a^x
@@ -69,7 +71,6 @@ struct Probe {
     /// The last outcome was a direct reward (this step follows it).
     after_direct_reward: bool,
     tags_before: Vec<f64>,
-    trace_before: Vec<f64>,
     corr: Vec<(f64, f64)>,
     corr_after_direct_reward: Vec<f64>,
     ratio: Vec<f64>,
@@ -93,7 +94,6 @@ impl Probe {
             trial: 0,
             after_direct_reward: false,
             tags_before: Vec::new(),
-            trace_before: Vec::new(),
             corr: Vec::new(),
             corr_after_direct_reward: Vec::new(),
             ratio: Vec::new(),
@@ -123,11 +123,9 @@ impl ShadowObserver for Probe {
         self.tags_before.clear();
         self.tags_before.extend_from_slice(twins.tags_at(end));
         self.lifetime_before = twins.lifetime_tag_sum(end + self.t_eval_ms, self.cycle_ms);
-        self.trace_before = twins.rate.trace();
     }
 
-    fn after_act(&mut self, mut twins: Twins<'_>, a_x: f64, p: &[f64], r: f64) {
-        let alpha = twins.rate.alpha();
+    fn after_act(&mut self, mut twins: Twins<'_>, a_x: f64, _p: &[f64], r: f64) {
         let n_ac = twins.ring().len();
         self.corr.push((r, self.trial as f64));
         if self.after_direct_reward && r.is_finite() {
@@ -138,15 +136,17 @@ impl ShadowObserver for Probe {
         let lifetime = self.lifetime_scale * (twins.lifetime_tag_sum(pulse, self.cycle_ms) - self.lifetime_before);
         let c = twins.tags();
         let dc: Vec<f64> = c.iter().zip(&self.tags_before).map(|(a, b)| scale * (a - b)).collect();
-        let dp: Vec<f64> = p.iter().zip(&self.trace_before).map(|(a, b)| a - alpha * b).collect();
-        let sp = dp.iter().sum::<f64>();
+        // This move's pairing, per action cell summed over place cells: ²r_i Σ_j r_j.
+        let (profile, rates) = twins.rate.pairing();
+        let r_sum = rates.iter().sum::<f64>();
+        let pairing_rows: Vec<f64> = profile.iter().map(|&q| q * r_sum).collect();
+        let sp = pairing_rows.iter().sum::<f64>();
         if sp > 0.0 {
             self.ratio.push(lifetime / sp);
         }
         Self::row_sums(&dc, n_ac, &mut self.scratch);
         self.tag_profile.add(twins.ring(), &self.scratch, a_x);
-        Self::row_sums(&dp, n_ac, &mut self.scratch);
-        self.trace_profile.add(twins.rate.ring(), &self.scratch, a_x);
+        self.trace_profile.add(twins.rate.ring(), &pairing_rows, a_x);
     }
 
     fn outcome(&mut self, outcome: &Outcome) {
