@@ -154,18 +154,27 @@ impl Experiment {
             n_points *= n;
         }
         if let Some(t) = &f.tune {
-            t.validate(f.seeds, f.models.len() * n_points)?;
-            if f.axis.iter().any(|a| a.key == t.key) {
-                return Err(ConfigError::out_of_range("tune.key", &t.key, "a key that is not also an axis"));
-            }
-            let selection = (f.models.len() * n_points * t.factors.len()) as f64 * t.selection_seeds as f64;
+            // The stages' sizes first: a huge count is named as such, not as the run-index
+            // range it would overflow.
+            let per_seed = (f.models.len() * n_points * t.factors.len()) as f64;
+            let (selection, holdout) = (per_seed * t.selection_seeds as f64, per_seed * t.holdout_seeds as f64);
             check(
                 "tune.selection_seeds",
                 t.selection_seeds as f64,
                 selection <= MAX_RUNS as f64,
                 &format!("at most {MAX_RUNS} selection runs (models × points × factors × selection_seeds)"),
             )?;
-            runs += selection;
+            check(
+                "tune.holdout_seeds",
+                t.holdout_seeds as f64,
+                holdout <= MAX_RUNS as f64,
+                &format!("at most {MAX_RUNS} held-back runs (models × points × factors × holdout_seeds)"),
+            )?;
+            t.validate(f.seeds, f.models.len() * n_points)?;
+            if f.axis.iter().any(|a| a.key == t.key) {
+                return Err(ConfigError::out_of_range("tune.key", &t.key, "a key that is not also an axis"));
+            }
+            runs += selection + holdout;
             for m in &self.models {
                 self.model_config_scaled(m, &[], Some(1.0))
                     .map_err(|e| ConfigError::Parse(format!("tune.key = {:?} on model `{}`: {e}", t.key, m.name)))?;
