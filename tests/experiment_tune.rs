@@ -7,7 +7,7 @@ mod common;
 
 use common::{assert_same_summary, rate_model, run_ok, s, scratch};
 use spikenav::experiment::folder::{load_plan, run_path};
-use spikenav::experiment::summary::{read_run, HeldBack, TuneTable};
+use spikenav::experiment::summary::{read_run, HeldBack, Summary, TuneTable};
 use std::path::{Path, PathBuf};
 
 fn tuned_experiment(dir: &Path) -> PathBuf {
@@ -126,8 +126,14 @@ fn the_held_back_check_reruns_every_candidate_on_seeds_neither_stage_used() {
 
     // The check, recomputed: the chosen candidate is the selection's; the best is the fewest
     // mean on the held-back seeds; chosen − best is their paired difference.
-    let table = TuneTable::from_selection(&spikenav::experiment::merge::merge(&sel, &out.join("selection")).unwrap());
-    let hs = spikenav::experiment::merge::merge(&held, &out.join("holdout")).unwrap();
+    // Read, not merged again: the summaries are the command's (no second writer in the test).
+    let runs_of = |plan: &spikenav::experiment::Plan, stage: &str| {
+        let (runs, missing) = spikenav::experiment::merge::collect(plan, &out.join(stage));
+        assert!(missing.is_empty(), "{stage}: {missing:?}");
+        runs.into_iter().map(Option::unwrap).collect::<Vec<_>>()
+    };
+    let table = TuneTable::from_selection(&Summary::new(&sel, runs_of(&sel, "selection")));
+    let hs = Summary::new(&held, runs_of(&held, "holdout"));
     let check = HeldBack::new(&table, &hs).unwrap();
     assert_eq!(check.chosen, table.chosen);
     for (c, means) in check.mean.iter().enumerate() {
