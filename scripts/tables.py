@@ -223,35 +223,6 @@ def kind_tuned(a) -> str:
     return markdown(head, rows)
 
 
-def read_holdout(path: str, report: dict) -> dict:
-    """The held-back stage of a tuned experiment (`DIR/holdout/summary.h5`: a selection-stage
-    summary, groups = cell × candidate): per report cell, trials to criterion per candidate
-    and held-back seed, shape (k, n). Checked: the same cells and candidates as the report,
-    and no run index the report used."""
-    h = read_summary(path)
-    try:
-        with sio.open_h5(ROOT / path) as f:
-            factors = np.asarray(f["groups/tune_factor"][()], float)
-            plan = np.asarray(f["runs/plan_index"][()], int)
-        with sio.open_h5(ROOT / report["path"]) as f:
-            k_all = np.asarray(f["tune/factors"][()], float)
-    except (sio.LayoutError, KeyError, OSError) as e:
-        raise TableError(f"{path}: {e}") from None
-    k = len(k_all)
-    if len(h["model"]) != k * len(report["model"]) or not np.array_equal(factors, np.tile(k_all, len(report["model"]))):
-        raise TableError(f"{path}: not the held-back stage of {report['path']} (other cells or candidates)")
-    if set(h["run_index"].tolist()) & set(report["run_index"].tolist()):
-        raise TableError(f"{path}: shares run indices with {report['path']} (not held-back seeds)")
-    cells = []
-    for c, (model, label) in enumerate(zip(report["model"], report["label"])):
-        if (h["model"][c * k], h["label"][c * k]) != (model, label):
-            raise TableError(f"{path}: cell {c} is {h['model'][c * k]} {h['label'][c * k]}, "
-                             f"the report's is {model} {label}")
-        rows = np.flatnonzero((h["run_model"] == model) & (h["run_point"] == h["point"][c * k]))
-        cells.append(h["ttc"][rows[np.argsort(plan[rows])]].reshape(k, -1))
-    return {"factors": k_all, "cells": cells, "trials": h["trials"]}
-
-
 def candidate_cells(path: str) -> dict:
     """A selection-stage summary (DIR/selection or DIR/holdout): per cell, trials to criterion
     per candidate and seed, shape (k, n), with the factors, the cells' labels and the margin."""
@@ -268,7 +239,28 @@ def candidate_cells(path: str) -> dict:
         rows = np.flatnonzero((s["run_model"] == s["model"][c]) & (s["run_point"] == s["point"][c]))
         cells.append(s["ttc"][rows[np.argsort(plan[rows])]].reshape(k, -1))
         labels.append((s["model"][c], s["label"][c]))
-    return {"factors": factors[:k], "cells": cells, "labels": labels}
+    return {"factors": factors[:k], "cells": cells, "labels": labels, "run_index": s["run_index"],
+            "trials": s["trials"]}
+
+
+def read_holdout(path: str, report: dict) -> dict:
+    """The held-back stage of a tuned experiment (`DIR/holdout/summary.h5`, a selection-stage
+    summary: `candidate_cells`), checked to have the report's cells and candidates and none of
+    its run indices."""
+    h = candidate_cells(path)
+    try:
+        with sio.open_h5(ROOT / report["path"]) as f:
+            k_all = np.asarray(f["tune/factors"][()], float)
+    except (sio.LayoutError, KeyError, OSError) as e:
+        raise TableError(f"{report['path']}: {e}") from None
+    if not np.array_equal(h["factors"], k_all) or len(h["cells"]) != len(report["model"]):
+        raise TableError(f"{path}: not the held-back stage of {report['path']} (other cells or candidates)")
+    if set(h["run_index"].tolist()) & set(report["run_index"].tolist()):
+        raise TableError(f"{path}: shares run indices with {report['path']} (not held-back seeds)")
+    for c, cell in enumerate(zip(report["model"], report["label"])):
+        if h["labels"][c] != cell:
+            raise TableError(f"{path}: cell {c} is {' '.join(h['labels'][c])}, the report's is {' '.join(cell)}")
+    return h
 
 
 def choose(cell: np.ndarray, factors: np.ndarray, margin: float) -> int:

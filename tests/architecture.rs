@@ -8,6 +8,8 @@
 //! them fixtures with a known climbing import per room and a known pair, and see each reported:
 //! a check that skips a room or a kind of path fails there.
 
+mod common;
+
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
@@ -17,18 +19,7 @@ type SourceFile = (PathBuf, String);
 /// Every `.rs` file under `src/` but `main.rs` (the binary's thin entry, not a module of the
 /// library), with its text.
 fn source_files(src: &Path) -> Vec<SourceFile> {
-    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
-        for e in std::fs::read_dir(dir).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                walk(&p, out);
-            } else if p.extension().is_some_and(|x| x == "rs") {
-                out.push(p);
-            }
-        }
-    }
-    let mut files = Vec::new();
-    walk(src, &mut files);
+    let mut files = common::rust_sources(src);
     files.sort();
     files
         .into_iter()

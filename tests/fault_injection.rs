@@ -366,20 +366,9 @@ fn the_temporary_file_is_created_exclusively_never_through_an_existing_name() {
 /// a symlink or another writer's file) would pass every test above: this reads the sources.
 #[test]
 fn every_hdf5_file_is_created_through_the_exclusive_create() {
-    fn walk(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
-        for e in std::fs::read_dir(dir).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                walk(&p, out);
-            } else if p.extension().is_some_and(|x| x == "rs") {
-                out.push(p);
-            }
-        }
-    }
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut files = Vec::new();
-    walk(&root.join("src"), &mut files);
-    walk(&root.join("bindings"), &mut files);
+    let mut files = common::rust_sources(&root.join("src"));
+    files.extend(common::rust_sources(&root.join("bindings")));
     let mut creates = Vec::new();
     for f in &files {
         let text = std::fs::read_to_string(f).unwrap();

@@ -146,3 +146,20 @@ pub fn late_latency_ratio(runs: &[Vec<spikenav::task::record::TrialRecord>], lat
     let optimal: f64 = late.iter().map(|t| t.optimal_latency as f64).sum();
     latency / optimal
 }
+
+/// Every `.rs` file below `dir` (recursively), in directory order.
+pub fn rust_sources(dir: &Path) -> Vec<PathBuf> {
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        for e in std::fs::read_dir(dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                walk(&p, out);
+            } else if p.extension().is_some_and(|x| x == "rs") {
+                out.push(p);
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(dir, &mut out);
+    out
+}

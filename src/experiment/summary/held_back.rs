@@ -41,9 +41,6 @@ impl HeldBack {
         // The best on the held-back seeds: the plain fewest mean (no margin: nothing to keep).
         let plain = crate::experiment::tune::TuneOptions { switch_margin_se: 0.0, ..t.clone() };
         let best: Vec<usize> = seeds.iter().map(|c| plain.choose(c)).collect();
-        let stats = |c: &[Vec<f64>]| -> Vec<(f64, f64)> { c.iter().map(|x| mean_ci(x)).collect() };
-        let per: Vec<Vec<(f64, f64)>> = seeds.iter().map(|c| stats(c)).collect();
-        let n_trials = holdout.plan.experiment.file.trials as f64;
         let chosen_minus_best = seeds
             .iter()
             .zip(&selection.chosen)
@@ -57,18 +54,17 @@ impl HeldBack {
                 }
             })
             .collect();
+        // The candidates' statistics on the held-back seeds, as the selection table has them.
+        let held = TuneTable::from_selection(holdout);
         Some(Self {
             factors: t.factors.clone(),
             seeds: t.selection_seeds,
             first_run_index: t.selection_first_run_index,
             chosen: selection.chosen.clone(),
             best,
-            mean: per.iter().map(|c| c.iter().map(|s| s.0).collect()).collect(),
-            ci: per.iter().map(|c| c.iter().map(|s| s.1).collect()).collect(),
-            reached: seeds
-                .iter()
-                .map(|c| c.iter().map(|x| x.iter().filter(|&&v| v < n_trials + 1.0).count()).collect())
-                .collect(),
+            mean: held.mean,
+            ci: held.ci,
+            reached: held.reached,
             chosen_minus_best,
         })
     }
