@@ -477,7 +477,19 @@ READOUT_NOTE = (
 IMPOSED_NOTE = (
     "the imposed control's ring compensation ({settings}); the imposed bump now runs with the ring's connections "
     "off ([mechanisms](mechanisms.md#the-bump-is-made-by-the-ring))")
+RING_NOTE = (
+    "the ring whose bump width followed the cue ({settings}); the ring now sets the width within the phase's "
+    "first milliseconds, where the tags grow ([mechanisms](mechanisms.md#the-ring-sets-the-width))")
+GAIN_NOTE = (
+    "the read-out gain of earlier revisions ({settings}); the default is now 200 Hz per unit of Q, against the "
+    "count noise of Q̂ ([validation](validation.md))")
 SUPERSEDED = {
+    "spiking.gain_hz_per_q": GAIN_NOTE,
+    "spiking.ring_excitation_mv": RING_NOTE,
+    "spiking.ring_inhibition_mv": RING_NOTE,
+    "spiking.ring_width_deg": RING_NOTE,
+    "spiking.cue_mv": RING_NOTE,
+    "spiking.cue_ms": RING_NOTE,
     "spiking.bump_rate_trace_weighted_hz": CALIBRATION_NOTE,
     "spiking.bump_rate_hz": CALIBRATION_NOTE,
     "spiking.smooth_q": READOUT_NOTE,

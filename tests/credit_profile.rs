@@ -145,10 +145,10 @@ fn rise_decay_tag_credits_each_move_as_its_rate_twin() {
 /// The calibration is computed for the model being run: across the parameters that shape the
 /// bump (τ_+, the cue, the ring, N_AC, ρ_max) and the trace (τ_c, the kernel), the credit one
 /// dopamine pulse hands out in total is the rate twin's within 2 % (conditioned on the pre
-/// traces, see [`measured_credit_over`]; the unconditioned figure is printed beside it). The "typed" column is the
-/// same tags with η_s from the constants earlier revisions typed into the model file (a flat
-/// bump at 233 Hz, `calibration_bump_rate_override_hz`), measured once for the default bump:
-/// off by up to a factor 2 where the bump differs.
+/// traces, see [`measured_credit_over`]; the unconditioned figure is printed beside it). The "frozen" column is the
+/// same tags with η_s frozen at the default's calibration (a flat bump at the default's credit
+/// rate, `calibration_bump_rate_override_hz`), as earlier revisions froze it in two typed
+/// constants: off by up to a factor 2 where the bump differs.
 #[test]
 fn credit_matches_the_twin_across_the_legitimate_range() {
     let grid: &[&[&str]] = &[
@@ -157,8 +157,8 @@ fn credit_matches_the_twin_across_the_legitimate_range() {
         &["spiking.tau_plus_ms=80"],
         &["spiking.cue_width_deg=22.5"],
         &["spiking.cue_width_deg=90"],
-        &["spiking.ring_excitation_mv=450"],
-        &["spiking.ring_excitation_mv=1800"],
+        &["spiking.ring_excitation_mv=600"],
+        &["spiking.ring_excitation_mv=2400"],
         &["spiking.ring_excitation_mv=0", "spiking.ring_inhibition_mv=0"],
         &["action_cells.n_ac=36"],
         &["action_cells.n_ac=144"],
@@ -172,14 +172,16 @@ fn credit_matches_the_twin_across_the_legitimate_range() {
         &["spiking.tag_kernel=rise_decay", "learning.tau_c_ms=5000", "spiking.tau_rise_ms=300"],
     ];
     let mut bad = Vec::new();
-    eprintln!("| model | credit / twin, computed | unconditioned | typed (233 Hz flat) |");
+    // The calibration frozen at the default's (a flat bump at its credit rate: exactly its κ).
+    let frozen = spikenav::validate::mutations::frozen_credit_rate_hz(&common::spiking_model(&[]));
+    eprintln!("| model | credit / twin, computed | unconditioned | frozen at the default ({frozen:.1} Hz flat) |");
     for set in grid {
         let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
         let (got, want) = (measured_credit_over(&set, 400, true), twin_credit(&set));
         let ratio = got.iter().sum::<f64>() / want.iter().sum::<f64>();
         let raw = measured_credit_over(&set, 400, false).iter().sum::<f64>() / want.iter().sum::<f64>();
         let cfg = common::spiking_model(&set.iter().map(String::as_str).collect::<Vec<_>>());
-        let typed = [set.clone(), vec!["spiking.calibration_bump_rate_override_hz=233".into()]].concat();
+        let typed = [set.clone(), vec![format!("spiking.calibration_bump_rate_override_hz={frozen}")]].concat();
         let typed_cfg = common::spiking_model(&typed.iter().map(String::as_str).collect::<Vec<_>>());
         let d = cfg.theta.evaluation_ms;
         let typed_ratio =
@@ -215,4 +217,40 @@ fn v1_credits_a_rise_decay_tag_as_its_twin() {
         let m = s.credit_ratio.iter().sum::<f64>() / s.credit_ratio.len() as f64;
         assert!((lo..=hi).contains(&m), "{set:?}: V1's credit ratio {m:.3} outside {lo}–{hi}");
     }
+}
+
+/// The ring, not the cue, sets how credit spreads over neighbouring actions (the paper,
+/// section II: the activity profile imposed by lateral connections generalises in action
+/// space): V1's increment profile — the tags' growth per action cell, aligned on a^x, which is
+/// what a dopamine pulse turns into weight — has the same s.d. within ±10 % for cue widths
+/// 22.5° to 90°, and it moves with the ring's excitation width (σ_r 40° → 48°: 27.4° → 33.2°
+/// measured, examples/credit_width.rs). With the earlier ring (J_e 900, J_i 130, σ_r 19°, a
+/// 38 mV cue for 10 ms) the profile followed the cue (23.6° / 30.5° / 45.0°) and this fails.
+#[test]
+fn the_credit_profile_width_follows_the_ring_not_the_cue() {
+    use spikenav::validate::{mutations::AgentEdit, plan::ValidationPlan, profile_shape, v1_tags::v1_tags_vs_traces};
+    let sd = |set: &[&str]| {
+        let cfg = common::spiking_model(set);
+        let plan = ValidationPlan { v1_seeds: 2, v1_trials: 10, ..ValidationPlan::quick() };
+        let s = v1_tags_vs_traces(&cfg, &cfg, AgentEdit::default(), &plan).unwrap();
+        profile_shape(&s.offset_deg, &s.profile_tag).sd_deg
+    };
+    let shipped = sd(&[]);
+    let cues: Vec<(f64, f64)> =
+        [22.5, 90.0].iter().map(|w| (*w, sd(&[&format!("spiking.cue_width_deg={w}")]))).collect();
+    let narrow_ring = sd(&["spiking.ring_width_deg=40"]);
+    let wide_ring = sd(&["spiking.ring_width_deg=48"]);
+    eprintln!(
+        "credit-profile s.d.: shipped {shipped:.1}°; cues {cues:?}; ring width 40° {narrow_ring:.1}°, 48° {wide_ring:.1}°"
+    );
+    for (w, s) in &cues {
+        assert!(
+            (s / shipped - 1.0).abs() <= 0.10,
+            "a {w}° cue changes the credit profile's s.d. by more than 10 %: {s:.1}° against {shipped:.1}°"
+        );
+    }
+    assert!(
+        narrow_ring < shipped && shipped < wide_ring && wide_ring / narrow_ring > 1.1,
+        "the credit profile does not follow the ring's width: σ_r 40° {narrow_ring:.1}°, 44° {shipped:.1}°, 48° {wide_ring:.1}°"
+    );
 }

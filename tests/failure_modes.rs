@@ -30,7 +30,7 @@ fn a_diverging_run_stops_naming_step_trial_and_suspects_and_leaves_only_a_tmp() 
     let dir = scratch("diverge");
     // η = 1e300 makes δ NaN within a few steps (caught by the per-step check); in the spiking
     // model η = 1e307 makes the weights overflow first, to inf or NaN by the trajectory (caught by the once-per-trial check;
-    // δ̂ stays finite because the read-out's counts are bounded). (τ_c = 1e300 with place cells
+    // δ̂ stays finite because the read-out's counts are bounded; in trial 1 or 2, by the trajectory). (τ_c = 1e300 with place cells
     // spiking into the traces used to do it through κ ∝ τ_c(1 − e^{−T/τ_c}) rounding to 0; the
     // calibration over the measured bump keeps κ finite there, as it is.)
     for (model, set, caught) in [
@@ -44,7 +44,7 @@ fn a_diverging_run_stops_naming_step_trial_and_suspects_and_leaves_only_a_tmp() 
         let e = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{model}: {e}");
         for needle in
-            [caught, "the run diverged", "at step", "of trial 1", "learning.eta", "learning.tau_c_ms", ".h5.tmp"]
+            [caught, "the run diverged", "at step", "of trial ", "learning.eta", "learning.tau_c_ms", ".h5.tmp"]
         {
             assert!(e.contains(needle), "{model}: `{needle}` missing from: {e}");
         }

@@ -41,6 +41,10 @@ fn without_the_ring_a_narrow_cue_learns_worse_than_the_ring_at_the_same_credit()
         "spiking.ring_excitation_mv=0",
         "spiking.ring_inhibition_mv=0",
         "spiking.cue_width_deg=10",
+        // The cue of the ring-off control is a burst (38 mV for 10 ms): the shipped cue only
+        // selects (25 mV for 4 ms) and without the ring it would leave a few spikes.
+        "spiking.cue_mv=38",
+        "spiking.cue_ms=10",
     ]);
     let d: Vec<f64> = narrow.iter().zip(&ring).map(|(a, b)| a - b).collect();
     let (m, h) = mean_ci(&d);

@@ -9,13 +9,15 @@ use spikenav::spiking::calibration::Calibration;
 use spikenav::spiking::SpikingAgent;
 use spikenav::task::Agent;
 use spikenav::task::NullRecorder;
-use spikenav::validate::{fit_gaussian, BumpProfile};
+use spikenav::validate::{fit_gaussian, profile_shape, BumpProfile};
 use std::f64::consts::TAU;
 
 /// What `cycles` generalisation phases at random a^x give: the mean profile aligned on a^x
 /// (fitted: width σ deg, baseline, amplitude) and the per-cycle centre errors (deg, sorted).
 struct Bump {
     sigma_deg: f64,
+    /// Second-moment s.d. of the profile (deg), the width measure that does not assume a shape.
+    sd_deg: f64,
     base_hz: f64,
     amp_hz: f64,
     peak_hz: f64,
@@ -56,10 +58,12 @@ fn measure(set: &[&str], cycles: usize) -> Bump {
     let s_ac = cfg.action_cells.sigma_ac_deg;
     let gauss: f64 = offsets.iter().map(|d| (-d * d / (2.0 * s_ac * s_ac)).exp()).sum();
     let mass_hz = profile.iter().sum::<f64>() / gauss;
-    let b = Bump { sigma_deg, base_hz, amp_hz, peak_hz, mass_hz, centre_err_deg: errs };
+    let sd_deg = profile_shape(&offsets, &profile).sd_deg;
+    let b = Bump { sigma_deg, sd_deg, base_hz, amp_hz, peak_hz, mass_hz, centre_err_deg: errs };
     eprintln!(
-        "{set:?}: width {:.1}°, baseline {:.1} Hz, amplitude {:.0} Hz, peak {:.0} Hz, mass as F·²r {:.0} Hz, centre error mean {:.2}° p95 {:.1}°",
+        "{set:?}: width {:.1}° (s.d. {:.1}°), baseline {:.1} Hz, amplitude {:.0} Hz, peak {:.0} Hz, mass as F·²r {:.0} Hz, centre error mean {:.2}° p95 {:.1}°",
         b.sigma_deg,
+        b.sd_deg,
         b.base_hz,
         b.amp_hz,
         b.peak_hz,
@@ -70,14 +74,19 @@ fn measure(set: &[&str], cycles: usize) -> Bump {
     b
 }
 
+/// The ring's bump is flat-topped with compact support, not Gaussian (docs/mechanisms.md), so its
+/// width is judged by its second moment against ²r's (a Gaussian fit reads it ≈ 20 % wider).
 #[test]
 fn ring_bump_centre_and_width_match_a_x_and_sigma_ac() {
     let cfg = common::spiking_model(&[]);
     let sigma = cfg.action_cells.sigma_ac_deg;
     let b = measure(&[], 300);
+    let offsets = BumpProfile::new(cfg.action_cells.n_ac).offsets_deg();
+    let r2: Vec<f64> = offsets.iter().map(|d| (-d * d / (2.0 * sigma * sigma)).exp()).collect();
+    let target = profile_shape(&offsets, &r2).sd_deg;
     assert!(b.mean_err() < 5.0, "bump centre off a^x by {:.2}° on average", b.mean_err());
     assert!(b.p95_err() < 12.0, "bump centre off a^x by {:.1}° (95th percentile)", b.p95_err());
-    assert!((b.sigma_deg - sigma).abs() < 0.08 * sigma, "bump width {:.1}° vs σ_AC {sigma}°", b.sigma_deg);
+    assert!((b.sd_deg / target - 1.0).abs() < 0.05, "bump s.d. {:.1}° vs ²r's {target:.1}°", b.sd_deg);
     // κ takes the bump as the calibration measured it: what must match the agent's bumps is
     // its mass, not its peak (the flat-topped bump carries more than peak·²r).
     let want = calibrated_mass_hz(&[]);
@@ -95,31 +104,26 @@ fn calibrated_mass_hz(set: &[&str]) -> f64 {
     Calibration::from_config(&cfg).bump().mass_rate_hz(cfg.theta.generalisation_ms)
 }
 
-/// Mutation check: with the ring weights at 0 the cue alone makes no bump — a low profile
-/// far wider than σ_AC.
+/// Mutation check: with the ring weights at 0 the cue alone makes no bump. The cue only
+/// selects: it brings a few cells at a^x to threshold at its end and leaves a handful of spikes
+/// (measured: a tenth of a percent of the ring's mass), so the bump is the ring's work.
 #[test]
 fn no_ring_no_bump() {
-    let sigma = common::spiking_model(&[]).action_cells.sigma_ac_deg;
     let on = measure(&[], 100);
     let off = measure(&["spiking.ring_excitation_mv=0", "spiking.ring_inhibition_mv=0"], 100);
     assert!(
-        off.amp_hz < 0.4 * on.amp_hz,
-        "ring off: amplitude {:.0} Hz vs {:.0} Hz with the ring",
-        off.amp_hz,
-        on.amp_hz
-    );
-    assert!(
-        off.sigma_deg > 1.3 * sigma,
-        "ring off: width {:.1}° (σ_AC {sigma}°): the cue alone shaped a bump",
-        off.sigma_deg
+        off.mass_hz < 0.05 * on.mass_hz,
+        "ring off: the cue alone gives a bump of mass {:.1} Hz (F·²r) against {:.0} Hz with the ring",
+        off.mass_hz,
+        on.mass_hz
     );
 }
 
-/// The bump is the ring's own state: after a 10 ms cue it persists for the rest of a 200 ms
-/// phase with the ring, and dies without it.
+/// The bump is the ring's own state: after the shipped 4 ms cue it persists for the rest of a
+/// 200 ms phase with the ring, and dies without it.
 #[test]
 fn bump_persists_after_a_brief_cue() {
-    let long = ["theta.generalisation_ms=200", "spiking.cue_ms=10"];
+    let long = ["theta.generalisation_ms=200"];
     let on = measure(&long, 40);
     let off = measure(&[&long[..], &["spiking.ring_excitation_mv=0", "spiking.ring_inhibition_mv=0"]].concat(), 40);
     let want = calibrated_mass_hz(&[]);
@@ -245,9 +249,9 @@ impl spikenav::task::record::Recorder for BumpSpikes {
 /// The calibration's bump is what the agent's ring does: the agent's bump-phase post spikes,
 /// each weighted by the decay `e^{−s/τ_+}` of the evaluation's pre trace at its time s in the
 /// phase, per unit of ²r and of `∫_0^T e^{−s/τ_+} ds` (the silent mode's κ weighs them so), give
-/// the calibration's weighted rate. It is above the phase mean because the theta reset and the
-/// brief cue fire the centre in one synchronous volley early in the phase; the silent tags/κ
-/// were 1.11 with the mean.
+/// the calibration's weighted rate. It differs from the phase mean (the bump builds up from the
+/// cue's few cells over the first milliseconds, so the early spikes, which the pre traces weigh
+/// most, are fewer): a κ that took the phase mean would mis-credit by that much.
 #[test]
 fn trace_weighted_bump_rate_is_the_rings() {
     let cfg = common::spiking_model(&[]);
@@ -275,5 +279,8 @@ fn trace_weighted_bump_rate_is_the_rings() {
     let want = Calibration::from_config(&cfg).bump().weighted_rate_hz(1.0 / tau_p, t_gen);
     eprintln!("bump rate weighted by the pre trace {got:.1} Hz (calibration {want:.1}), phase mean {mean:.1} Hz");
     assert!((got - want).abs() < 0.03 * want, "trace-weighted bump rate {got:.1} Hz vs the calibration's {want:.1}");
-    assert!(got > 1.05 * mean, "no early volley: trace-weighted {got:.1} Hz vs mean {mean:.1} Hz");
+    assert!(
+        (got / mean - 1.0).abs() > 0.05,
+        "the pre trace's weighting does nothing: trace-weighted {got:.1} Hz vs mean {mean:.1} Hz"
+    );
 }

@@ -63,6 +63,11 @@ fn late_latency_ratio(mode: &str) -> f64 {
         "recording.map_trials=[]",
         "task.max_steps=400",
         "spiking.place_cells_in_generalisation=current",
+        // A cue that competes with the learned drive (the shipped one only selects: with the
+        // current on, the learned drive then decides where every bump forms, so the executed
+        // action is the greedy one and exploration is lost; measured 6.7 × optimal late).
+        "spiking.cue_mv=38",
+        "spiking.cue_ms=10",
         &exec,
     ]);
     common::late_latency_ratio(&common::trials_of_seeds(&cfg, 1..=8, 30), 20..30)

@@ -22,6 +22,11 @@ pub struct Mutation {
     /// `--set` overrides of the spiking model (the rate twin keeps the shipped values).
     pub set: &'static [&'static str],
     pub edit: AgentEdit,
+    /// κ frozen at the shipped model's: the mutated model's calibration is overridden by a flat
+    /// bump at the shipped model's credit rate (`bump_credit_rate_hz`, computed from the shipped
+    /// model when the row runs), which gives exactly the shipped κ, while `set` changes the bump
+    /// or the pairing that κ should have followed.
+    pub freeze_calibration: bool,
 }
 
 const NO_EDIT: AgentEdit = AgentEdit { keep_tags_on_direct_reward: false };
@@ -33,6 +38,7 @@ pub const MUTATIONS: &[Mutation] = &[
         what: "ring weights 0",
         set: &["spiking.ring_excitation_mv=0", "spiking.ring_inhibition_mv=0"],
         edit: NO_EDIT,
+        freeze_calibration: false,
     },
     Mutation {
         // η_s = η/κ with the spiking model's η ×4, the twin's η unchanged: η_s ×4 exactly.
@@ -40,6 +46,7 @@ pub const MUTATIONS: &[Mutation] = &[
         what: "η_s × 4 (a mis-normalised kernel)",
         set: &["learning.eta=0.12"],
         edit: NO_EDIT,
+        freeze_calibration: false,
     },
     Mutation {
         // The cue (38 mV on the 16 mV bias: 54 mV, above the 20 mV rheobase) for the whole
@@ -48,30 +55,41 @@ pub const MUTATIONS: &[Mutation] = &[
         what: "the cue tonic and supra-rheobase for the whole phase",
         set: &["spiking.cue_ms=50"],
         edit: NO_EDIT,
+        freeze_calibration: false,
     },
     Mutation {
         name: "analytic_readout",
         what: "Q̂ := Σ w r (analytic read-out)",
         set: &["spiking.readout=analytic"],
         edit: NO_EDIT,
+        freeze_calibration: false,
     },
     Mutation {
-        // The calibration frozen at the default bump (the flat 233 Hz earlier revisions typed
-        // into the model file) while the cue narrows to 22.5°: the bump carries less credit
-        // than that calibration assumes (0.85 of the twin's, tests/credit_profile.rs).
+        // The calibration frozen at the shipped model's while the ring's cue narrows to 10° and
+        // turns into a burst (38 mV for 10 ms) with the ring off: the bump the calibration
+        // assumed is gone, and the burst carries a fraction of its credit. (The shipped ring
+        // sets its own width, so a narrower cue alone no longer changes the bump.)
         name: "calibration_frozen_cue_narrow",
-        what: "the calibration frozen at the default while the cue width changes (22.5°)",
-        set: &["spiking.cue_width_deg=22.5", "spiking.calibration_bump_rate_override_hz=233"],
+        what: "the calibration frozen at the default while the bump changes (ring off, a 10° burst cue)",
+        set: &[
+            "spiking.cue_width_deg=10",
+            "spiking.cue_mv=38",
+            "spiking.cue_ms=10",
+            "spiking.ring_excitation_mv=0",
+            "spiking.ring_inhibition_mv=0",
+        ],
         edit: NO_EDIT,
+        freeze_calibration: true,
     },
     Mutation {
-        // The same frozen calibration while τ_+ shortens to 5 ms: the early volley weighs more
-        // than the default bump's weighting assumed (1.13 of the twin's credit); τ_+ leaves the
-        // bump itself alone, so only the calibration is broken.
+        // The same frozen calibration while τ_+ shortens to 5 ms: the bump's first spikes weigh
+        // more than the shipped weighting assumed; τ_+ leaves the bump itself alone, so only the
+        // calibration is broken.
         name: "calibration_frozen_tau_plus_5",
         what: "the calibration frozen at the default while τ_+ changes (5 ms)",
-        set: &["spiking.tau_plus_ms=5", "spiking.calibration_bump_rate_override_hz=233"],
+        set: &["spiking.tau_plus_ms=5"],
         edit: NO_EDIT,
+        freeze_calibration: true,
     },
     Mutation {
         // δ̂ = R − Q̂(s, a^x): the TD error without its bootstrap term on the spiking side (the
@@ -81,12 +99,14 @@ pub const MUTATIONS: &[Mutation] = &[
         what: "δ̂ without its bootstrap term γ Q̂(s', a^o) (γ = 0 on the spiking side)",
         set: &["learning.gamma=0"],
         edit: NO_EDIT,
+        freeze_calibration: false,
     },
     Mutation {
         name: "tags_kept_on_direct_reward",
         what: "tags not cleared on direct reward",
         set: &[],
         edit: AgentEdit { keep_tags_on_direct_reward: true },
+        freeze_calibration: false,
     },
 ];
 
@@ -104,9 +124,29 @@ pub fn validate_mutation(
     fail_fast: bool,
     progress: impl FnMut(&str),
 ) -> Result<ValidationReport> {
-    let overrides: Vec<String> = mutation.set.iter().map(|s| s.to_string()).collect();
+    let mut overrides: Vec<String> = mutation.set.iter().map(|s| s.to_string()).collect();
+    if mutation.freeze_calibration {
+        overrides.push(format!("spiking.calibration_bump_rate_override_hz={}", frozen_credit_rate_hz(cfg)));
+    }
     let mutated = ModelConfig::from_toml_str(&cfg.to_toml_string(), &overrides)?;
     Ok(validate_against(&mutated, cfg, mutation.edit, plan, fail_fast, progress)?.0)
+}
+
+/// The shipped model's credit rate (Hz), the flat bump a frozen calibration takes.
+pub fn frozen_credit_rate_hz(cfg: &ModelConfig) -> f64 {
+    crate::spiking::calibration::Calibration::from_config(cfg).credit_rate_hz()
+}
+
+/// How a row is reproduced on the command line (`--set` overrides, or the edit's name).
+pub fn how(cfg: &ModelConfig, m: &Mutation) -> String {
+    if m.edit.keep_tags_on_direct_reward {
+        return "`AgentEdit::keep_tags_on_direct_reward`".to_string();
+    }
+    let mut sets: Vec<String> = m.set.iter().map(|s| format!("`--set {s}`")).collect();
+    if m.freeze_calibration {
+        sets.push(format!("`--set spiking.calibration_bump_rate_override_hz={:.1}`", frozen_credit_rate_hz(cfg)));
+    }
+    sets.join(" ")
 }
 
 /// The figures a report fails (their keys).
@@ -207,11 +247,7 @@ pub fn mutation_table(
     };
     for m in chosen {
         progress(&format!("mutation {}: {}", m.name, m.what));
-        let how = if m.edit.keep_tags_on_direct_reward {
-            "`AgentEdit::keep_tags_on_direct_reward`".to_string()
-        } else {
-            m.set.iter().map(|s| format!("`--set {s}`")).collect::<Vec<_>>().join(" ")
-        };
+        let how = how(cfg, m);
         let report = validate_mutation(cfg, m, plan, fail_fast, |_| {})?;
         table.rows.push(MutationRow { name: m.name.into(), what: m.what.into(), how, report });
     }

@@ -144,12 +144,6 @@ pub fn v3(cfg: &ModelConfig, s: &ValidationSeries) -> Vec<Figure> {
         spread,
         tol::V3_CUE_WIDTH_SPREAD,
     ));
-    f.push(Figure::goal(
-        "v3_cue_width_spread_goal",
-        "V3 the same, against the ±10 % goal",
-        spread,
-        tol::V3_CUE_WIDTH_GOAL,
-    ));
     f
 }
 

@@ -38,24 +38,24 @@ pub const V1_PROFILE_CENTRE_DEG: f64 = 1.6;
 pub const V2_ANGLE_MEAN_DEG: Band = (1.0, 10.0);
 pub const V2_ANGLE_P95_DEG: f64 = 30.0;
 
+/// V3's bands were re-derived by the rule of docs/validation.md for the ring that sets its own
+/// width (issue 29): its bump is flat-topped with compact support, so a Gaussian fit reads it
+/// wider (1.22 σ_AC) and its tails are thinner than ²r's, while its second moment is ²r's.
 /// V3, fitted σ / σ_AC (target 1).
-pub const V3_WIDTH_RATIO: Band = (0.97, 1.11);
+pub const V3_WIDTH_RATIO: Band = (0.97, 1.26);
 /// V3, second-moment s.d. of the bump / that of ²r (target 1).
-pub const V3_SD_RATIO: Band = (0.90, 1.03);
-/// V3, mass beyond 60° / that of ²r (target 1; the flat-topped bump has a third of it).
-pub const V3_MASS_BEYOND_60_RATIO: Band = (0.30, 1.03);
-/// V3, half-width at 5 % of the peak / that of ²r (target 1; shipped 65° against 70°, one bin
+pub const V3_SD_RATIO: Band = (0.97, 1.04);
+/// V3, mass beyond 60° / that of ²r (target 1; the flat-topped bump has a quarter of it).
+pub const V3_MASS_BEYOND_60_RATIO: Band = (0.21, 1.03);
+/// V3, half-width at 5 % of the peak / that of ²r (target 1; shipped 60° against 70°, one bin
 /// either side).
-pub const V3_HALF_WIDTH_5PCT_RATIO: Band = (0.85, 1.08);
+pub const V3_HALF_WIDTH_5PCT_RATIO: Band = (0.78, 1.08);
 /// V3, mean bump centre error (deg).
-pub const V3_CENTRE_ERR_DEG: f64 = 3.4;
+pub const V3_CENTRE_ERR_DEG: f64 = 3.9;
 /// V3, the cue widths the bump is measured at, and the largest |σ(cue)/σ(shipped cue) − 1|:
-/// judged against the shipped ring's own spread (a bump that follows the cue more than the
-/// shipped one does fails), and reported against the project's ±10 % goal for "the ring, not
-/// the cue, sets the width" (a goal: the shipped ring does not meet it, and the table says so).
+/// the project's ±10 % for "the ring, not the cue, sets the width" (the shipped ring: 0.011).
 pub const V3_CUE_WIDTHS_DEG: [f64; 3] = [22.5, 45.0, 90.0];
-pub const V3_CUE_WIDTH_SPREAD: f64 = 0.36;
-pub const V3_CUE_WIDTH_GOAL: f64 = 0.10;
+pub const V3_CUE_WIDTH_SPREAD: f64 = 0.10;
 
 /// V4 is an equivalence test whose margins come from the science, not from the shipped model's
 /// spread (docs/model.md §4, V4): on [`V4_GOAL_SEEDS`] paired seeds, the paired spiking − rate
