@@ -12,10 +12,11 @@ mod common;
 use spikenav::stats::{mean, mean_ci};
 
 const TRIALS: usize = 30;
-/// Paired seeds. The effect is that some seeds never learn without the ring (35 of 100 in the
-/// lateral experiment miss the criterion, 4 of 100 with the ring), so it takes ≈ 40 seeds to
-/// see it with a 95 % interval (resampling the experiment's 100 seeds: 98 % of 30-seed sets,
-/// 99.5 % of 40-seed sets pass; 0.03 % with the smoothed read-out).
+/// Paired seeds. At the shipped η the effect is that some seeds learn late or never without the
+/// ring (the lateral experiment's selection seeds at η 0.03: 7 of 8 reach the criterion, 12.6
+/// trials, against 8 of 8, 9.2, with the ring; an earlier revision's 100 seeds: 65 against 96),
+/// so it takes ≈ 40 seeds to see it with a 95 % interval: measured 0.68 [0.21, 1.15] (ring
+/// 1.38 × optimal, ring off 2.72 × over trials 11–30).
 const SEEDS: std::ops::RangeInclusive<u64> = 1..=40;
 /// How far from the shortest path each seed still is over trials 11–30: ln(Σ latency / Σ optimal).
 const LATE: std::ops::Range<usize> = 10..30;

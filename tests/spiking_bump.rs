@@ -249,9 +249,9 @@ impl spikenav::task::record::Recorder for BumpSpikes {
 /// The calibration's bump is what the agent's ring does: the agent's bump-phase post spikes,
 /// each weighted by the decay `e^{−s/τ_+}` of the evaluation's pre trace at its time s in the
 /// phase, per unit of ²r and of `∫_0^T e^{−s/τ_+} ds` (the silent mode's κ weighs them so), give
-/// the calibration's weighted rate. It differs from the phase mean (the bump builds up from the
-/// cue's few cells over the first milliseconds, so the early spikes, which the pre traces weigh
-/// most, are fewer): a κ that took the phase mean would mis-credit by that much.
+/// the calibration's weighted rate. It differs from the phase mean (most of the bump's spikes
+/// come in its plateau, after the cue's early volley, when the pre traces have decayed): a κ
+/// that took the phase mean would mis-credit by that much.
 #[test]
 fn trace_weighted_bump_rate_is_the_rings() {
     let cfg = common::spiking_model(&[]);
