@@ -117,7 +117,7 @@ def main(argv=None) -> int:
         print("| τ+ (ms) | 5 | 10 | 20 | 40 | 80 |")
         print("|---|---|---|---|---|---|")
         print("| credit / at the run's τ+ | " + " | ".join(
-            f"{credit(per_step, dt, t, tau_c, t_eval) / own:.3f}" for t in (5.0, 10.0, 20.0, 40.0, 80.0)) + " |")
+            f"{credit(per_step, dt, t, tau_c, t_eval) / own:.4f}" for t in (5.0, 10.0, 20.0, 40.0, 80.0)) + " |")
     print(f"wrote {a.out}")
     return 0
 

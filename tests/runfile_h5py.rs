@@ -156,3 +156,47 @@ fn check_runfile_rejects_a_string_sorting_attribute_and_unsorted_spikes() {
     assert!(err.contains("expected an HDF5 enum"), "{err}");
     assert!(err.contains("timestamps decrease"), "{err}");
 }
+
+/// `analysis/timing.py` (the timing figure of docs/mechanisms.md) reads a run file's measured
+/// bump and evaluates the silent pairing's credit against τ_+ in closed form; that must be the
+/// calibration's own κ: its credit at τ_+ 5 ms over the run's 20 ms equals the κ that spikenav
+/// computes for a τ_+ 5 ms run over the default's (τ_+ does not change the bump, so both use the
+/// same measurement). And the share of the credit written by time s grows with s.
+#[test]
+fn the_timing_figure_reads_the_calibrations_credit_against_tau_plus() {
+    let dir = Scratch::new("timing");
+    let kappa = |extra: &[&str], name: &str| {
+        let run = spikenav_run("models/spiking.toml", 1, 7, &dir.0.join(name), extra);
+        let f = hdf5::File::open(&run).unwrap();
+        (run, f.attr("kappa").unwrap().read_scalar::<f64>().unwrap())
+    };
+    let (run, k20) = kappa(&[], "tau20.h5");
+    let (_, k5) = kappa(&["--set", "spiking.tau_plus_ms=5"], "tau5.h5");
+    let png = dir.0.join("timing.png");
+    assert_draws_png("timing.py", &[&run], &["--table"], &png);
+    let o = Command::new(venv_python())
+        .arg(repo().join("analysis/timing.py"))
+        .arg(&run)
+        .args(["--table", "-o"])
+        .arg(&png)
+        .env("MPLBACKEND", "Agg")
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout).to_string();
+    let row = |label: &str| -> Vec<f64> {
+        let line =
+            text.lines().find(|l| l.starts_with(label)).unwrap_or_else(|| panic!("no `{label}` row in:\n{text}"));
+        line.split('|').filter_map(|c| c.trim().parse::<f64>().ok()).collect()
+    };
+    let credit = row("| credit / at the run's τ+");
+    assert_eq!(credit.len(), 5, "credit row: {credit:?}");
+    let (at5, at20) = (credit[0], credit[2]);
+    assert!((at20 - 1.0).abs() < 1e-9, "credit at the run's own τ+ is not 1: {at20}");
+    assert!(
+        (at5 / (k5 / k20) - 1.0).abs() < 0.01,
+        "timing.py's credit at τ+ 5 ms {at5:.4} vs the calibration's κ ratio {:.4}",
+        k5 / k20
+    );
+    let share = row("| share of one pairing's credit");
+    assert!(share.windows(2).all(|w| w[0] < w[1]) && share.iter().all(|&x| x > 0.0 && x <= 1.0), "shares {share:?}");
+}

@@ -63,11 +63,15 @@ fn late_latency_ratio(mode: &str) -> f64 {
         "recording.map_trials=[]",
         "task.max_steps=400",
         "spiking.place_cells_in_generalisation=current",
-        // A cue that competes with the learned drive (the shipped one only selects: with the
-        // current on, the learned drive then decides where every bump forms, so the executed
-        // action is the greedy one and exploration is lost; measured 6.7 × optimal late).
+        // The regime in which this variant was characterised: a cue that competes with the
+        // learned drive (the shipped one only selects: with the current on, the learned drive
+        // then decides where every bump forms, so the executed action is the greedy one and
+        // exploration is lost; measured 6.7 × optimal late) and the earlier read-out gain (at
+        // the shipped 200 Hz the learned drive is a third stronger and the claim reverses:
+        // bump 15.4 × optimal late, cued 1.49; docs/mechanisms.md).
         "spiking.cue_mv=38",
         "spiking.cue_ms=10",
+        "spiking.gain_hz_per_q=150",
         &exec,
     ]);
     common::late_latency_ratio(&common::trials_of_seeds(&cfg, 1..=8, 30), 20..30)

@@ -49,7 +49,7 @@ pub const MUTATIONS: &[Mutation] = &[
         freeze_calibration: false,
     },
     Mutation {
-        // The cue (38 mV on the 16 mV bias: 54 mV, above the 20 mV rheobase) for the whole
+        // The cue (25 mV on the 16 mV bias: 41 mV, above the 20 mV rheobase) for the whole
         // 50 ms generalisation phase: the cue, not the ring, makes the bump.
         name: "cue_tonic",
         what: "the cue tonic and supra-rheobase for the whole phase",
