@@ -40,6 +40,56 @@ MOVE = 21  # first trial of goal 2 (models/brzosko2017.toml)
 BLOCKS = [(1, 5), (6, 20), (21, 25), (26, 40)]
 
 
+def read_run_file(path) -> dict:
+    """One brzosko2017 run file (`spikenav run models/brzosko2017.toml --out RUN.h5`) as plain
+    arrays, for analysis/to_nwb.py and analysis/replay.py (the layout: docs/brzosko2017.md).
+
+    Keys: path, model (dict), model_text, kind, seed, run_index, version, task (the `/task`
+    attributes: half_side_au, start_x_au, start_y_au, wall_push_au, timeout_ms, post_reward_ms),
+    trials ({name: array} of `/trials`), trial_units ({name: (units, description)}), motion
+    (`/motion`: trial, time_ms, x_au, y_au; empty without positions), position_every_ms,
+    centres (place cells × 2, a.u.), headings (action neurons, rad), weights (`/weights/final`,
+    action × place), spikes ({population: {timestamps, node_ids, sorting}}, ms on the original's
+    run clock), in the shape `spikenav.io`'s spike helpers take.
+    """
+    import tomllib
+
+    def text(v):
+        return v.decode() if isinstance(v, bytes) else str(v)
+
+    path = Path(path)
+    with h5py.File(path, "r") as f:
+        model_text = text(f.attrs["model"])
+        cfg = tomllib.loads(model_text)
+        kind = cfg.get("model", {}).get("kind", "?")
+        if kind != "brzosko2017":
+            raise ValueError(f"{path}: a {kind} run file, not brzosko2017")
+        run = {
+            "path": path, "model": cfg, "model_text": model_text, "kind": kind,
+            "seed": int(f.attrs["seed"]), "run_index": int(f.attrs["run_index"]),
+            "version": text(f.attrs.get("spikenav_version", "?")),
+            "task": {k: float(v) for k, v in f["task"].attrs.items()},
+            "trials": {k: v[()] for k, v in f["trials"].items()},
+            "trial_units": {k: (text(v.attrs.get("units", "")), text(v.attrs.get("description", "")))
+                            for k, v in f["trials"].items()},
+            "motion": {k: v[()] for k, v in f["motion"].items()} if "motion" in f else {},
+            "position_every_ms": int(cfg["brzosko"]["recording"].get("position_every_ms", 0)),
+            "centres": f["cells/place_cells/centre_au"][()],
+            "headings": f["cells/action_cells/heading_rad"][()],
+            "weights": f["weights/final"][()] if "weights/final" in f else None,
+            "spikes": {},
+        }
+        for pop, g in (f["spikes"].items() if "spikes" in f else []):
+            run["spikes"][pop] = {"timestamps": g["timestamps"][()], "node_ids": g["node_ids"][()],
+                                  "sorting": text(g.attrs.get("sorting", ""))}
+    return run
+
+
+def goals(run: dict) -> list[dict]:
+    """The goal schedule of the run's model: [{from_trial, x_au, y_au, radius_au}, …]."""
+    return sorted(run["model"]["brzosko"]["task"]["goals"], key=lambda g: g["from_trial"])
+
+
 def spikenav_runs(folder: Path, condition: str):
     """(time to goal in ms, NaN = not reached; first old-goal entry, NaN = none), sims × trials."""
     t, o = [], []

@@ -16,6 +16,20 @@ One frame per step (frame N = the trial's step N, 1-based):
   generalisation bump, from the recorded spikes, or else the bump profile ²r around a^x from
   `/steps` (σ_AC); the greedy direction a^o and the executed a^x as arrows;
 - ε and δ per step, with the current step marked.
+
+A brzosko2017 run file (docs/brzosko2017.md) replays from its positions (`/motion`, every
+`brzosko.recording.position_every_ms`) and the trial's spikes where they were recorded:
+
+    python analysis/replay.py RUN.h5 --trial K -o replay.gif [--every MS] [--steps A:B]
+    python analysis/replay.py RUN.h5 --trial K --frame MS -o frame.png
+    python analysis/replay.py RUN.h5 --paths -o paths.png      # every trial's path, one panel each
+
+One frame every MS ms of the trial (default: at most 300 frames); --steps A:B and --frame are ms
+of the trial (1-based). A frame shows the arena [−h, h]² with the goal in force (filled), the
+previous goal after the move (dashed), the start, the path so far and the agent; with the
+trial's spikes, the place cells that fired in the last 20 ms (dots at their centres), the
+action neurons' rates over the last 50 ms on the ring (headings clockwise from +y) and the
+action-neuron raster with the time marked; without them, the distance to the goal over time.
 """
 from __future__ import annotations
 
@@ -236,10 +250,227 @@ def draw(tr: Trial, fig):
     return update
 
 
+class BrzoskoTrial:
+    """One trial of a brzosko2017 run file: its positions, goals and spikes."""
+
+    def __init__(self, path: str, trial: int, steps: str | None):
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        import brzosko2017 as bz
+
+        run = self.run = bz.read_run_file(path)
+        tr, mo = run["trials"], run["motion"]
+        n = len(tr["trial"])
+        if not 1 <= trial <= n:
+            raise io.LayoutError(f"{path}: --trial {trial}: the run has trials 1..{n}")
+        if not mo or not len(mo["trial"]):
+            raise io.LayoutError(f"{path}: no positions (/motion is empty: brzosko.recording.position_every_ms = 0)")
+        rows = np.flatnonzero(np.asarray(mo["trial"]).astype(int) == trial)
+        t_ms = np.asarray(mo["time_ms"], float)[rows]
+        if steps:
+            a, b = (float(x) if x else None for x in steps.split(":"))
+            keep = (t_ms >= (a or 1)) & (t_ms <= (b if b is not None else math.inf))
+            rows, t_ms = rows[keep], t_ms[keep]
+            if rows.size == 0:
+                raise io.LayoutError(f"{path}: --steps {steps} selects no position of trial {trial}")
+        self.trial, self.t_ms = trial, t_ms
+        self.xy = np.column_stack([np.asarray(mo["x_au"], float)[rows], np.asarray(mo["y_au"], float)[rows]])
+        self.h = float(run["task"]["half_side_au"])
+        self.start = (float(run["task"]["start_x_au"]), float(run["task"]["start_y_au"]))
+        i = trial - 1
+        self.goal = (float(tr["goal_x_au"][i]), float(tr["goal_y_au"][i]), float(tr["goal_radius_au"][i]))
+        gi = int(tr["goal_index"][i])
+        sched = bz.goals(run)
+        self.old_goal = (sched[gi - 1]["x_au"], sched[gi - 1]["y_au"], sched[gi - 1]["radius_au"]) if gi > 0 else None
+        self.time_to_goal = float(tr["time_to_goal_ms"][i])
+        self.old_first = float(tr["old_goal_first_ms"][i])
+        self.duration = float(tr["duration_ms"][i])
+        self.centres, self.headings = run["centres"], run["headings"]
+        self.t0 = (trial - 1) * float(run["task"]["timeout_ms"])
+        self.spk = None
+        if run["spikes"] and trial in io.recorded_spike_trials(run):
+            self.spk = {pop: tuple(np.asarray(x) for x in io.trial_spikes(run, pop, trial))
+                        for pop in ("place_cells", "action_cells")}
+
+    def title(self) -> str:
+        out = f"goal reached at {self.time_to_goal:.0f} ms" if np.isfinite(self.time_to_goal) else "timeout"
+        if np.isfinite(self.old_first):
+            out += f", old goal entered at {self.old_first:.0f} ms"
+        return f"trial {self.trial}: {out}"
+
+
+def draw_arena(ax, tr: BrzoskoTrial, small: bool = False):
+    import matplotlib.patches as mpatches
+
+    h = tr.h
+    ax.add_patch(mpatches.Rectangle((-h, -h), 2 * h, 2 * h, fill=False, lw=1.0, ec="k"))
+    gx, gy, gr = tr.goal
+    ax.add_patch(mpatches.Circle((gx, gy), gr, fc="#9bc99b", ec="#2a7a2a", lw=0.8, alpha=0.8, zorder=1,
+                                 label="goal in force"))
+    if tr.old_goal is not None:
+        ox, oy, orad = tr.old_goal
+        ax.add_patch(mpatches.Circle((ox, oy), orad, fill=False, ec="0.35", ls="--", lw=0.9, zorder=1,
+                                     label="previous goal"))
+    ax.plot(*tr.start, "+", color="k", ms=5 if small else 8, zorder=2, label="start")
+    ax.set_xlim(-h * 1.03, h * 1.03)
+    ax.set_ylim(-h * 1.03, h * 1.03)
+    ax.set_aspect("equal")
+    if small:
+        ax.set_xticks([])
+        ax.set_yticks([])
+        for spine in ax.spines.values():
+            spine.set_visible(False)
+    else:
+        ax.set_xlabel("x (a.u.)")
+        ax.set_ylabel("y (a.u.)")
+
+
+def brzosko_paths(path: str, out: Path) -> int:
+    """Every trial's path, one small panel each, with the goal(s)."""
+    import matplotlib.pyplot as plt
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import brzosko2017 as bz
+
+    n = len(bz.read_run_file(path)["trials"]["trial"])
+    cols = min(n, 8)
+    rows = math.ceil(n / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(1.6 * cols, 1.75 * rows + 0.4), squeeze=False)
+    for k in range(1, n + 1):
+        ax = axes.flat[k - 1]
+        tr = BrzoskoTrial(path, k, None)
+        draw_arena(ax, tr, small=True)
+        ax.plot(tr.xy[:, 0], tr.xy[:, 1], "-", color="k", lw=0.5)
+        ok = np.isfinite(tr.time_to_goal)
+        ax.set_title(f"{k}: {tr.time_to_goal / 1000:.1f} s" if ok else f"{k}: timeout", fontsize=7,
+                     color="k" if ok else "#c4421a")
+    for ax in axes.flat[n:]:
+        ax.axis("off")
+    fig.suptitle(f"{Path(path).name}: the agent's path per trial (goal in force filled, previous goal dashed)",
+                 fontsize=9)
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    print(f"wrote {out}: the paths of {n} trials")
+    return 0
+
+
+def draw_brzosko(tr: BrzoskoTrial, fig):
+    """The brzosko2017 frame's artists; returns update(k) that shows position sample k (0-based)."""
+    gs = fig.add_gridspec(2, 2, width_ratios=[1.2, 1], height_ratios=[1.3, 1], wspace=0.3, hspace=0.4,
+                          left=0.07, right=0.95, bottom=0.17, top=0.86)
+    ax = fig.add_subplot(gs[:, 0])
+    draw_arena(ax, tr)
+    (path_line,) = ax.plot([], [], "-", color="k", lw=0.8, zorder=3)
+    (agent,) = ax.plot([], [], "o", color="#c4421a", ms=7, zorder=4, label="agent")
+    dots = None
+    if tr.spk is not None:
+        dots = ax.scatter(tr.centres[:, 0], tr.centres[:, 1], s=np.zeros(len(tr.centres)), c="#1f5fa8", alpha=0.6,
+                          lw=0, zorder=2)
+        ax.scatter([], [], s=25, c="#1f5fa8", alpha=0.6, lw=0, label="place cells (spikes, last 20 ms)")
+    ax.legend(frameon=False, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3, fontsize=7)
+    title = ax.set_title("")
+    lower = fig.add_subplot(gs[1, 1])
+    if tr.spk is not None:
+        ring = fig.add_subplot(gs[0, 1], projection="polar")
+        ring.set_theta_zero_location("N")
+        ring.set_theta_direction(-1)  # headings clockwise from +y
+        t_ac, id_ac = tr.spk["action_cells"]
+        bars = ring.bar(tr.headings, np.zeros(len(tr.headings)), width=2 * math.pi / len(tr.headings),
+                        color="#e08a1e", alpha=0.85, lw=0)
+        ring.set_title("action neurons: rate over the last 50 ms (Hz)\n(headings clockwise from +y)", fontsize=8)
+        # The scale: the largest 50 ms count of any neuron in the trial.
+        n_bins = max(1, int(math.ceil(tr.duration / 50)))
+        b = np.floor((t_ac - tr.t0 - 1e-9) / 50).astype(np.int64).clip(0, n_bins - 1)
+        peak = np.bincount(b * len(tr.headings) + id_ac.astype(np.int64), minlength=1).max() if len(t_ac) else 1
+        ring.set_ylim(0, max(peak, 1) * 20.0 * 1.05)
+        ring.tick_params(labelsize=6.5)
+        lower.plot((t_ac - tr.t0) / 1000.0, id_ac, "|", color="k", ms=2, mew=0.5)
+        lower.set_ylabel("action neuron")
+        lower.set_ylim(-0.5, len(tr.headings) - 0.5)
+    else:
+        bars = None
+        d = np.hypot(tr.xy[:, 0] - tr.goal[0], tr.xy[:, 1] - tr.goal[1])
+        lower.plot(tr.t_ms / 1000.0, d, color="k", lw=0.8)
+        lower.axhline(tr.goal[2], color="#2a7a2a", lw=0.6, ls=":")
+        lower.set_ylabel("distance to the goal (a.u.)")
+        fig.text(0.75, 0.75, "spikes of this trial not recorded\n(spikenav run --record-spikes K)", ha="center",
+                 fontsize=8, color="0.4")
+    lower.set_xlabel("time in the trial (s)")
+    lower.set_xlim(tr.t_ms[0] / 1000.0 - 0.05, tr.t_ms[-1] / 1000.0 + 0.05)
+    cursor = lower.axvline(tr.t_ms[0] / 1000.0, color="#c4421a", lw=1)
+    tp = tr.spk["place_cells"][0] - tr.t0 if tr.spk is not None else None
+
+    def update(k):
+        path_line.set_data(tr.xy[: k + 1, 0], tr.xy[: k + 1, 1])
+        agent.set_data([tr.xy[k, 0]], [tr.xy[k, 1]])
+        t = tr.t_ms[k]
+        if dots is not None:
+            sel = (tp > t - 20) & (tp <= t)
+            c = np.bincount(tr.spk["place_cells"][1][sel].astype(np.int64), minlength=len(tr.centres))
+            dots.set_sizes(25.0 * c)
+        if bars is not None:
+            ta, ia = tr.spk["action_cells"]
+            sel = (ta - tr.t0 > t - 50) & (ta - tr.t0 <= t)
+            r = np.bincount(ia[sel].astype(np.int64), minlength=len(tr.headings)) * (1000.0 / 50)
+            for bar, v in zip(bars, r):
+                bar.set_height(v)
+        cursor.set_xdata([t / 1000.0, t / 1000.0])
+        title.set_text(f"{tr.title()}\nt = {t:.0f} ms", )
+        return [path_line, agent, cursor, title]
+
+    return update
+
+
+def brzosko_main(a, out: Path, ext: str) -> int:
+    import matplotlib.pyplot as plt
+    from matplotlib import animation
+
+    io.paper_style()
+    if a.paths:
+        if ext not in (".png", ".pdf", ".svg"):
+            io.die(f"{out}: --paths writes an image (.png, .pdf, .svg)")
+        return brzosko_paths(a.run, out)
+    if a.trial is None:
+        io.die("give --trial K (or --paths for every trial's path)")
+    try:
+        tr = BrzoskoTrial(a.run, a.trial, a.steps)
+    except io.LayoutError as e:
+        io.die(str(e))
+    plt.rcParams["savefig.bbox"] = None
+    fig = plt.figure(figsize=(10, 5.6), dpi=100)
+    update = draw_brzosko(tr, fig)
+    if a.frame is not None:
+        k = np.flatnonzero(tr.t_ms <= a.frame)
+        if not len(k) or a.frame > tr.t_ms[-1]:
+            io.die(f"--frame {a.frame}: the trial's positions cover ms {tr.t_ms[0]:.0f}..{tr.t_ms[-1]:.0f}")
+        update(int(k[-1]))
+        fig.savefig(out, dpi=150)
+        print(f"wrote {out} (ms {tr.t_ms[k[-1]]:.0f} of trial {a.trial})")
+        return 0
+    every_sample = float(np.median(np.diff(tr.t_ms))) if len(tr.t_ms) > 1 else 1.0
+    if a.every is not None and a.every <= 0:
+        io.die(f"--every {a.every}: must be > 0 ms")
+    stride = max(1, round(a.every / every_sample)) if a.every else max(1, math.ceil(len(tr.t_ms) / 300))
+    frames = list(range(0, len(tr.t_ms), stride))
+    fps = a.fps if a.fps is not None else min(25.0, max(1.0, len(frames) / 8.0))
+    if fps <= 0:
+        io.die(f"--fps {a.fps}: must be > 0")
+    anim = animation.FuncAnimation(fig, update, frames=frames, blit=False)
+    writer = animation.FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"]) if ext == ".mp4" \
+        else animation.PillowWriter(fps=fps)
+    tmp = out.with_name(out.stem + ".tmp" + out.suffix)
+    anim.save(str(tmp), writer=writer, dpi=100)
+    tmp.replace(out)
+    print(f"wrote {out}: {len(frames)} frames at {fps:g} per second, one every {stride * every_sample:g} ms "
+          f"(trial {a.trial}, ms {tr.t_ms[0]:.0f}..{tr.t_ms[-1]:.0f})")
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("run")
-    ap.add_argument("--trial", type=int, required=True)
+    ap.add_argument("--trial", type=int)
+    ap.add_argument("--paths", action="store_true", help="brzosko2017: every trial's path in one image")
+    ap.add_argument("--every", type=float, help="brzosko2017: ms of the trial per frame (default: ≤ 300 frames)")
     ap.add_argument("-o", "--out", required=True, help=".mp4 (ffmpeg), .gif (Pillow), or .png with --frame")
     ap.add_argument("--frame", type=int, help="write only this step (1-based) as an image")
     ap.add_argument("--steps", help="A:B, a part of the trial (1-based, inclusive)")
@@ -248,6 +479,18 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     out = Path(a.out)
     ext = out.suffix.lower()
+    try:
+        kind = io.model_kind(a.run)
+    except (io.LayoutError, OSError, KeyError) as e:
+        io.die(f"{a.run}: {e}")
+    if kind == "brzosko2017":
+        if a.frame is None and not a.paths and ext not in (".mp4", ".gif"):
+            io.die(f"{out}: an animation is .mp4 or .gif (or give --frame MS for an image, --paths for all trials)")
+        if ext == ".mp4" and a.frame is None and shutil.which("ffmpeg") is None:
+            io.die("MP4 needs ffmpeg: run scripts/ensure-system.sh ffmpeg, or write a .gif")
+        return brzosko_main(a, out, ext)
+    if a.trial is None:
+        io.die("--trial K is required")
     if a.frame is None and ext not in (".mp4", ".gif"):
         io.die(f"{out}: an animation is .mp4 or .gif (or give --frame N for an image)")
     if ext == ".mp4" and a.frame is None and shutil.which("ffmpeg") is None:

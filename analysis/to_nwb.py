@@ -18,6 +18,25 @@ What goes where:
 
 Times: the spike clock of the run (ms / 1000) for spiking runs; step index × T_cycle for rate
 runs. `--inspect` runs nwbinspector on the written file and exits 1 on any critical issue.
+
+A brzosko2017 run file (docs/brzosko2017.md; `build_brzosko`) goes where its own data belong:
+- `units`: the 121 place cells, then the 40 action neurons, with `population`, `node_id`,
+  `place_field_x_au` / `place_field_y_au` (the centres of `/cells/place_cells/centre_au`; NaN
+  for action neurons), `preferred_direction_rad` (the headings of
+  `/cells/action_cells/heading_rad`, clockwise from +y; NaN for place cells), the spike times
+  (s, the original's run clock: trial K's step n at ((K − 1)·timeout + n) ms) and the
+  observation intervals (the recorded trials, from their start to their last step).
+- `processing/behavior/Position/position_trial_K`: trial K's position after each move, a
+  `SpatialSeries` in the model's arbitrary units with its starting time and rate (one sample
+  every `brzosko.recording.position_every_ms`); one series per trial, since the run clock
+  jumps to the next trial's start after an early end.
+- `events/goal_entry`, `events/old_goal_entry` (EventsTable): the entry into the goal in force
+  (the reward) and the first entry into the previous goal, with their trial and goal index.
+- `processing/plasticity/final_weights`: one row per synapse, place cell → action neuron, with
+  its weight at the end of the run (`/weights/final`).
+- `trials`: start and stop (s), `rewarded` and every per-trial column of `/trials` with its
+  units; `epochs`: one per goal of the schedule. The task (`/task`) and the goal schedule are
+  in `protocol`.
 """
 from __future__ import annotations
 
@@ -135,6 +154,162 @@ def build(run: dict):
     return nwb
 
 
+def build_brzosko(run: dict):
+    """The NWB file of a brzosko2017 run file read by `brzosko2017.read_run_file`."""
+    from hdmf.common import DynamicTable, VectorData
+    from pynwb import NWBFile
+    from pynwb.behavior import Position, SpatialSeries
+    from pynwb.file import Subject
+    from pynwb.misc import Units
+
+    import brzosko2017 as bz
+
+    cfg, task, tr = run["model"], run["task"], run["trials"]
+    b = cfg["brzosko"]
+    timeout = float(task["timeout_ms"])
+    n_trials = len(tr["trial"])
+    ach = "+ACh" if b["plasticity"].get("ach", True) else "−ACh"
+    desc = cfg.get("model", {}).get("description", "") or "spikenav brzosko2017 model"
+    goals = bz.goals(run)
+    goal_text = "; ".join(f"goal {i + 1} from trial {g['from_trial']}: centre ({g['x_au']}, {g['y_au']}) a.u., "
+                          f"radius {g['radius_au']} a.u." for i, g in enumerate(goals))
+    h = task["half_side_au"]
+    nwb = NWBFile(
+        session_description=f"spikenav brzosko2017 model ({ach}): {n_trials} trials of the open-field navigation "
+                            "task of Brzosko et al. 2017 (eLife 6:e27756)",
+        identifier=f"spikenav-brzosko2017-seed{run['seed']}-run{run['run_index']}-{Path(run['path']).stem}",
+        session_start_time=SESSION_START,
+        session_id=f"seed {run['seed']}, run index {run['run_index']}",
+        experiment_description=desc,
+        protocol=(f"open field [-{h}, {h}]² (a.u.), walls push back {task['wall_push_au']} a.u.; start "
+                  f"({task['start_x_au']}, {task['start_y_au']}) every trial; timeout {timeout:g} ms; the trial "
+                  f"ends {task['post_reward_ms']:g} ms after the goal entry (+2 steps); {goal_text}; acetylcholine "
+                  f"{'on' if ach == '+ACh' else 'off'}"),
+        notes=f"seed = {run['seed']}\nrun_index = {run['run_index']}\n\n{run['model_text']}",
+        source_script=f"spikenav {run['version']} (analysis/to_nwb.py)",
+        source_script_file_name="to_nwb.py",
+        keywords=["spikenav", "simulation", "reward-based navigation", "place cells", "STDP", "neuromodulation",
+                  "eligibility trace"],
+        subject=Subject(subject_id=f"spikenav-seed{run['seed']}-run{run['run_index']}", sex="U", age="P0D",
+                        description="simulated agent: the Brzosko et al. (2017) navigation model; no species, "
+                                    "age 0 = created at the start of the run"),
+    )
+    start_s = (tr["trial"].astype(float) - 1) * timeout / 1000.0
+    stop_s = start_s + np.asarray(tr["duration_ms"], float) / 1000.0
+
+    # Units: place cells, then action neurons, over the recorded trials.
+    if run["spikes"]:
+        recorded = io.recorded_spike_trials(run)
+        obs = [[float(start_s[k - 1]), float(stop_s[k - 1])] for k in recorded]
+        nwb.units = Units(name="units", resolution=float(b["task"].get("dt_ms", 1.0)) / 1000.0,
+                          description="place cells (Bernoulli spikes each 1 ms step) and SRM0 action neurons "
+                                      "(escape noise); spikes of the recorded trials only (obs_intervals)")
+        nwb.add_unit_column("population", "SONATA population: place_cells or action_cells")
+        nwb.add_unit_column("node_id", "node id within the population (SONATA node_ids)")
+        nwb.add_unit_column("preferred_direction_rad",
+                            "action neuron's heading theta_j (rad, clockwise from +y); NaN for place cells")
+        nwb.add_unit_column("place_field_x_au", "place-field centre x (a.u.); NaN for action neurons")
+        nwb.add_unit_column("place_field_y_au", "place-field centre y (a.u.); NaN for action neurons")
+        for pop in ("place_cells", "action_cells"):
+            t, ids = io.trial_spikes(run, pop)
+            order = np.argsort(ids, kind="stable")
+            t, ids = t[order], ids[order]
+            n = len(run["centres"]) if pop == "place_cells" else len(run["headings"])
+            bounds = np.searchsorted(ids, np.arange(n + 1, dtype=np.uint64))
+            pc = pop == "place_cells"
+            for k in range(n):
+                nwb.add_unit(
+                    spike_times=np.sort(t[bounds[k]:bounds[k + 1]]) / 1000.0,
+                    obs_intervals=obs,
+                    population=pop,
+                    node_id=k,
+                    preferred_direction_rad=float("nan") if pc else float(run["headings"][k]),
+                    place_field_x_au=float(run["centres"][k, 0]) if pc else float("nan"),
+                    place_field_y_au=float(run["centres"][k, 1]) if pc else float("nan"),
+                )
+
+    mo = run["motion"]
+    if mo and len(mo.get("trial", [])):
+        behavior = nwb.create_processing_module("behavior", "the agent's path (/motion of the run file)")
+        pos = Position(name="Position")
+        every = run["position_every_ms"]
+        trial_of = np.asarray(mo["trial"]).astype(int)
+        for k in np.unique(trial_of):
+            sel = trial_of == k
+            t_ms = np.asarray(mo["time_ms"], float)[sel]
+            xy = np.column_stack([np.asarray(mo["x_au"], float)[sel], np.asarray(mo["y_au"], float)[sel]])
+            t_run = ((k - 1) * timeout + t_ms) / 1000.0
+            regular = len(t_ms) < 2 or np.all(np.diff(t_ms) == every)
+            clock = {"starting_time": float(t_run[0]), "rate": 1000.0 / every} if regular else {"timestamps": t_run}
+            pos.add_spatial_series(SpatialSeries(
+                name=f"position_trial_{k:0{len(str(n_trials))}d}", data=xy, **clock, unit="n.a.",
+                reference_frame=f"arena centre (0, 0); x, y in the model's arbitrary units (a.u.; no physical "
+                                f"length), the arena [-{h}, {h}]²",
+                description=f"trial {k}: position after each step's move and wall push, every {every} ms "
+                            "(/motion of the run file; time = (trial − 1)·timeout + ms of the trial)",
+            ))
+        behavior.add(pos)
+
+    # Goal entries: the reward (the goal in force) and the first entry into the previous goal.
+    t_goal = np.asarray(tr["time_to_goal_ms"], float)
+    hit = ~np.isnan(t_goal)
+    t_old = np.asarray(tr.get("old_goal_first_ms", np.full(n_trials, np.nan)), float)
+    gidx = np.asarray(tr["goal_index"]).astype(int)
+    for name, times, shift, what in [
+        ("goal_entry", t_goal, 0, "first step inside the goal in force: the reward (the trial ends "
+                                  f"{task['post_reward_ms']:g} ms later, DA at its end)"),
+        ("old_goal_entry", t_old, 1, "first step inside the previous goal after the goal moved (not rewarded)"),
+    ]:
+        ok = ~np.isnan(times)
+        if not ok.any():
+            continue
+        ev = nwb.create_events_table(name=name, description=f"{what}; times on the run clock, (trial − 1)·timeout + "
+                                                            "ms of the trial (/trials of the run file)")
+        ev.add_column("trial", "trial of the entry (1-based)")
+        ev.add_column("goal_index", "index of the goal entered in the schedule (0-based)")
+        for k in np.flatnonzero(ok):
+            ev.add_row(timestamp=float(((k) * timeout + times[k]) / 1000.0), trial=int(tr["trial"][k]),
+                       goal_index=int(gidx[k] - shift))
+
+    if run["weights"] is not None:
+        w = np.asarray(run["weights"], float)
+        post, pre = np.meshgrid(np.arange(w.shape[0]), np.arange(w.shape[1]), indexing="ij")
+        plast = nwb.create_processing_module("plasticity", "the synapses place cell → action neuron")
+        plast.add(DynamicTable(name="final_weights", description="feed-forward weight w_ij at the end of the run "
+                                                                  "(/weights/final of the run file)", columns=[
+            VectorData(name="place_cell", data=pre.ravel(), description="node id of the presynaptic place cell"),
+            VectorData(name="action_neuron", data=post.ravel(), description="node id of the postsynaptic action neuron"),
+            VectorData(name="weight", data=w.ravel(), description="weight (the model's units, bounds "
+                                                                   f"[{b['plasticity']['w_min']}, {b['plasticity']['w_max']}])"),
+        ]))
+
+    # Trials and the goal epochs.
+    nwb.add_trial_column("rewarded", "the goal in force was reached before the timeout")
+    cols = []
+    for name, v in tr.items():
+        v = np.asarray(v)
+        if v.ndim != 1 or v.dtype.kind not in "biuf":
+            continue
+        units, d = run["trial_units"].get(name, ("", ""))
+        nwb.add_trial_column(name, f"{d} ({units})" if units and units != "1" else d or name)
+        cols.append(name)
+    for i in range(n_trials):
+        row = {}
+        for name in cols:
+            v = np.asarray(tr[name])[i]
+            integral = v.dtype.kind in "iu" or name.endswith("_index")
+            row[name] = bool(v) if v.dtype.kind == "b" else (int(v) if integral else float(v))
+        nwb.add_trial(start_time=float(start_s[i]), stop_time=float(stop_s[i]), rewarded=bool(hit[i]), **row)
+    for i, g in enumerate(goals):
+        first = int(g["from_trial"])
+        last = int(goals[i + 1]["from_trial"]) - 1 if i + 1 < len(goals) else n_trials
+        if first > n_trials:
+            break
+        nwb.add_epoch(start_time=float(start_s[first - 1]), stop_time=float(stop_s[min(last, n_trials) - 1]),
+                      tags=[f"goal {i + 1}"])
+    return nwb
+
+
 def inspect(path: Path) -> int:
     """nwbinspector's checks; 1 when any is CRITICAL (schema violations are reported so too)."""
     from nwbinspector import Importance, inspect_nwbfile
@@ -154,8 +329,16 @@ def main(argv=None) -> int:
     from pynwb import NWBHDF5IO
 
     try:
-        run = io.load_run(a.run, spikes=True)
-        nwb = build(run)
+        brzosko = io.model_kind(a.run) == "brzosko2017"
+        if brzosko:
+            sys.path.insert(0, str(Path(__file__).resolve().parent))
+            import brzosko2017 as bz
+
+            run = bz.read_run_file(a.run)
+            nwb = build_brzosko(run)
+        else:
+            run = io.load_run(a.run, spikes=True)
+            nwb = build(run)
     except io.LayoutError as e:
         io.die(str(e))
     out = Path(a.out)
@@ -164,7 +347,8 @@ def main(argv=None) -> int:
         f.write(nwb)
     os.replace(tmp, out)
     n_units = len(nwb.units) if nwb.units is not None else 0
-    print(f"wrote {out}: {n_units} units, {len(run['steps']['trial'])} positions, {len(nwb.trials)} trials")
+    n_pos = len(run["motion"].get("trial", [])) if brzosko else len(run["steps"]["trial"])
+    print(f"wrote {out}: {n_units} units, {n_pos} positions, {len(nwb.trials)} trials")
     return inspect(out) if a.inspect else 0
 
 

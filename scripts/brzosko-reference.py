@@ -34,7 +34,7 @@ Usage:
 weight samples at multiples of 5000 steps and the closing step, and the first 512 draws; the
 rest is copied as it is.
 """
-import argparse, os, re, shutil, subprocess, sys, tempfile
+import argparse, os, re, resource, shutil, subprocess, sys, tempfile, time
 
 FILES = ["seq_neuromod_plasticity.m", "convolution.m", "convolution_type2.m", "neuron.m", "weights_update_stdp.m"]
 
@@ -175,7 +175,12 @@ def main():
         main_m = os.path.join(tmp, FILES[0])
         src = open(main_m).read()
         open(main_m, "w").write(patch(src, args.seed, args.ach, args.last_trial, record, out))
+        t0 = time.time()
         r = subprocess.run(["octave-cli", "--norc", "--no-gui", "-q", "--eval", "seq_neuromod_plasticity"], cwd=tmp)
+        ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+        # Octave's CPU (user + system) and wall time, for the speed comparison.
+        with open(os.path.join(out, "cpu.txt"), "w") as f:
+            f.write(f"{ru.ru_utime + ru.ru_stime:.2f} {time.time() - t0:.2f}\n")
         sys.exit(r.returncode)
 
 
