@@ -335,11 +335,13 @@ def brzosko_paths(path: str, out: Path) -> int:
     cols = min(n, 8)
     rows = math.ceil(n / cols)
     fig, axes = plt.subplots(rows, cols, figsize=(1.6 * cols, 1.75 * rows + 0.4), squeeze=False)
+    drawn = []
     for k in range(1, n + 1):
         ax = axes.flat[k - 1]
         tr = BrzoskoTrial(path, k, None)
         draw_arena(ax, tr, small=True)
         ax.plot(tr.xy[:, 0], tr.xy[:, 1], "-", color="k", lw=0.5)
+        drawn.append(len(tr.xy))
         ok = np.isfinite(tr.time_to_goal)
         ax.set_title(f"{k}: {tr.time_to_goal / 1000:.1f} s" if ok else f"{k}: timeout", fontsize=7,
                      color="k" if ok else "#c4421a")
@@ -349,7 +351,7 @@ def brzosko_paths(path: str, out: Path) -> int:
                  fontsize=9)
     fig.tight_layout()
     fig.savefig(out, dpi=120)
-    print(f"wrote {out}: the paths of {n} trials")
+    print(f"wrote {out}: the paths of {len(drawn)} trials, {sum(drawn)} positions")
     return 0
 
 

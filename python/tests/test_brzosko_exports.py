@@ -49,6 +49,10 @@ def test_nwb_holds_the_run_files_units_positions_and_trials(root, run_file, tmp_
     out = tool(root, "to_nwb.py", run_file, "-o", nwb_path, "--inspect")
     assert "161 units" in out, out
     assert "CRITICAL" not in out, out
+    # Of nwbinspector's best-practice violations only the simulated subject's missing species
+    # remains (spikes outside the observation intervals, units, orientation: none).
+    violations = {ln.split(": ")[2] for ln in out.splitlines() if "BEST_PRACTICE_VIOLATION" in ln}
+    assert violations <= {"check_subject_species_exists"}, out
     with h5py.File(run_file, "r") as f:
         spikes = {p: (f[f"spikes/{p}/timestamps"][()], f[f"spikes/{p}/node_ids"][()]) for p in ("place_cells", "action_cells")}
         motion = {k: f[f"motion/{k}"][()] for k in ("trial", "time_ms", "x_au", "y_au")}
@@ -117,6 +121,7 @@ def test_replay_animates_a_trial_and_draws_every_path(root, run_file, tmp_path):
     out = tool(root, "replay.py", run_file, "--trial", "2", "--every", "100", "-o", gif)
     with h5py.File(run_file, "r") as f:
         n = int(np.sum(f["motion/trial"][()] == 2))
+        n_all = len(f["motion/trial"])
     frames = len(range(0, n, 100))
     assert f"{frames} frames" in out, out
     assert Image.open(gif).n_frames == frames
@@ -129,4 +134,4 @@ def test_replay_animates_a_trial_and_draws_every_path(root, run_file, tmp_path):
     assert png.stat().st_size > 20_000
     paths = tmp_path / "paths.png"
     out = tool(root, "replay.py", run_file, "--paths", "-o", paths)
-    assert f"the paths of {TRIALS} trials" in out and paths.stat().st_size > 20_000
+    assert f"the paths of {TRIALS} trials, {n_all} positions" in out and paths.stat().st_size > 20_000
