@@ -17,8 +17,10 @@ Per trial and condition (+ACh, −ACh), each with a 95 % band of the mean over s
       the move on);
   (c) the mean time to reward over the simulations that reached it (s);
   (d) after the move, the fraction of simulations that enter the previous goal.
---table prints the per-block means (blocks 1–5, 6–20, 21–25, 26–40) with their 95 % intervals,
-and says where spikenav's mean lies inside the original's interval.
+--table prints the per-block means (blocks 1–5, 6–20, 21–25, 26–40; a simulation's block mean,
+then the mean over simulations with its 95 % interval), the original's next to spikenav's, and
+where spikenav's mean lies against the original's interval (inside, or above / below it by how
+much; "–" with fewer than 3 original runs), with the count of cells inside.
 """
 
 from __future__ import annotations
@@ -97,7 +99,7 @@ def spikenav_runs(folder: Path, condition: str):
         with h5py.File(f, "r") as h:
             t.append(h["trials/time_to_goal_ms"][:])
             o.append(h["trials/old_goal_first_ms"][:])
-    return np.array(t, dtype=float), np.array(o, dtype=float)
+    return np.array(t, dtype=float).reshape(-1, TRIALS), np.array(o, dtype=float).reshape(-1, TRIALS)
 
 
 def original_runs(folder: Path, ach: int):
@@ -153,6 +155,54 @@ def block_stat(x: np.ndarray, a: int, b: int):
     return per_sim.mean(), half, n
 
 
+def where(m: float, mo: float, ho: float, no: int) -> str:
+    """Where spikenav's mean m lies against the original's 95 % interval mo ± ho (n = no)."""
+    if no < 3 or math.isnan(ho) or math.isnan(m):
+        return "–"
+    if abs(m - mo) <= ho:
+        return "inside"
+    return f"{'above' if m > mo else 'below'} by {abs(m - mo) - ho:.2g}"
+
+
+def print_table(data: dict, counts: dict) -> None:
+    """Per measure and block, for +ACh and −ACh: spikenav's mean ± 95 %, the original's mean
+    with its 95 % interval, and where spikenav's mean lies against that interval."""
+    conds = [("ach_on", "+ACh"), ("ach_off", "−ACh")]
+    head = ["measure", "block"]
+    for cond, name in conds:
+        head.append(f"{name} spikenav (n={counts[('spikenav', cond)]})")
+        if ("original", cond) in data:
+            head += [f"{name} original (n={counts[('original', cond)]}): mean [95 %]", f"{name}: spikenav"]
+    print("| " + " | ".join(head) + " |")
+    print("|" + "---|" * len(head))
+    inside = total = 0
+    for key in LABELS:
+        for blk in BLOCKS:
+            if key == "old_goal" and blk[1] < MOVE:
+                continue
+            cells = [LABELS[key], f"{blk[0]}–{blk[1]}"]
+            for cond, _ in conds:
+                m, h, _ = block_stat(data[("spikenav", cond)][key], *blk)
+                cells.append(f"{m:.3g} ± {h:.2g}" if not math.isnan(m) else "–")
+                if ("original", cond) in data:
+                    mo, ho, no = block_stat(data[("original", cond)][key], *blk)
+                    if math.isnan(mo):
+                        cells.append("–")
+                    elif math.isnan(ho):
+                        cells.append(f"{mo:.3g}")
+                    else:
+                        cells.append(f"{mo:.3g} [{mo - ho:.3g}, {mo + ho:.3g}]")
+                    w = where(m, mo, ho, no)
+                    cells.append(w)
+                    if w != "–":
+                        total += 1
+                        inside += w == "inside"
+            print("| " + " | ".join(cells) + " |")
+    if total:
+        print(f"\nspikenav's mean inside the original's 95 % interval: {inside} of {total} (measure, block, "
+              "condition) cells with ≥ 3 original runs")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("results", type=Path)
@@ -167,24 +217,7 @@ def main():
             data[("original", cond)] = measures(*original_runs(a.original, ach))
     counts = {k: v["success"].shape[0] for k, v in data.items()}
     if a.table:
-        print("| measure | block | " + " | ".join(f"{s} {c} (n={counts[(s, c)]})" for s, c in data) + " | spikenav inside the original's 95 % |")
-        print("|---|---|" + "---|" * len(data) + "---|")
-        for key in LABELS:
-            for blk in BLOCKS:
-                if key == "old_goal" and blk[1] < MOVE:
-                    continue
-                cells, inside = [], []
-                stats = {k: block_stat(v[key], *blk) for k, v in data.items()}
-                for k in data:
-                    m, h, n = stats[k]
-                    cells.append(f"{m:.3g} ± {h:.2g}" if not math.isnan(m) else "–")
-                for cond in ["ach_on", "ach_off"]:
-                    if ("original", cond) in stats:
-                        m, _, _ = stats[("spikenav", cond)]
-                        mo, ho, no = stats[("original", cond)]
-                        if no >= 3 and not math.isnan(ho):
-                            inside.append(f"{cond}: {'yes' if abs(m - mo) <= ho else 'no'}")
-                print(f"| {LABELS[key]} | {blk[0]}–{blk[1]} | " + " | ".join(cells) + f" | {', '.join(inside) or '–'} |")
+        print_table(data, counts)
     if a.out:
         import matplotlib
 
@@ -202,7 +235,9 @@ def main():
                     ax.plot(trials, m, color=colours[cond], label=name)
                     ax.fill_between(trials, m - h, m + h, color=colours[cond], alpha=0.2)
                 else:
-                    ax.errorbar(trials, m, yerr=h, color=colours[cond], fmt="o", ms=3, alpha=0.6, label=name)
+                    dx = -0.15 if cond == "ach_on" else 0.15  # the two conditions side by side
+                    ax.errorbar(trials + dx, m, yerr=h, color=colours[cond], fmt="o", ms=3, alpha=0.6, lw=0.8,
+                                label=name)
             ax.axvline(MOVE - 0.5, color="grey", lw=0.8, ls=":")
             ax.set_title(LABELS[key], fontsize=10)
             ax.set_xlabel("trial")
