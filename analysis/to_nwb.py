@@ -198,8 +198,8 @@ def build_brzosko(run: dict):
     stop_s = start_s + np.asarray(tr["duration_ms"], float) / 1000.0
 
     # Units: place cells, then action neurons, over the recorded trials.
-    if run["spikes"]:
-        recorded = io.recorded_spike_trials(run)
+    recorded = io.recorded_spike_trials(run) if run["spikes"] else []
+    if recorded:
         obs = [[float(start_s[k - 1]), float(stop_s[k - 1])] for k in recorded]
         nwb.units = Units(name="units", resolution=float(b["task"].get("dt_ms", 1.0)) / 1000.0,
                           description="place cells (Bernoulli spikes each 1 ms step) and SRM0 action neurons "

@@ -135,3 +135,21 @@ def test_replay_animates_a_trial_and_draws_every_path(root, run_file, tmp_path):
     paths = tmp_path / "paths.png"
     out = tool(root, "replay.py", run_file, "--paths", "-o", paths)
     assert f"the paths of {TRIALS} trials, {n_all} positions" in out and paths.stat().st_size > 20_000
+
+
+def test_a_run_without_positions_or_spikes_exports_its_trials(root, cli, tmp_path):
+    """An experiment's run file (position_every_ms = 0, no spike trials): trials and weights only."""
+    from pynwb import NWBHDF5IO
+
+    run = tmp_path / "lean.h5"
+    subprocess.run([str(cli), "run", str(root / "models/brzosko2017.toml"), "--seed", "1", "--trials", "2",
+                    "--set", "brzosko.task.timeout_ms=1000", "--set", "brzosko.recording.position_every_ms=0",
+                    "--out", str(run)], check=True, capture_output=True)
+    out = tool(root, "to_nwb.py", run, "-o", tmp_path / "lean.nwb", "--inspect")
+    assert "0 units, 0 positions, 2 trials" in out, out
+    with NWBHDF5IO(str(tmp_path / "lean.nwb"), "r") as io:
+        nwb = io.read()
+        assert nwb.units is None and "behavior" not in nwb.processing and len(nwb.trials) == 2
+    r = subprocess.run([sys.executable, str(root / "analysis/replay.py"), str(run), "--trial", "1", "-o",
+                        str(tmp_path / "x.gif")], capture_output=True, text=True)
+    assert r.returncode != 0 and "no positions" in r.stderr, r.stdout + r.stderr
