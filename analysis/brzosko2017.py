@@ -18,9 +18,10 @@ Per trial and condition (+ACh, −ACh), each with a 95 % band of the mean over s
   (c) the mean time to reward over the simulations that reached it (s);
   (d) after the move, the fraction of simulations that enter the previous goal.
 --table prints the per-block means (blocks 1–5, 6–20, 21–25, 26–40; a simulation's block mean,
-then the mean over simulations with its 95 % interval), the original's next to spikenav's, and
-where spikenav's mean lies against the original's interval (inside, or above / below it by how
-much; "–" with fewer than 3 original runs), with the count of cells inside.
+then the mean over simulations with its 95 % Student-t interval), the original's next to
+spikenav's, and where spikenav's mean lies against the original's interval (inside, or above /
+below it by how much; "–" with fewer than 3 original runs, "– (no spread)" where every original
+run has the same block mean), with the count of cells inside.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ import warnings
 
 import h5py
 import numpy as np
+from spikenav.io import t_quantile_975  # noqa: E402  (the package: scripts/ensure-venv.sh installs it)
 
 warnings.filterwarnings("ignore", category=RuntimeWarning)  # means of empty trials are NaN, as meant
 
@@ -145,13 +147,15 @@ LABELS = {
 
 
 def block_stat(x: np.ndarray, a: int, b: int):
-    """Per-simulation mean over trials a..b, then mean and 95 % half-width over simulations."""
+    """Per-simulation mean over trials a..b, then mean and 95 % half-width over simulations
+    (Student's t interval)."""
     per_sim = np.nanmean(x[:, a - 1 : b], axis=1) if x.size else np.array([])
     per_sim = per_sim[~np.isnan(per_sim)]
     n = len(per_sim)
     if n == 0:
         return math.nan, math.nan, 0
-    half = 1.96 * per_sim.std(ddof=1) / math.sqrt(n) if n > 1 else math.nan
+    # Student's t: the original has about ten simulations per condition, where 1.96 is too narrow.
+    half = t_quantile_975(n - 1) * per_sim.std(ddof=1) / math.sqrt(n) if n > 1 else math.nan
     return per_sim.mean(), half, n
 
 
@@ -159,6 +163,8 @@ def where(m: float, mo: float, ho: float, no: int) -> str:
     """Where spikenav's mean m lies against the original's 95 % interval mo ± ho (n = no)."""
     if no < 3 or math.isnan(ho) or math.isnan(m):
         return "–"
+    if ho == 0:
+        return "– (no spread)"  # every original run alike (e.g. all reached the goal): no interval to judge by
     if abs(m - mo) <= ho:
         return "inside"
     return f"{'above' if m > mo else 'below'} by {abs(m - mo) - ho:.2g}"
@@ -194,7 +200,7 @@ def print_table(data: dict, counts: dict) -> None:
                         cells.append(f"{mo:.3g} [{mo - ho:.3g}, {mo + ho:.3g}]")
                     w = where(m, mo, ho, no)
                     cells.append(w)
-                    if w != "–":
+                    if not w.startswith("–"):
                         total += 1
                         inside += w == "inside"
             print("| " + " | ".join(cells) + " |")

@@ -69,7 +69,7 @@ def test_the_same_simulations_lie_inside_the_originals_interval(root, tmp_path):
             if orig == "–":
                 continue
             assert spk.split(" ± ")[0] == orig.split(" [")[0], ln
-            assert verdict in ("inside", "–"), ln
+            assert verdict in ("inside", "–", "– (no spread)"), ln
     assert "inside the original's 95 % interval" in out, out
 
 
@@ -88,3 +88,4 @@ def test_where_places_a_mean_against_an_interval(root):
     assert bz.where(1.75, 1.0, 0.5, 10) == "above by 0.25"
     assert bz.where(0.25, 1.0, 0.5, 10) == "below by 0.25"
     assert bz.where(1.0, 1.0, 0.1, 2) == "–" and bz.where(1.0, 1.0, math.nan, 10) == "–"
+    assert bz.where(0.9, 1.0, 0.0, 10) == "– (no spread)"
