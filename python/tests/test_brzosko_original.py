@@ -77,7 +77,9 @@ def test_a_shifted_time_to_reward_lies_outside(root, tmp_path):
     as_spikenav(tmp_path / "late", shift_ms=5000.0)
     out = table(root, tmp_path / "late")
     times = [ln for ln in out.splitlines() if ln.startswith("| time to reward")]
-    assert times and all("above by" in ln for ln in times if ln.count("[") == 2), out
+    # Every judged time cell is above the original's interval; none inside.
+    assert times and all("inside" not in ln and "below" not in ln for ln in times), out
+    assert sum(ln.count("above by") for ln in times) >= 4, out
 
 
 def test_where_places_a_mean_against_an_interval(root):
