@@ -17,8 +17,11 @@ Per trial and condition (+ACh, −ACh), each with a 95 % band of the mean over s
       the move on);
   (c) the mean time to reward over the simulations that reached it (s);
   (d) after the move, the fraction of simulations that enter the previous goal.
---table prints the per-block means (blocks 1–5, 6–20, 21–25, 26–40) with their 95 % intervals,
-and says where spikenav's mean lies inside the original's interval.
+--table prints the per-block means (blocks 1–5, 6–20, 21–25, 26–40; a simulation's block mean,
+then the mean over simulations with its 95 % Student-t interval), the original's next to
+spikenav's, and where spikenav's mean lies against the original's interval (inside, or above /
+below it by how much; "–" with fewer than 3 original runs, "– (no spread)" where every original
+run has the same block mean), with the count of cells inside.
 """
 
 from __future__ import annotations
@@ -32,12 +35,63 @@ import warnings
 
 import h5py
 import numpy as np
+from spikenav.io import t_quantile_975  # noqa: E402  (the package: scripts/ensure-venv.sh installs it)
 
 warnings.filterwarnings("ignore", category=RuntimeWarning)  # means of empty trials are NaN, as meant
 
 TRIALS = 40
 MOVE = 21  # first trial of goal 2 (models/brzosko2017.toml)
 BLOCKS = [(1, 5), (6, 20), (21, 25), (26, 40)]
+
+
+def read_run_file(path) -> dict:
+    """One brzosko2017 run file (`spikenav run models/brzosko2017.toml --out RUN.h5`) as plain
+    arrays, for analysis/to_nwb.py and analysis/replay.py (the layout: docs/brzosko2017.md).
+
+    Keys: path, model (dict), model_text, kind, seed, run_index, version, task (the `/task`
+    attributes: half_side_au, start_x_au, start_y_au, wall_push_au, timeout_ms, post_reward_ms),
+    trials ({name: array} of `/trials`), trial_units ({name: (units, description)}), motion
+    (`/motion`: trial, time_ms, x_au, y_au; empty without positions), position_every_ms,
+    centres (place cells × 2, a.u.), headings (action neurons, rad), weights (`/weights/final`,
+    action × place), spikes ({population: {timestamps, node_ids, sorting}}, ms on the original's
+    run clock), in the shape `spikenav.io`'s spike helpers take.
+    """
+    import tomllib
+
+    def text(v):
+        return v.decode() if isinstance(v, bytes) else str(v)
+
+    path = Path(path)
+    with h5py.File(path, "r") as f:
+        model_text = text(f.attrs["model"])
+        cfg = tomllib.loads(model_text)
+        kind = cfg.get("model", {}).get("kind", "?")
+        if kind != "brzosko2017":
+            raise ValueError(f"{path}: a {kind} run file, not brzosko2017")
+        run = {
+            "path": path, "model": cfg, "model_text": model_text, "kind": kind,
+            "seed": int(f.attrs["seed"]), "run_index": int(f.attrs["run_index"]),
+            "version": text(f.attrs.get("spikenav_version", "?")),
+            "task": {k: float(v) for k, v in f["task"].attrs.items()},
+            "trials": {k: v[()] for k, v in f["trials"].items()},
+            "trial_units": {k: (text(v.attrs.get("units", "")), text(v.attrs.get("description", "")))
+                            for k, v in f["trials"].items()},
+            "motion": {k: v[()] for k, v in f["motion"].items()} if "motion" in f else {},
+            "position_every_ms": int(cfg["brzosko"]["recording"].get("position_every_ms", 0)),
+            "centres": f["cells/place_cells/centre_au"][()],
+            "headings": f["cells/action_cells/heading_rad"][()],
+            "weights": f["weights/final"][()] if "weights/final" in f else None,
+            "spikes": {},
+        }
+        for pop, g in (f["spikes"].items() if "spikes" in f else []):
+            run["spikes"][pop] = {"timestamps": g["timestamps"][()], "node_ids": g["node_ids"][()],
+                                  "sorting": text(g.attrs.get("sorting", ""))}
+    return run
+
+
+def goals(run: dict) -> list[dict]:
+    """The goal schedule of the run's model: [{from_trial, x_au, y_au, radius_au}, …]."""
+    return sorted(run["model"]["brzosko"]["task"]["goals"], key=lambda g: g["from_trial"])
 
 
 def spikenav_runs(folder: Path, condition: str):
@@ -47,7 +101,7 @@ def spikenav_runs(folder: Path, condition: str):
         with h5py.File(f, "r") as h:
             t.append(h["trials/time_to_goal_ms"][:])
             o.append(h["trials/old_goal_first_ms"][:])
-    return np.array(t, dtype=float), np.array(o, dtype=float)
+    return np.array(t, dtype=float).reshape(-1, TRIALS), np.array(o, dtype=float).reshape(-1, TRIALS)
 
 
 def original_runs(folder: Path, ach: int):
@@ -93,14 +147,66 @@ LABELS = {
 
 
 def block_stat(x: np.ndarray, a: int, b: int):
-    """Per-simulation mean over trials a..b, then mean and 95 % half-width over simulations."""
+    """Per-simulation mean over trials a..b, then mean and 95 % half-width over simulations
+    (Student's t interval)."""
     per_sim = np.nanmean(x[:, a - 1 : b], axis=1) if x.size else np.array([])
     per_sim = per_sim[~np.isnan(per_sim)]
     n = len(per_sim)
     if n == 0:
         return math.nan, math.nan, 0
-    half = 1.96 * per_sim.std(ddof=1) / math.sqrt(n) if n > 1 else math.nan
+    # Student's t: the original has about ten simulations per condition, where 1.96 is too narrow.
+    half = t_quantile_975(n - 1) * per_sim.std(ddof=1) / math.sqrt(n) if n > 1 else math.nan
     return per_sim.mean(), half, n
+
+
+def where(m: float, mo: float, ho: float, no: int) -> str:
+    """Where spikenav's mean m lies against the original's 95 % interval mo ± ho (n = no)."""
+    if no < 3 or math.isnan(ho) or math.isnan(m):
+        return "–"
+    if ho == 0:
+        return "– (no spread)"  # every original run alike (e.g. all reached the goal): no interval to judge by
+    if abs(m - mo) <= ho:
+        return "inside"
+    return f"{'above' if m > mo else 'below'} by {abs(m - mo) - ho:.2g}"
+
+
+def print_table(data: dict, counts: dict) -> None:
+    """Per measure and block, for +ACh and −ACh: spikenav's mean ± 95 %, the original's mean
+    with its 95 % interval, and where spikenav's mean lies against that interval."""
+    conds = [("ach_on", "+ACh"), ("ach_off", "−ACh")]
+    head = ["measure", "block"]
+    for cond, name in conds:
+        head.append(f"{name} spikenav (n={counts[('spikenav', cond)]})")
+        if ("original", cond) in data:
+            head += [f"{name} original (n={counts[('original', cond)]}): mean [95 %]", f"{name}: spikenav"]
+    print("| " + " | ".join(head) + " |")
+    print("|" + "---|" * len(head))
+    inside = total = 0
+    for key in LABELS:
+        for blk in BLOCKS:
+            if key == "old_goal" and blk[1] < MOVE:
+                continue
+            cells = [LABELS[key], f"{blk[0]}–{blk[1]}"]
+            for cond, _ in conds:
+                m, h, _ = block_stat(data[("spikenav", cond)][key], *blk)
+                cells.append(f"{m:.3g} ± {h:.2g}" if not math.isnan(m) else "–")
+                if ("original", cond) in data:
+                    mo, ho, no = block_stat(data[("original", cond)][key], *blk)
+                    if math.isnan(mo):
+                        cells.append("–")
+                    elif math.isnan(ho):
+                        cells.append(f"{mo:.3g}")
+                    else:
+                        cells.append(f"{mo:.3g} [{mo - ho:.3g}, {mo + ho:.3g}]")
+                    w = where(m, mo, ho, no)
+                    cells.append(w)
+                    if not w.startswith("–"):
+                        total += 1
+                        inside += w == "inside"
+            print("| " + " | ".join(cells) + " |")
+    if total:
+        print(f"\nspikenav's mean inside the original's 95 % interval: {inside} of {total} (measure, block, "
+              "condition) cells with ≥ 3 original runs")
 
 
 def main():
@@ -117,24 +223,7 @@ def main():
             data[("original", cond)] = measures(*original_runs(a.original, ach))
     counts = {k: v["success"].shape[0] for k, v in data.items()}
     if a.table:
-        print("| measure | block | " + " | ".join(f"{s} {c} (n={counts[(s, c)]})" for s, c in data) + " | spikenav inside the original's 95 % |")
-        print("|---|---|" + "---|" * len(data) + "---|")
-        for key in LABELS:
-            for blk in BLOCKS:
-                if key == "old_goal" and blk[1] < MOVE:
-                    continue
-                cells, inside = [], []
-                stats = {k: block_stat(v[key], *blk) for k, v in data.items()}
-                for k in data:
-                    m, h, n = stats[k]
-                    cells.append(f"{m:.3g} ± {h:.2g}" if not math.isnan(m) else "–")
-                for cond in ["ach_on", "ach_off"]:
-                    if ("original", cond) in stats:
-                        m, _, _ = stats[("spikenav", cond)]
-                        mo, ho, no = stats[("original", cond)]
-                        if no >= 3 and not math.isnan(ho):
-                            inside.append(f"{cond}: {'yes' if abs(m - mo) <= ho else 'no'}")
-                print(f"| {LABELS[key]} | {blk[0]}–{blk[1]} | " + " | ".join(cells) + f" | {', '.join(inside) or '–'} |")
+        print_table(data, counts)
     if a.out:
         import matplotlib
 
@@ -152,7 +241,9 @@ def main():
                     ax.plot(trials, m, color=colours[cond], label=name)
                     ax.fill_between(trials, m - h, m + h, color=colours[cond], alpha=0.2)
                 else:
-                    ax.errorbar(trials, m, yerr=h, color=colours[cond], fmt="o", ms=3, alpha=0.6, label=name)
+                    dx = -0.15 if cond == "ach_on" else 0.15  # the two conditions side by side
+                    ax.errorbar(trials + dx, m, yerr=h, color=colours[cond], fmt="o", ms=3, alpha=0.6, lw=0.8,
+                                label=name)
             ax.axvline(MOVE - 0.5, color="grey", lw=0.8, ls=":")
             ax.set_title(LABELS[key], fontsize=10)
             ax.set_xlabel("trial")
