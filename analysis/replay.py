@@ -457,14 +457,22 @@ def brzosko_main(a, out: Path, ext: str) -> int:
     if fps <= 0:
         io.die(f"--fps {a.fps}: must be > 0")
     anim = animation.FuncAnimation(fig, update, frames=frames, blit=False)
+    save_animation(anim, out, ext, fps)
+    print(f"wrote {out}: {len(frames)} frames at {fps:g} per second, one every {stride * every_sample:g} ms "
+          f"(trial {a.trial}, ms {tr.t_ms[0]:.0f}..{tr.t_ms[-1]:.0f})")
+    return 0
+
+
+def save_animation(anim, out: Path, ext: str, fps: float) -> None:
+    """Write `anim` to `out` (MP4 through ffmpeg, else GIF through Pillow) under a temporary name,
+    renamed when complete, so an interrupted write never leaves a truncated final file."""
+    from matplotlib import animation
+
     writer = animation.FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"]) if ext == ".mp4" \
         else animation.PillowWriter(fps=fps)
     tmp = out.with_name(out.stem + ".tmp" + out.suffix)
     anim.save(str(tmp), writer=writer, dpi=100)
     tmp.replace(out)
-    print(f"wrote {out}: {len(frames)} frames at {fps:g} per second, one every {stride * every_sample:g} ms "
-          f"(trial {a.trial}, ms {tr.t_ms[0]:.0f}..{tr.t_ms[-1]:.0f})")
-    return 0
 
 
 def main(argv=None) -> int:
@@ -519,11 +527,7 @@ def main(argv=None) -> int:
     if fps <= 0:
         io.die(f"--fps {a.fps}: must be > 0")
     anim = animation.FuncAnimation(fig, update, frames=len(tr.rows), blit=False)
-    writer = animation.FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"]) if ext == ".mp4" \
-        else animation.PillowWriter(fps=fps)
-    tmp = out.with_name(out.stem + ".tmp" + out.suffix)
-    anim.save(str(tmp), writer=writer, dpi=100)
-    tmp.replace(out)
+    save_animation(anim, out, ext, fps)
     print(f"wrote {out}: {len(tr.rows)} frames at {fps:g} per second, {len(tr.rows) / fps:.1f} s "
           f"(trial {a.trial}, steps {tr.rows[0] + 1}..{tr.rows[-1] + 1} of /steps)")
     return 0
