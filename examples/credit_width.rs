@@ -8,7 +8,11 @@
 //! phases (the model's own network, zero weights, a^x at random) and prints the s.d. of that
 //! profile aligned on a^x, also counted from later starts S of the phase (the spikes after S,
 //! each weighted by `e^{−(s−S)/τ_+}`: what tags that only grew from S on would see), and the
-//! profile's shape against ²r (total variation distance, ratios at 0°, 30°, 45°, 60°).
+//! profile's shape against ²r (total variation distance, ratios at 0°, 30°, 45°, 60°), and the
+//! profile's Fourier (cosine) coefficients over the ring, relative to its mass: a credit kernel
+//! with negative coefficients is not positive definite, so a TD update through it drives the
+//! value pattern of those angular frequencies the wrong way (²r, a Gaussian, has none;
+//! docs/validation.md "V4's late latency").
 //!
 //! `cargo run --release --example credit_width -- [PHASES] [KEY=VALUE ...]`, e.g.
 //! `... -- 1000 spiking.cue_width_deg=90`.
@@ -94,5 +98,15 @@ fn main() -> anyhow::Result<()> {
         ratio_at(45.0),
         ratio_at(60.0)
     );
+    let cosine = |p: &[f64], k: usize| {
+        let m: f64 = p.iter().sum();
+        p.iter().zip(&offsets).map(|(x, d)| x * (k as f64 * d.to_radians()).cos()).sum::<f64>() / m
+    };
+    let modes = |p: &[f64]| (1..=12).map(|k| format!("{:+.3}", cosine(p, k))).collect::<Vec<_>>().join(" ");
+    let most_negative =
+        (1..=n / 2).map(|k| (cosine(&credit[0], k), k)).fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a });
+    println!("Fourier coefficients k = 1…12 / mass: credit {}", modes(&credit[0]));
+    println!("                                    ²r     {}", modes(&r2));
+    println!("most negative credit coefficient: {:+.3} at k = {}", most_negative.0, most_negative.1);
     Ok(())
 }

@@ -151,6 +151,14 @@ fn cfg_cue_width(cfg: &ModelConfig) -> f64 {
     cfg.spiking.as_ref().map_or(f64::NAN, |s| s.cue_width_deg)
 }
 
+/// exp(mean(ln x)); NaN for an empty or non-positive series.
+fn geometric_mean(x: &[f64]) -> f64 {
+    if x.is_empty() || x.iter().any(|&v| v.is_nan() || v <= 0.0) {
+        return f64::NAN;
+    }
+    (x.iter().map(|v| v.ln()).sum::<f64>() / x.len() as f64).exp()
+}
+
 fn v4_v5(plan: &ValidationPlan, s: &ValidationSeries, l: &Learned) -> Vec<Figure> {
     let quick = plan.v4_seeds < ValidationPlan::full().v4_seeds;
     let map_margin = if quick { tol::V5_MAP_ERR_MARGIN_DEG_QUICK } else { tol::V5_MAP_ERR_MARGIN_DEG_FULL };
@@ -177,6 +185,15 @@ fn v4_v5(plan: &ValidationPlan, s: &ValidationSeries, l: &Learned) -> Vec<Figure
         &s.v4_latency_ratio,
         1.0 - lm,
         1.0 + lm,
+    ));
+    // Reported beside the judged mean of ratios: a mean of per-seed ratios is biased above 1
+    // (E[X/Y] > E[X]/E[Y]; 1.022 for the rate model against itself on shuffled seeds), the
+    // geometric mean is exactly 1 for a model against itself (docs/validation.md, "V4's late
+    // latency: what carries the difference").
+    f.push(Figure::report(
+        "v4_latency_spiking_over_rate_geomean",
+        "V4 latency 21-30, spiking / rate, geometric mean",
+        geometric_mean(&s.v4_latency_ratio),
     ));
     for (k, &trial) in plan.v5_trials.iter().enumerate() {
         let mk = map_margin[k];
