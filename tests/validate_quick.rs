@@ -47,6 +47,7 @@ fn quick_validation_passes_and_writes_every_figure() {
         "v4_latency_spiking_over_rate_ci_lo",
         "v4_latency_spiking_over_rate_ci_hi",
         "v4_latency_spiking_over_rate_geomean",
+        "v4_spiking_runs_beyond_rate_weights",
         "v5_map_err_difference_deg_10_ci_lo",
         "v5_map_err_difference_deg_50_ci_hi",
         "v5_map_err_rate_deg",

@@ -61,11 +61,16 @@ impl Figure {
     }
 
     fn tolerance_text(&self) -> String {
+        // Bounds computed from margins (1 − 0.36) print as 0.64, not 0.6399999999999999.
+        let b = |x: f64| {
+            let t = format!("{x:.6}");
+            t.trim_end_matches('0').trim_end_matches('.').to_string()
+        };
         match self.tolerance {
-            Tolerance::AtLeast(m) => format!("≥ {m}"),
-            Tolerance::AtMost(m) => format!("≤ {m}"),
-            Tolerance::Within(lo, hi) => format!("in [{lo}, {hi}]"),
-            Tolerance::Goal(m) => format!("goal ≤ {m}"),
+            Tolerance::AtLeast(m) => format!("≥ {}", b(m)),
+            Tolerance::AtMost(m) => format!("≤ {}", b(m)),
+            Tolerance::Within(lo, hi) => format!("in [{}, {}]", b(lo), b(hi)),
+            Tolerance::Goal(m) => format!("goal ≤ {}", b(m)),
             Tolerance::None => "(reported)".into(),
         }
     }

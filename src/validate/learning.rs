@@ -23,6 +23,9 @@ pub struct ReadoutTally {
     pub undefined: Vec<f64>,
     pub at_baseline: Vec<f64>,
     pub floor_or_ceiling: Vec<f64>,
+    /// Largest |w| of the run's final weights (rate-model units; NaN when none were recorded):
+    /// V4 counts the spiking runs whose weights left the rate runs' range.
+    pub max_abs_weight: f64,
 }
 
 impl ReadoutTally {
@@ -32,6 +35,10 @@ impl ReadoutTally {
             undefined: vec![0.0; trials],
             at_baseline: vec![0.0; trials],
             floor_or_ceiling: vec![0.0; trials],
+            max_abs_weight: rec
+                .final_weights
+                .as_ref()
+                .map_or(f64::NAN, |w| w.data.iter().fold(0.0, |m: f64, x| m.max(x.abs()))),
         };
         for (k, s) in rec.steps.iter().enumerate() {
             let i = s.trial as usize - 1;

@@ -159,6 +159,20 @@ fn geometric_mean(x: &[f64]) -> f64 {
     (x.iter().map(|v| v.ln()).sum::<f64>() / x.len() as f64).exp()
 }
 
+/// The largest final |w| over runs (NaN if any run recorded none).
+fn largest_weight(runs: &[LearningRun]) -> f64 {
+    runs.iter().map(|r| r.2.max_abs_weight).fold(0.0, |m, w| if w.is_nan() || m.is_nan() { f64::NAN } else { m.max(w) })
+}
+
+/// Fraction of runs whose final largest |w| exceeds `bound`: the tail of runs whose learning
+/// went unstable (docs/validation.md, "V4's late latency").
+fn runs_beyond(runs: &[LearningRun], bound: f64) -> f64 {
+    if runs.is_empty() || bound.is_nan() {
+        return f64::NAN;
+    }
+    runs.iter().filter(|r| r.2.max_abs_weight > bound).count() as f64 / runs.len() as f64
+}
+
 fn v4_v5(plan: &ValidationPlan, s: &ValidationSeries, l: &Learned) -> Vec<Figure> {
     let quick = plan.v4_seeds < ValidationPlan::full().v4_seeds;
     let map_margin = if quick { tol::V5_MAP_ERR_MARGIN_DEG_QUICK } else { tol::V5_MAP_ERR_MARGIN_DEG_FULL };
@@ -194,6 +208,11 @@ fn v4_v5(plan: &ValidationPlan, s: &ValidationSeries, l: &Learned) -> Vec<Figure
         "v4_latency_spiking_over_rate_geomean",
         "V4 latency 21-30, spiking / rate, geometric mean",
         geometric_mean(&s.v4_latency_ratio),
+    ));
+    f.push(Figure::report(
+        "v4_spiking_runs_beyond_rate_weights",
+        "V4 spiking runs ending with |w| > 2 × the rate runs' largest",
+        runs_beyond(l.spiking, 2.0 * largest_weight(l.rate)),
     ));
     for (k, &trial) in plan.v5_trials.iter().enumerate() {
         let mk = map_margin[k];
