@@ -21,7 +21,9 @@ Per trial and condition (+ACh, −ACh), each with a 95 % band of the mean over s
 then the mean over simulations with its 95 % Student-t interval), the original's next to
 spikenav's, and where spikenav's mean lies against the original's interval (inside, or above /
 below it by how much; "–" with fewer than 3 original runs, "– (no spread)" where every original
-run has the same block mean), with the count of cells inside.
+run has the same block mean), with the count of cells inside, and the judged cells whose
+original interval is too wide to tell the conditions apart: it holds spikenav's mean of the
+other condition too (with the interval's width), where "inside" says little.
 """
 
 from __future__ import annotations
@@ -182,6 +184,7 @@ def print_table(data: dict, counts: dict) -> None:
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
     inside = total = 0
+    blunt = []  # judged cells whose original interval would hold the other condition's mean too
     for key in LABELS:
         for blk in BLOCKS:
             if key == "old_goal" and blk[1] < MOVE:
@@ -203,10 +206,16 @@ def print_table(data: dict, counts: dict) -> None:
                     if not w.startswith("–"):
                         total += 1
                         inside += w == "inside"
+                        other = [c for c, _ in conds if c != cond][0]
+                        mx, _, _ = block_stat(data[("spikenav", other)][key], *blk)
+                        if abs(mx - mo) <= ho:
+                            blunt.append(f"{LABELS[key]} {blk[0]}–{blk[1]} {dict(conds)[cond]} (width {2 * ho:.2g})")
             print("| " + " | ".join(cells) + " |")
     if total:
         print(f"\nspikenav's mean inside the original's 95 % interval: {inside} of {total} (measure, block, "
               "condition) cells with ≥ 3 original runs")
+        print(f"too wide to tell +ACh from −ACh (the original's interval holds spikenav's mean of the other "
+              f"condition too): {len(blunt)} of {total}" + (": " + "; ".join(blunt) if blunt else ""))
 
 
 def main():
