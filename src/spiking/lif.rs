@@ -238,7 +238,7 @@ impl LifPopulation {
     /// collected in a second pass only in steps that have any.
     #[inline]
     pub fn step(&mut self, spiked: &mut Vec<u32>) {
-        dispatch_avx2!(self.step_avx2(spiked), self.step_impl(spiked))
+        dispatch_avx2!(self.step_avx2(spiked), self.step_impl::<false>(spiked))
     }
 
     /// [`Self::step_impl`] compiled for AVX2 (no FMA: results are bit-identical to the
@@ -246,13 +246,15 @@ impl LifPopulation {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn step_avx2(&mut self, spiked: &mut Vec<u32>) {
-        self.step_impl(spiked);
+        self.step_impl::<true>(spiked);
     }
 
     /// [`Self::step`] without the CPU-feature dispatch, for callers that did it once for a
-    /// whole phase (it is then compiled with their features).
+    /// whole phase (it is then compiled with their features). `AVX2` true only where the CPU has
+    /// AVX2 (the caller is compiled for it): the update is then written with its intrinsics
+    /// ([`integrate_cells_avx2`]: the same operations in the same order, bit-identical).
     #[inline(always)]
-    pub(crate) fn step_impl(&mut self, spiked: &mut Vec<u32>) {
+    pub(crate) fn step_impl<const AVX2: bool>(&mut self, spiked: &mut Vec<u32>) {
         // Keep the step counter well inside f32's exact integers (2^24).
         if self.step_index >= REBASE_STEPS {
             let shift = self.step_index;
@@ -269,6 +271,23 @@ impl LifPopulation {
             now,
             until_if_fired: now + self.n_ref as State + 1.0,
         };
+        let n = self.v.len();
+        #[cfg(target_arch = "x86_64")]
+        if AVX2 {
+            // SAFETY: `AVX2` is set only by callers compiled for AVX2 on a CPU that has it.
+            unsafe {
+                integrate_cells_avx2(
+                    &mut self.v[..n],
+                    &mut self.i_syn[..n],
+                    &mut self.refractory_until[..n],
+                    &self.v_inf[..n],
+                    &k,
+                    spiked,
+                )
+            };
+            self.step_index = now + 1.0;
+            return;
+        }
         let n = self.v.len();
         let fired = integrate_cells(
             &mut self.v[..n],
@@ -332,6 +351,62 @@ fn integrate_cells(v: &mut [State], isyn: &mut [State], until: &mut [State], vin
         fired += fire as u32;
     }
     fired as u64
+}
+
+/// [`integrate_cells`] and the spike scan in one pass, 8 cells to a register: the same f32
+/// operations in the same order (no FMA), so bit-identical; each block's spikes come out of the
+/// compare as a bit mask (`movmsk`), with no second pass over the cells. Cells past the last
+/// whole block take the scalar update.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn integrate_cells_avx2(
+    v: &mut [State],
+    isyn: &mut [State],
+    until: &mut [State],
+    vinf: &[State],
+    c: &StepConstants,
+    spiked: &mut Vec<u32>,
+) {
+    use std::arch::x86_64::*;
+    let n = v.len();
+    assert!(isyn.len() == n && until.len() == n && vinf.len() == n);
+    let (a, b, d) = (_mm256_set1_ps(c.a), _mm256_set1_ps(c.b), _mm256_set1_ps(c.d));
+    let (theta, reset, now) = (_mm256_set1_ps(c.theta), _mm256_set1_ps(c.reset), _mm256_set1_ps(c.now));
+    let until_if_fired = _mm256_set1_ps(c.until_if_fired);
+    let blocks = n / 8;
+    for blk in 0..blocks {
+        let o = blk * 8;
+        let (pv, pi, pu, px) =
+            (v.as_mut_ptr().add(o), isyn.as_mut_ptr().add(o), until.as_mut_ptr().add(o), vinf.as_ptr().add(o));
+        let i = _mm256_loadu_ps(pi);
+        _mm256_storeu_ps(pi, _mm256_mul_ps(i, d));
+        let x = _mm256_loadu_ps(px);
+        // vinf + (v − vinf)·a + i·b, left to right as in `integrate_cells`.
+        let vn = _mm256_add_ps(
+            _mm256_add_ps(x, _mm256_mul_ps(_mm256_sub_ps(_mm256_loadu_ps(pv), x), a)),
+            _mm256_mul_ps(i, b),
+        );
+        let u = _mm256_loadu_ps(pu);
+        let free = _mm256_cmp_ps::<_CMP_LE_OQ>(u, now);
+        let fire = _mm256_and_ps(free, _mm256_cmp_ps::<_CMP_GE_OQ>(vn, theta));
+        _mm256_storeu_ps(pv, _mm256_blendv_ps(reset, vn, _mm256_andnot_ps(fire, free)));
+        // max(until, fire ? until_if_fired : 0): whole numbers ≥ 0, never NaN.
+        _mm256_storeu_ps(pu, _mm256_max_ps(u, _mm256_and_ps(fire, until_if_fired)));
+        let mut mask = _mm256_movemask_ps(fire) as u32;
+        while mask != 0 {
+            spiked.push(o as u32 + mask.trailing_zeros());
+            mask &= mask - 1;
+        }
+    }
+    let o = blocks * 8;
+    let (v, isyn, until, vinf) = (&mut v[o..], &mut isyn[o..], &mut until[o..], &vinf[o..]);
+    integrate_cells(v, isyn, until, vinf, c);
+    let until = &until[..];
+    for (k, &u) in until.iter().enumerate() {
+        if u == c.until_if_fired {
+            spiked.push((o + k) as u32);
+        }
+    }
 }
 
 #[cfg(test)]

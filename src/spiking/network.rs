@@ -119,17 +119,17 @@ impl Network {
     /// Where the CPU has AVX2 the phase loop (with the tag rows and current deliveries inlined
     /// into it) is compiled for it; without FMA, so the results are bit-identical either way.
     pub fn continue_phase<R: Rng>(&mut self, phase: &Phase, rng: &mut R) {
-        dispatch_avx2!(self.run_phase_avx2(phase, rng), self.run_phase_impl(phase, rng))
+        dispatch_avx2!(self.run_phase_avx2(phase, rng), self.run_phase_impl::<R, false>(phase, rng))
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn run_phase_avx2<R: Rng>(&mut self, phase: &Phase, rng: &mut R) {
-        self.run_phase_impl(phase, rng);
+        self.run_phase_impl::<R, true>(phase, rng);
     }
 
     #[inline(always)]
-    fn run_phase_impl<R: Rng>(&mut self, phase: &Phase, rng: &mut R) {
+    fn run_phase_impl<R: Rng, const AVX2: bool>(&mut self, phase: &Phase, rng: &mut R) {
         let dt = self.lif.params.dt_ms;
         let t0 = self.now_ms;
         let n_ac = self.lif.len() as u64;
@@ -158,7 +158,7 @@ impl Network {
             }
             self.dopamine.deliver_before(t_end, &mut self.syn);
             self.spiked.clear();
-            self.lif.step_impl(&mut self.spiked);
+            self.lif.step_impl::<AVX2>(&mut self.spiked);
             for &i in &self.spiked {
                 let i = i as usize;
                 self.counts[i] += 1;
