@@ -253,12 +253,21 @@ pub fn measure(cfg: &ModelConfig, inputs: &BumpInputs) -> BumpProfile {
 type Cache = Mutex<HashMap<BumpInputs, Arc<OnceLock<Arc<BumpProfile>>>>>;
 
 /// The measured bump of `cfg`, computed once per distinct [`BumpInputs`] in this process (other
-/// threads asking for the same inputs meanwhile wait for the one measurement).
+/// threads asking for the same inputs meanwhile wait for the one measurement), and kept on disk
+/// between processes ([`super::disk`]: read back bit for bit when this binary's code measured it
+/// before).
 pub fn profile_for(cfg: &ModelConfig, inputs: &BumpInputs) -> Arc<BumpProfile> {
     static CACHE: OnceLock<Cache> = OnceLock::new();
     let cell = {
         let mut map = CACHE.get_or_init(Default::default).lock().unwrap_or_else(|e| e.into_inner());
         map.entry(inputs.clone()).or_default().clone()
     };
-    cell.get_or_init(|| Arc::new(measure(cfg, inputs))).clone()
+    cell.get_or_init(|| {
+        Arc::new(super::disk::load(inputs).unwrap_or_else(|| {
+            let profile = measure(cfg, inputs);
+            super::disk::store(inputs, &profile);
+            profile
+        }))
+    })
+    .clone()
 }

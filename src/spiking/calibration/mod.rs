@@ -31,6 +31,7 @@
 //! (docs/model.md §9), or the experiment would cancel what it measures.
 
 pub mod bump;
+mod disk;
 pub mod kappa;
 
 use super::plasticity::{Component, Pairing, StdpParams, TagKernel};
