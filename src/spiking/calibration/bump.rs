@@ -254,7 +254,7 @@ type Cache = Mutex<HashMap<BumpInputs, Arc<OnceLock<Arc<BumpProfile>>>>>;
 
 /// The measured bump of `cfg`, computed once per distinct [`BumpInputs`] in this process (other
 /// threads asking for the same inputs meanwhile wait for the one measurement), and kept on disk
-/// between processes ([`super::disk`]: read back bit for bit when this binary's code measured it
+/// between processes (`calibration/disk.rs`: read back bit for bit when this binary's code measured it
 /// before).
 pub fn profile_for(cfg: &ModelConfig, inputs: &BumpInputs) -> Arc<BumpProfile> {
     static CACHE: OnceLock<Cache> = OnceLock::new();
