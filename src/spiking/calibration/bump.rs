@@ -263,9 +263,13 @@ pub fn profile_for(cfg: &ModelConfig, inputs: &BumpInputs) -> Arc<BumpProfile> {
         map.entry(inputs.clone()).or_default().clone()
     };
     cell.get_or_init(|| {
-        Arc::new(super::disk::load(inputs).unwrap_or_else(|| {
+        let stored =
+            super::disk::load(inputs.text()).map(|(dt_ms, per_step)| BumpProfile::Measured { dt_ms, per_step });
+        Arc::new(stored.unwrap_or_else(|| {
             let profile = measure(cfg, inputs);
-            super::disk::store(inputs, &profile);
+            if let BumpProfile::Measured { dt_ms, per_step } = &profile {
+                super::disk::store(inputs.text(), *dt_ms, per_step);
+            }
             profile
         }))
     })

@@ -1,7 +1,7 @@
 //! The measured bump kept on disk between processes: one `spikenav run` spends a fifth of its
-//! work measuring the bump ([`super::bump::measure`]), the same for every run of a model.
+//! work measuring the bump (`bump::measure`), the same for every run of a model.
 //!
-//! An entry is keyed by exactly what the measurement depends on: the [`BumpInputs`] text, the
+//! An entry is keyed by exactly what the measurement depends on: the `BumpInputs` text, the
 //! spikenav version and the git revision of the binary (the code that measures). A binary
 //! built from a tree with uncommitted changes (revision `…-dirty`) or without a known revision
 //! neither reads nor writes entries: its code is not named by its revision. The file holds the
@@ -15,7 +15,6 @@
 //! Where: `$SPIKENAV_CACHE_DIR` (set and empty: no disk cache), else `$XDG_CACHE_HOME/spikenav`,
 //! else `$HOME/.cache/spikenav`. Any I/O error only means the measurement is done again.
 
-use super::bump::{BumpInputs, BumpProfile};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -35,17 +34,23 @@ fn dir() -> Option<PathBuf> {
 
 /// The code that measures, or `None` when it is not named by a revision.
 fn code_revision() -> Option<&'static str> {
-    let r = crate::record::h5::GIT_REVISION;
+    // The build script's revision, the one every run file records as `git_revision`.
+    let r = env!("SPIKENAV_GIT_REVISION");
     (!r.is_empty() && r != "unknown" && !r.ends_with("-dirty")).then_some(r)
 }
 
 /// The full key: the inputs and the code.
-fn key(inputs: &BumpInputs, revision: &str) -> String {
-    format!("{}spikenav_version = {:?}\ngit_revision = {:?}\n", inputs.text(), env!("CARGO_PKG_VERSION"), revision)
+fn key(inputs_text: &str, revision: &str) -> String {
+    format!("{inputs_text}spikenav_version = {:?}\ngit_revision = {:?}\n", env!("CARGO_PKG_VERSION"), revision)
+}
+
+/// FNV-1a (64 bit), the hash of the file name and of the checksum.
+fn fnv1a(text: &str) -> u64 {
+    text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3))
 }
 
 fn path(key: &str) -> Option<PathBuf> {
-    Some(dir()?.join(format!("bump-{:016x}.txt", BumpInputs::hash_of(key))))
+    Some(dir()?.join(format!("bump-{:016x}.txt", fnv1a(key))))
 }
 
 /// The entry's text for `profile` (a measured one) under `key`.
@@ -54,17 +59,17 @@ fn encode(key: &str, dt_ms: f64, per_step: &[f64]) -> String {
     for p in per_step {
         let _ = writeln!(body, "{:016x}", p.to_bits());
     }
-    let sum = BumpInputs::hash_of(&body);
+    let sum = fnv1a(&body);
     let _ = writeln!(body, "checksum {sum:016x}");
     body
 }
 
-/// The profile of an entry's text, if it is a whole entry for `key`.
-fn decode(key: &str, text: &str) -> Option<BumpProfile> {
+/// The measurement of an entry's text (dt and the per-step values), if it is a whole entry for `key`.
+fn decode(key: &str, text: &str) -> Option<(f64, Vec<f64>)> {
     let body_end = text.rfind("checksum ")?;
     let (body, tail) = text.split_at(body_end);
     let sum = u64::from_str_radix(tail.strip_prefix("checksum ")?.strip_suffix('\n')?, 16).ok()?;
-    if sum != BumpInputs::hash_of(body) {
+    if sum != fnv1a(body) {
         return None;
     }
     let rest = body.strip_prefix(MAGIC)?.strip_prefix('\n')?.strip_prefix(key)?.strip_prefix("---\n")?;
@@ -73,21 +78,23 @@ fn decode(key: &str, text: &str) -> Option<BumpProfile> {
     let dt_ms = bits(lines.next()?.strip_prefix("dt_ms ")?)?;
     let n: usize = lines.next()?.strip_prefix("steps ")?.parse().ok()?;
     let per_step = lines.map(bits).collect::<Option<Vec<f64>>>()?;
-    (per_step.len() == n).then_some(BumpProfile::Measured { dt_ms, per_step })
+    (per_step.len() == n).then_some((dt_ms, per_step))
 }
 
-/// The stored measurement of `inputs` by this binary's code, if there is a valid one.
-pub fn load(inputs: &BumpInputs) -> Option<BumpProfile> {
-    let key = key(inputs, code_revision()?);
+/// The stored measurement (dt, per-step values) of the inputs `inputs_text` by this binary's
+/// code, if there is a valid one.
+pub fn load(inputs_text: &str) -> Option<(f64, Vec<f64>)> {
+    let key = key(inputs_text, code_revision()?);
     decode(&key, &std::fs::read_to_string(path(&key)?).ok()?)
 }
 
-/// Store a measurement of `inputs` (best effort: errors leave the cache as it was).
-pub fn store(inputs: &BumpInputs, profile: &BumpProfile) {
-    let (Some(rev), BumpProfile::Measured { dt_ms, per_step }) = (code_revision(), profile) else { return };
-    let key = key(inputs, rev);
+/// Store a measurement (dt, per-step values) of the inputs `inputs_text` (best effort: errors
+/// leave the cache as it was).
+pub fn store(inputs_text: &str, dt_ms: f64, per_step: &[f64]) {
+    let Some(rev) = code_revision() else { return };
+    let key = key(inputs_text, rev);
     let Some(path) = path(&key) else { return };
-    let text = encode(&key, *dt_ms, per_step);
+    let text = encode(&key, dt_ms, per_step);
     let Some(dir) = path.parent() else { return };
     if std::fs::create_dir_all(dir).is_err() {
         return;
@@ -107,13 +114,9 @@ mod tests {
     fn an_entry_decodes_to_the_same_bits_and_a_damaged_one_is_ignored() {
         let per_step = vec![0.0, 1.0 / 3.0, 1e-300, f64::MIN_POSITIVE, 12.5];
         let text = encode("a = 1\n", 0.1, &per_step);
-        match decode("a = 1\n", &text) {
-            Some(BumpProfile::Measured { dt_ms, per_step: p }) => {
-                assert_eq!(dt_ms.to_bits(), 0.1f64.to_bits());
-                assert!(p.iter().zip(&per_step).all(|(a, b)| a.to_bits() == b.to_bits()) && p.len() == per_step.len());
-            }
-            other => panic!("{other:?}"),
-        }
+        let (dt_ms, p) = decode("a = 1\n", &text).expect("a whole entry decodes");
+        assert_eq!(dt_ms.to_bits(), 0.1f64.to_bits());
+        assert!(p.iter().zip(&per_step).all(|(a, b)| a.to_bits() == b.to_bits()) && p.len() == per_step.len());
         // Another key, a flipped digit, a truncated file: ignored.
         assert!(decode("a = 2\n", &text).is_none());
         let flipped = text.replacen("3fd5555555555555", "3fd5555555555556", 1);
