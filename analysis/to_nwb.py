@@ -55,28 +55,39 @@ STEP_SERIES_UNITS = {"action_rad": "rad", "greedy_rad": "rad", "epsilon": "1", "
                      "q_taken": "1"}
 
 
-def build(run: dict):
-    from pynwb import NWBFile, TimeSeries
-    from pynwb.behavior import Position, SpatialSeries
+def new_nwbfile(run: dict, kind: str, model: str, **fields):
+    """The NWBFile of one run file, with what every kind shares: identifier, session, the model
+    text and seed as notes, the source script, and the simulated subject (`model` names it);
+    `fields` adds the kind's own (session_description, experiment_description, keywords, …)."""
+    from pynwb import NWBFile
     from pynwb.file import Subject
+
+    return NWBFile(
+        identifier=f"spikenav-{kind}-seed{run['seed']}-run{run['run_index']}-{Path(run['path']).stem}",
+        session_start_time=SESSION_START,
+        session_id=f"seed {run['seed']}, run index {run['run_index']}",
+        notes=f"seed = {run['seed']}\nrun_index = {run['run_index']}\n\n{run['model_text']}",
+        source_script=f"spikenav {run['version']} (analysis/to_nwb.py)",
+        source_script_file_name="to_nwb.py",
+        subject=Subject(subject_id=f"spikenav-seed{run['seed']}-run{run['run_index']}", sex="U", age="P0D",
+                        description=f"simulated agent: {model}; no species, age 0 = created at the start of the run"),
+        **fields,
+    )
+
+
+def build(run: dict):
+    from pynwb import TimeSeries
+    from pynwb.behavior import Position, SpatialSeries
     from pynwb.misc import Units
 
     cfg = run["model"]
     desc = cfg.get("model", {}).get("description", "") or f"spikenav {run['kind']} model"
-    nwb = NWBFile(
+    nwb = new_nwbfile(
+        run, run["kind"], "the Strösslin & Gerstner (2003) navigation model",
         session_description=f"spikenav {run['kind']} model: {len(run['trials']['trial'])} trials of the "
                             "Morris water-maze task (Strösslin & Gerstner 2003)",
-        identifier=f"spikenav-{run['kind']}-seed{run['seed']}-run{run['run_index']}-{Path(run['path']).stem}",
-        session_start_time=SESSION_START,
-        session_id=f"seed {run['seed']}, run index {run['run_index']}",
         experiment_description=desc,
-        notes=f"seed = {run['seed']}\nrun_index = {run['run_index']}\n\n{run['model_text']}",
-        source_script=f"spikenav {run['version']} (analysis/to_nwb.py)",
-        source_script_file_name="to_nwb.py",
         keywords=["spikenav", "simulation", "reinforcement learning", "place cells", "STDP"],
-        subject=Subject(subject_id=f"spikenav-seed{run['seed']}-run{run['run_index']}", sex="U", age="P0D",
-                        description="simulated agent: the Strösslin & Gerstner (2003) navigation model; no species, "
-                                    "age 0 = created at the start of the run"),
     )
 
     # Units: both populations.
@@ -157,9 +168,7 @@ def build(run: dict):
 def build_brzosko(run: dict):
     """The NWB file of a brzosko2017 run file read by `brzosko2017.read_run_file`."""
     from hdmf.common import DynamicTable, VectorData
-    from pynwb import NWBFile
     from pynwb.behavior import Position, SpatialSeries
-    from pynwb.file import Subject
     from pynwb.misc import Units
 
     import brzosko2017 as bz
@@ -174,25 +183,17 @@ def build_brzosko(run: dict):
     goal_text = "; ".join(f"goal {i + 1} from trial {g['from_trial']}: centre ({g['x_au']}, {g['y_au']}) a.u., "
                           f"radius {g['radius_au']} a.u." for i, g in enumerate(goals))
     h = task["half_side_au"]
-    nwb = NWBFile(
+    nwb = new_nwbfile(
+        run, "brzosko2017", "the Brzosko et al. (2017) navigation model",
         session_description=f"spikenav brzosko2017 model ({ach}): {n_trials} trials of the open-field navigation "
                             "task of Brzosko et al. 2017 (eLife 6:e27756)",
-        identifier=f"spikenav-brzosko2017-seed{run['seed']}-run{run['run_index']}-{Path(run['path']).stem}",
-        session_start_time=SESSION_START,
-        session_id=f"seed {run['seed']}, run index {run['run_index']}",
         experiment_description=desc,
         protocol=(f"open field [-{h}, {h}]² (a.u.), walls push back {task['wall_push_au']} a.u.; start "
                   f"({task['start_x_au']}, {task['start_y_au']}) every trial; timeout {timeout:g} ms; the trial "
                   f"ends {task['post_reward_ms']:g} ms after the goal entry (+2 steps); {goal_text}; acetylcholine "
                   f"{'on' if ach == '+ACh' else 'off'}"),
-        notes=f"seed = {run['seed']}\nrun_index = {run['run_index']}\n\n{run['model_text']}",
-        source_script=f"spikenav {run['version']} (analysis/to_nwb.py)",
-        source_script_file_name="to_nwb.py",
         keywords=["spikenav", "simulation", "reward-based navigation", "place cells", "STDP", "neuromodulation",
                   "eligibility trace"],
-        subject=Subject(subject_id=f"spikenav-seed{run['seed']}-run{run['run_index']}", sex="U", age="P0D",
-                        description="simulated agent: the Brzosko et al. (2017) navigation model; no species, "
-                                    "age 0 = created at the start of the run"),
     )
     start_s = (tr["trial"].astype(float) - 1) * timeout / 1000.0
     stop_s = start_s + np.asarray(tr["duration_ms"], float) / 1000.0
