@@ -30,6 +30,9 @@ pub enum Purpose {
     Aux = 6,
     /// The calibration's own simulation of a model's bump phase (seeded by its inputs' hash).
     Calibration = 7,
+    /// A second realisation of a spiking run's network (its spikes and map phases), driven
+    /// along the first one's moves: validation's noise ceiling for the tags (V1).
+    Replica = 8,
 }
 
 /// SplitMix64 step: a bijective, well-mixing function of its input.

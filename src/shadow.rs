@@ -11,7 +11,11 @@
 //!
 //! Validation (V1, `crate::validate::v1_tags`) drives the same pair with a [`ShadowObserver`],
 //! which sees both agents around each generalisation phase, and an [`AgentEdit`] applied to the
-//! spiking side only (the twin learns from the true outcome).
+//! spiking side only (the twin learns from the true outcome). It can add a spiking replica
+//! ([`ShadowAgent::with_replica`]: the same network with spikes of its own, driven along the
+//! same moves and edited as the spiking agent is), so that the tags of one realisation can be
+//! compared with another's: the agreement the spike noise allows, the ceiling of any
+//! tag–trace correlation.
 
 use crate::cells::action::circular_distance;
 use crate::config::ModelConfig;
@@ -21,13 +25,15 @@ use crate::spiking::calibration::Calibration;
 use crate::spiking::SpikingAgent;
 use crate::stats::correlation;
 use crate::task::edit::AgentEdit;
-use crate::task::record::{Recorder, ShadowFinalRecord, ShadowStepRecord};
+use crate::task::record::{NullRecorder, Recorder, ShadowFinalRecord, ShadowStepRecord};
 use crate::task::{Agent, Arena, NavigationMap, Outcome, WeightsView};
 
 /// The spiking agent with its rate twin on the same moves; `O` sees each step (`()`: no one).
 pub struct ShadowAgent<O: ShadowObserver = ()> {
     pub spiking: SpikingAgent,
     pub rate: RateAgent,
+    /// A second realisation of the spiking agent on the same moves (validation only).
+    replica: Option<SpikingAgent>,
     /// How the spiking agent is driven (the twin always sees the true outcome).
     edit: AgentEdit,
     pub observer: O,
@@ -57,6 +63,7 @@ impl ShadowObserver for () {}
 /// Both agents, read only, for a [`ShadowObserver`].
 pub struct Twins<'a> {
     spiking: &'a mut SpikingAgent,
+    replica: Option<&'a mut SpikingAgent>,
     pub rate: &'a RateAgent,
 }
 
@@ -72,6 +79,12 @@ impl Twins<'_> {
     /// The spiking agent's tags' lifetime credit ([`SpikingAgent::lifetime_tag_sum`]).
     pub fn lifetime_tag_sum(&self, t_ms: f64, period_ms: f64) -> f64 {
         self.spiking.lifetime_tag_sum(t_ms, period_ms)
+    }
+    /// The Pearson correlation of the spiking agent's tags with its replica's, now (`None`
+    /// without a replica): how far two realisations of the same experience agree.
+    pub fn replica_tag_corr(&mut self) -> Option<f64> {
+        let replica = self.replica.as_mut()?;
+        Some(correlation(self.spiking.tags(), replica.tags()))
     }
     /// The spiking agent's clock (ms).
     pub fn now_ms(&self) -> f64 {
@@ -101,6 +114,7 @@ impl<O: ShadowObserver> ShadowAgent<O> {
         Self {
             spiking,
             rate: RateAgent::with_trace(twin, run, Calibration::from_config(twin).rate_trace()),
+            replica: None,
             edit,
             observer,
             rate_greedy: None,
@@ -111,15 +125,32 @@ impl<O: ShadowObserver> ShadowAgent<O> {
     }
 }
 
+impl<O: ShadowObserver> ShadowAgent<O> {
+    /// Adds `replica`, a second realisation of the spiking agent (e.g.
+    /// [`SpikingAgent::replica`]): it evaluates, pairs with the executed action and learns
+    /// (through the same [`AgentEdit`]) at every step as the spiking agent does, records
+    /// nothing and decides nothing.
+    pub fn with_replica(mut self, replica: SpikingAgent) -> Self {
+        self.replica = Some(replica);
+        self
+    }
+}
+
 impl<O: ShadowObserver> Agent for ShadowAgent<O> {
     fn begin_trial(&mut self, trial: usize, record_spikes: bool, rec: &mut dyn Recorder) {
         self.observer.begin_trial(trial);
         self.spiking.begin_trial(trial, record_spikes, rec);
         self.rate.begin_trial(trial, false, rec);
+        if let Some(r) = &mut self.replica {
+            r.begin_trial(trial, false, &mut NullRecorder);
+        }
     }
 
     fn evaluate(&mut self, position: [f64; 2], rec: &mut dyn Recorder) -> Option<f64> {
         let a_s = self.spiking.evaluate(position, rec);
+        if let Some(r) = &mut self.replica {
+            r.evaluate(position, &mut NullRecorder);
+        }
         self.rate_greedy = self.rate.evaluate(position, rec);
         self.step_record.greedy_angle_deg = match (a_s, self.rate_greedy) {
             (Some(a), Some(b)) => circular_distance(a, b).to_degrees(),
@@ -129,17 +160,20 @@ impl<O: ShadowObserver> Agent for ShadowAgent<O> {
     }
 
     fn act(&mut self, a_x: f64, rec: &mut dyn Recorder) -> f64 {
-        let twins = Twins { spiking: &mut self.spiking, rate: &self.rate };
+        let twins = Twins { spiking: &mut self.spiking, replica: self.replica.as_mut(), rate: &self.rate };
         self.observer.before_act(twins);
-        // The twin pairs with the action the spiking agent executed.
+        // The twin (and the replica) pair with the action the spiking agent executed.
         let a_x = self.spiking.act(a_x, rec);
         self.rate.act(a_x, rec);
+        if let Some(r) = &mut self.replica {
+            r.act(a_x, &mut NullRecorder);
+        }
         let s = &mut self.step_record;
         (s.q_rate, s.q_spiking) = (self.rate.q_taken(), self.spiking.q_taken());
         let trace = self.rate.trace();
         s.corr_tag_trace = correlation(self.spiking.tags(), &trace);
         let corr = s.corr_tag_trace;
-        let twins = Twins { spiking: &mut self.spiking, rate: &self.rate };
+        let twins = Twins { spiking: &mut self.spiking, replica: self.replica.as_mut(), rate: &self.rate };
         self.observer.after_act(twins, a_x, &trace, corr);
         a_x
     }
@@ -147,6 +181,9 @@ impl<O: ShadowObserver> Agent for ShadowAgent<O> {
     fn learn(&mut self, outcome: &Outcome, rec: &mut dyn Recorder) -> f64 {
         self.observer.outcome(outcome);
         let delta = self.spiking.learn(&self.edit.outcome(outcome), rec);
+        if let Some(r) = &mut self.replica {
+            r.learn(&self.edit.outcome(outcome), &mut NullRecorder);
+        }
         self.step_record.delta_rate = self.rate.learn(outcome, rec);
         rec.shadow_step(&self.step_record);
         delta
@@ -155,6 +192,9 @@ impl<O: ShadowObserver> Agent for ShadowAgent<O> {
     fn end_trial(&mut self, rec: &mut dyn Recorder) {
         self.spiking.end_trial(rec);
         self.rate.end_trial(rec);
+        if let Some(r) = &mut self.replica {
+            r.end_trial(&mut NullRecorder);
+        }
     }
 
     fn greedy_direction(&mut self, position: [f64; 2]) -> Option<f64> {

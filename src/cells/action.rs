@@ -67,15 +67,22 @@ impl ActionRing {
         TAU * i as f64 / self.n as f64
     }
 
-    /// Angle of the population vector `atan2(Σ v_i sin φ_i, Σ v_i cos φ_i)` in [0, 2π), or
-    /// `None` when the vector is zero (undefined direction).
-    pub fn population_vector(&self, values: &[f64]) -> Option<f64> {
+    /// Σ_i v_i (cos φ_i, sin φ_i): the population vector itself, whose angle
+    /// [`ActionRing::population_vector`] reads.
+    pub fn population_sum(&self, values: &[f64]) -> (f64, f64) {
         debug_assert_eq!(values.len(), self.n);
         let (mut sx, mut sy) = (0.0, 0.0);
         for ((v, c), s) in values.iter().zip(&self.cos).zip(&self.sin) {
             sx += v * c;
             sy += v * s;
         }
+        (sx, sy)
+    }
+
+    /// Angle of the population vector `atan2(Σ v_i sin φ_i, Σ v_i cos φ_i)` in [0, 2π), or
+    /// `None` when the vector is zero (undefined direction).
+    pub fn population_vector(&self, values: &[f64]) -> Option<f64> {
+        let (sx, sy) = self.population_sum(values);
         let norm: f64 = values.iter().map(|v| v.abs()).sum();
         // Relative threshold: the vector is zero up to rounding of its terms.
         if sx.hypot(sy) <= 1e-12 * norm || (sx == 0.0 && sy == 0.0) {

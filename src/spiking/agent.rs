@@ -200,6 +200,25 @@ impl SpikingAgent {
         }
     }
 
+    /// The same agent as [`SpikingAgent::new`] (place-cell layout, calibration, weights) with
+    /// spikes of its own ([`Purpose::Replica`]): a second realisation of the run's network.
+    /// Driven along the first agent's moves it measures how far two spiking realisations of
+    /// the same experience agree, the ceiling for any comparison of one of them with the rate
+    /// model (V1, `crate::validate::v1_tags`).
+    pub fn replica(cfg: &ModelConfig, run: RunId) -> Self {
+        use rand::SeedableRng;
+        let mut a = Self::new(cfg, run);
+        let mut replica = run.stream(Purpose::Replica);
+        a.map_rng = SimRng::from_rng(&mut replica).expect("seeding from a generator cannot fail");
+        a.rng = replica;
+        a
+    }
+
+    /// Q̂ of the last [`Agent::greedy_direction`] (a map evaluation), per action cell.
+    pub fn map_q_hat(&self) -> &[f64] {
+        &self.map_q
+    }
+
     pub fn place_cells(&self) -> &PlaceCells {
         &self.place
     }

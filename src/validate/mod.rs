@@ -30,7 +30,7 @@ pub use figures::{Figure, ValidationReport};
 pub use learning::{latency_ratio, v4_learning, v4_learning_against, v6_blocks, LearningRun, ReadoutTally};
 pub use plan::ValidationPlan;
 pub use v1_tags::{v1_tags_vs_traces, V1Series};
-pub use v2_readout::v2_readout;
+pub use v2_readout::{v2_readout, V2Series};
 pub use v3_bump::{v3_bump, v3_cue_widths};
 
 use crate::config::ModelConfig;
@@ -45,7 +45,7 @@ pub struct ValidationSeries {
     pub v1: V1Series,
     /// The trial after which V5's judged map error is taken.
     pub v5_after_trial: usize,
-    pub v2_angle_deg: Vec<f64>,
+    pub v2: V2Series,
     /// Mean bump rate (Hz) vs offset from a^x (deg), and the fitted curve.
     pub v3_offset_deg: Vec<f64>,
     pub v3_rate_hz: Vec<f64>,
@@ -110,7 +110,7 @@ pub fn validate_against(
         fail_fast && so_far.iter().any(|f| !f.passes())
     };
     progress("V2 read-out");
-    s.v2_angle_deg = v2_readout(cfg, twin, plan)?;
+    s.v2 = v2_readout(cfg, twin, plan)?;
     if stop(report::v2(&s)) {
         return Ok((ValidationReport::new(so_far), s));
     }

@@ -39,6 +39,8 @@ pub fn write(
             ("trial", &s.v1.trial),
             ("credit_ratio", &s.v1.credit_ratio),
             ("corr_after_direct_reward", &s.v1.corr_after_direct_reward),
+            ("corr_replica", &s.v1.corr_replica),
+            ("corr_replica_after_direct_reward", &s.v1.corr_replica_after_direct_reward),
             ("profile_offset_deg", &s.v1.offset_deg),
             ("profile_tag", &s.v1.profile_tag),
             ("profile_trace", &s.v1.profile_trace),
@@ -46,7 +48,17 @@ pub fn write(
         ] {
             write_vec(&g1, name, data)?;
         }
-        write_vec(&ensure_group(f, "validation/v2")?, "angle_deg", &s.v2_angle_deg)?;
+        let g2 = ensure_group(f, "validation/v2")?;
+        for (name, data) in [
+            ("angle_deg", &s.v2.angle_deg),
+            ("replica_angle_deg", &s.v2.replica_angle_deg),
+            ("err_across", &s.v2.err_across),
+            ("replica_err_across", &s.v2.replica_err_across),
+            ("along", &s.v2.along),
+            ("rate_norm", &s.v2.rate_norm),
+        ] {
+            write_vec(&g2, name, data)?;
+        }
         let g3 = ensure_group(f, "validation/v3")?;
         write_vec(&g3, "offset_deg", &s.v3_offset_deg)?;
         write_vec(&g3, "rate_hz", &s.v3_rate_hz)?;

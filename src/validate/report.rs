@@ -44,22 +44,49 @@ fn interval(key: &str, label: &str, xs: &[f64], lo: f64, hi: f64) -> [Figure; 3]
     ]
 }
 
+/// corr(c, p) / √corr(c, c') per step (steps whose replica correlation is not positive have no
+/// ceiling and are left out): its spread is mostly the per-step estimate's own noise.
+fn over_ceiling(corr: &[f64], replica: &[f64]) -> Vec<f64> {
+    corr.iter().zip(replica).filter(|(_, &q)| q > 0.0).map(|(&c, &q)| c / q.sqrt()).collect()
+}
+
+/// mean corr(c, p) / √(mean corr(c, c')): the correlation over its noise ceiling, averaged over
+/// steps. A ratio of means, because a mean of per-step ratios is biased upwards where the
+/// replica correlation is itself noisy (τ_+ 5 ms: 1.12 after a direct reward against 0.98).
+pub fn mean_over_ceiling(corr: &[f64], replica: &[f64]) -> f64 {
+    mean(corr) / mean(replica).sqrt()
+}
+
 pub fn v1(s: &ValidationSeries) -> Vec<Figure> {
     let v = &s.v1;
     let (tag, trace) = (profile_shape(&v.offset_deg, &v.profile_tag), profile_shape(&v.offset_deg, &v.profile_trace));
+    let per_step = over_ceiling(&v.corr, &v.corr_replica);
     vec![
-        Figure::at_least("v1_corr_mean", "V1 tag–trace correlation, mean", mean(&v.corr), tol::V1_CORR_MEAN),
-        Figure::at_least(
-            "v1_corr_p5",
-            "V1 tag–trace correlation, 5th percentile",
-            quantile(&v.corr, 0.05),
-            tol::V1_CORR_P5,
-        ),
-        Figure::at_least(
+        Figure::report("v1_corr_mean", "V1 tag–trace correlation, mean", mean(&v.corr)),
+        Figure::report("v1_corr_p5", "V1 tag–trace correlation, 5th percentile", quantile(&v.corr, 0.05)),
+        Figure::report(
             "v1_corr_after_direct_reward",
             "V1 correlation after a direct reward, mean",
             mean(&v.corr_after_direct_reward),
-            tol::V1_CORR_AFTER_DIRECT_REWARD,
+        ),
+        Figure::report("v1_replica_corr_mean", "V1 tags vs a replica's (ceiling²), mean", mean(&v.corr_replica)),
+        Figure::within(
+            "v1_corr_over_ceiling_mean",
+            "V1 corr(c, p) / its noise ceiling, mean",
+            mean_over_ceiling(&v.corr, &v.corr_replica),
+            tol::V1_CORR_OVER_CEILING.0,
+            tol::V1_CORR_OVER_CEILING.1,
+        ),
+        Figure::report(
+            "v1_corr_over_ceiling_p5",
+            "V1 corr(c, p) / √corr(c, c') per step, 5th pct",
+            quantile(&per_step, 0.05),
+        ),
+        Figure::at_least(
+            "v1_corr_over_ceiling_after_direct_reward",
+            "V1 corr / ceiling after a direct reward, mean",
+            mean_over_ceiling(&v.corr_after_direct_reward, &v.corr_replica_after_direct_reward),
+            tol::V1_CORR_OVER_CEILING_AFTER_DIRECT_REWARD,
         ),
         Figure::within(
             "v1_credit_ratio_mean",
@@ -87,15 +114,24 @@ pub fn v1(s: &ValidationSeries) -> Vec<Figure> {
 }
 
 pub fn v2(s: &ValidationSeries) -> Vec<Figure> {
-    let (lo, hi) = tol::V2_ANGLE_MEAN_DEG;
+    let v = &s.v2;
     vec![
-        // Two-sided: count noise must show (an analytic Σ w r in place of counts gives 0).
-        Figure::within("v2_angle_mean_deg", "V2 read-out angle, mean (deg)", mean(&s.v2_angle_deg), lo, hi),
-        Figure::at_most(
-            "v2_angle_p95_deg",
-            "V2 read-out angle, 95th pct (deg)",
-            quantile(&s.v2_angle_deg, 0.95),
-            tol::V2_ANGLE_P95_DEG,
+        Figure::report("v2_angle_mean_deg", "V2 read-out angle, mean (deg)", mean(&v.angle_deg)),
+        Figure::report("v2_angle_p95_deg", "V2 read-out angle, 95th pct (deg)", quantile(&v.angle_deg, 0.95)),
+        // Count noise must show: an analytic Σ w r in place of counts reads the same twice.
+        Figure::at_least(
+            "v2_replica_angle_mean_deg",
+            "V2 angle to a replica's read-out, mean (deg)",
+            mean(&v.replica_angle_deg),
+            tol::V2_REPLICA_ANGLE_MEAN_DEG,
+        ),
+        Figure::report("v2_gain", "V2 read-out gain along the rate direction", v.gain()),
+        Figure::within(
+            "v2_bias_ratio",
+            "V2 error across v_r / its noise (ratio of squares)",
+            v.bias_ratio(),
+            tol::V2_BIAS_RATIO.0,
+            tol::V2_BIAS_RATIO.1,
         ),
     ]
 }
@@ -113,11 +149,11 @@ pub fn v3(cfg: &ModelConfig, s: &ValidationSeries) -> Vec<Figure> {
         within("v3_sd_ratio", "V3 bump s.d. / ²r's", bump.sd_deg / target.sd_deg, tol::V3_SD_RATIO),
         Figure::report("v3_mass_beyond_60", "V3 bump mass beyond 60°", bump.mass_beyond_60),
         Figure::report("v3_mass_beyond_60_target", "V3 ²r mass beyond 60°", target.mass_beyond_60),
-        within(
+        Figure::at_most(
             "v3_mass_beyond_60_ratio",
             "V3 mass beyond 60°, bump / ²r",
             bump.mass_beyond_60 / target.mass_beyond_60,
-            tol::V3_MASS_BEYOND_60_RATIO,
+            tol::V3_MASS_BEYOND_60_RATIO_MAX,
         ),
         within(
             "v3_half_width_5pct_ratio",
@@ -129,7 +165,7 @@ pub fn v3(cfg: &ModelConfig, s: &ValidationSeries) -> Vec<Figure> {
             "v3_centre_err_deg",
             "V3 bump centre error, mean (deg)",
             mean(&s.v3_centre_err_deg),
-            tol::V3_CENTRE_ERR_DEG,
+            tol::V3_CENTRE_ERR_SPACINGS * 360.0 / cfg.action_cells.n_ac as f64,
         ),
     ];
     let reference = s.v3_cue_width_deg.iter().position(|&w| w == cfg_cue_width(cfg)).unwrap_or(1);

@@ -17,16 +17,21 @@
 //!   |interval end| over the seeds' mean ± 3 s of that end; the full plan (5× the seeds) from
 //!   the quick plan's, its half-width and its seed-to-seed s scaled by √(20/100).
 //!
-//! V2 and V6 keep their tolerances (issue 19: well posed).
+//! V1's correlations and V2's read-out are judged against their noise ceilings (a replica of
+//! the spiking network on the same moves or weights), so that they hold wherever the spike
+//! noise differs (τ_+, place-cell rates, τ_c, N_AC); V6 keeps its tolerances (issue 19).
 
 /// A two-sided band `[lo, hi]`.
 pub type Band = (f64, f64);
 
-/// V1, tag–trace correlation: mean over steps, 5th percentile (at least).
-pub const V1_CORR_MEAN: f64 = 0.85;
-pub const V1_CORR_P5: f64 = 0.78;
-/// V1, mean tag–trace correlation on the steps after a direct reward (at least).
-pub const V1_CORR_AFTER_DIRECT_REWARD: f64 = 0.76;
+/// V1, tag–trace correlation over its noise ceiling, mean corr(c, p) / √(mean corr(c, c'))
+/// (target 1; the six seeds: 0.9870, s 0.0006; after a direct reward 0.9784, s 0.008): the
+/// mean over steps two-sided, the mean after a direct reward at least. The raw correlation and
+/// the per-step ratio's 5th percentile are reported, not judged: their level is set by the
+/// spike noise (fewer pre spikes per τ_+ lower them), which the ceiling divides out of the
+/// means.
+pub const V1_CORR_OVER_CEILING: Band = (0.95, 1.03);
+pub const V1_CORR_OVER_CEILING_AFTER_DIRECT_REWARD: f64 = 0.94;
 /// V1, credit ratio η_s·ΣΔc / (η·ΣΔp), mean over steps (target 1).
 pub const V1_CREDIT_RATIO: Band = (0.97, 1.04);
 /// V1, s.d. of the tag increment's action-cell profile / that of ²r (target 1).
@@ -34,9 +39,13 @@ pub const V1_PROFILE_WIDTH_RATIO: Band = (0.97, 1.05);
 /// V1, |centre| of the aligned tag-increment profile (deg; target 0).
 pub const V1_PROFILE_CENTRE_DEG: f64 = 1.6;
 
-/// V2 (unchanged): mean angle two-sided (an analytic read-out gives 0), 95th percentile.
-pub const V2_ANGLE_MEAN_DEG: Band = (1.0, 10.0);
-pub const V2_ANGLE_P95_DEG: f64 = 30.0;
+/// V2: the spiking read-out's error across the rate direction over its own noise (ratio of
+/// squares, target 1: the six seeds 0.9635, s 0.1514, the sampling error of 5 seeds × 78
+/// points), and the noise shows (the angle to a replica's read-out, at least V2's old 1°: an
+/// analytic read-out reads the same twice, 0°). The angle to the rate read-out is reported,
+/// not judged: its size is the noise, set by the weights' contrast and the cell count.
+pub const V2_BIAS_RATIO: Band = (0.50, 1.46);
+pub const V2_REPLICA_ANGLE_MEAN_DEG: f64 = 1.0;
 
 /// V3's bands were re-derived by the rule of docs/validation.md for the ring that sets its own
 /// width (issue 29): its bump is flat-topped with compact support, so a Gaussian fit reads it
@@ -45,13 +54,19 @@ pub const V2_ANGLE_P95_DEG: f64 = 30.0;
 pub const V3_WIDTH_RATIO: Band = (0.97, 1.26);
 /// V3, second-moment s.d. of the bump / that of ²r (target 1).
 pub const V3_SD_RATIO: Band = (0.97, 1.04);
-/// V3, mass beyond 60° / that of ²r (target 1; the flat-topped bump has a quarter of it).
-pub const V3_MASS_BEYOND_60_RATIO: Band = (0.21, 1.03);
+/// V3, mass beyond 60° / that of ²r, at most (a Gaussian imposed on the cells has 1; the
+/// flat-topped bump a quarter: shipped 0.2476, s 0.0057, + 1 + 3·0.01). Judged on the upper side
+/// only: the tails' share follows the bump's flanks, which legitimate cues and cell counts
+/// shape (cue 22.5° 0.190, N_AC 144 0.188, cue 90° 0.349), while a bump that is too narrow or
+/// has lost its tails (ring J_e × 0.5: 0.000) fails the s.d. ratio and the half-width at 5 %.
+pub const V3_MASS_BEYOND_60_RATIO_MAX: f64 = 1.03;
 /// V3, half-width at 5 % of the peak / that of ²r (target 1; shipped 60° against 70°, one bin
 /// either side).
 pub const V3_HALF_WIDTH_5PCT_RATIO: Band = (0.78, 1.08);
-/// V3, mean bump centre error (deg).
-pub const V3_CENTRE_ERR_DEG: f64 = 3.9;
+/// V3, mean bump centre error, in units of the action cells' spacing 360°/N_AC (the
+/// resolution of a population vector over N_AC cells; the shipped 72 cells: 0.78 × 5° = 3.9°,
+/// from m = 2.34° + 3 × 0.5°).
+pub const V3_CENTRE_ERR_SPACINGS: f64 = 0.78;
 /// V3, the cue widths the bump is measured at, and the largest |σ(cue)/σ(shipped cue) − 1|:
 /// the project's ±10 % for "the ring, not the cue, sets the width" (the shipped ring: 0.011).
 pub const V3_CUE_WIDTHS_DEG: [f64; 3] = [22.5, 45.0, 90.0];

@@ -5,7 +5,15 @@
 //! rewards, and both learn. Around each generalisation phase V1's [`ShadowObserver`] reads both
 //! eligibility traces and measures three things:
 //! - the Pearson correlation of the N_AC × N_PC matrices c and p after the phase (as
-//!   `/shadow/corr_tag_trace` of a run file);
+//!   `/shadow/corr_tag_trace` of a run file), and its **ceiling**: the correlation of c with
+//!   the tags c' of a replica (the same network with spikes of its own, driven along the same
+//!   moves, [`SpikingAgent::replica`]). Tags are p's shape plus spike noise, and the noise
+//!   caps corr(c, p) at √corr(c, c') (two realisations agree only as far as the noise lets
+//!   them), so corr(c, p) / √corr(c, c') is the correlation the tags' noise-free part has with
+//!   the trace: 1 when c is p's shape, below when the spiking model pairs other things (an
+//!   earlier move's tags left standing, a narrower profile), whatever the noise. Fewer spikes
+//!   per τ_+ (a short τ_+, low place-cell rates, a short tag) lower corr(c, p) and the ceiling
+//!   alike;
 //! - the **credit ratio** of the step: the weight change per unit of δ this step's pairing hands
 //!   out over its lifetime, spiking over rate. Spiking: `η_s Σ_n ΣΔc(t_n)`, the step's tag
 //!   increment Δc (the tags' lifetime sum after the phase minus before it) at every later pulse
@@ -30,6 +38,7 @@ use crate::config::ModelConfig;
 use crate::rng::RunId;
 use crate::shadow::{ShadowAgent, ShadowObserver, Twins};
 use crate::simulation::{run_agent, spiking_agent};
+use crate::spiking::SpikingAgent;
 use crate::task::{NullRecorder, Outcome};
 use anyhow::Result;
 use rayon::prelude::*;
@@ -40,10 +49,13 @@ pub struct V1Series {
     /// Tag–trace correlation per step (finite ones only), and the step's trial.
     pub corr: Vec<f64>,
     pub trial: Vec<f64>,
+    /// The same steps' correlation of the tags with the replica's: the noise ceiling's square.
+    pub corr_replica: Vec<f64>,
     /// The correlation of the steps that follow a direct reward (a wall; the goal ends the
     /// trial) within a trial: both traces were cleared by it, so c and p hold this step's
     /// pairing only (tags kept across the reward would show here).
     pub corr_after_direct_reward: Vec<f64>,
+    pub corr_replica_after_direct_reward: Vec<f64>,
     /// Credit ratio η_s·ΣΔc / (η·ΣΔp) per step (steps with ΣΔp > 0).
     pub credit_ratio: Vec<f64>,
     /// Offsets (deg) from a^x, and the mean per-step increment summed over place cells per
@@ -71,8 +83,9 @@ struct Probe {
     /// The last outcome was a direct reward (this step follows it).
     after_direct_reward: bool,
     tags_before: Vec<f64>,
-    corr: Vec<(f64, f64)>,
-    corr_after_direct_reward: Vec<f64>,
+    /// Per step: corr(c, p), trial, corr(c, c').
+    corr: Vec<(f64, f64, f64)>,
+    corr_after_direct_reward: Vec<(f64, f64)>,
     ratio: Vec<f64>,
     tag_profile: BumpProfile,
     trace_profile: BumpProfile,
@@ -127,9 +140,10 @@ impl ShadowObserver for Probe {
 
     fn after_act(&mut self, mut twins: Twins<'_>, a_x: f64, _p: &[f64], r: f64) {
         let n_ac = twins.ring().len();
-        self.corr.push((r, self.trial as f64));
-        if self.after_direct_reward && r.is_finite() {
-            self.corr_after_direct_reward.push(r);
+        let ceiling = twins.replica_tag_corr().unwrap_or(f64::NAN);
+        self.corr.push((r, self.trial as f64, ceiling));
+        if self.after_direct_reward && r.is_finite() && ceiling.is_finite() {
+            self.corr_after_direct_reward.push((r, ceiling));
         }
         let scale = self.credit_scale;
         let pulse = twins.now_ms() + self.t_eval_ms;
@@ -169,7 +183,8 @@ pub fn v1_tags_vs_traces(
             let run = RunId::new(plan.seed, r);
             let spiking = spiking_agent(cfg, run)?;
             let probe = Probe::new(cfg, twin, &spiking);
-            let mut agent = ShadowAgent::with_twin(spiking, twin, run, edit, probe);
+            let replica = SpikingAgent::replica(cfg, run);
+            let mut agent = ShadowAgent::with_twin(spiking, twin, run, edit, probe).with_replica(replica);
             run_agent(&mut agent, cfg, run, plan.v1_trials, &mut NullRecorder, |_| {})?;
             Ok(agent.observer)
         })
@@ -178,11 +193,16 @@ pub fn v1_tags_vs_traces(
     let n_ac = cfg.action_cells.n_ac;
     let (mut tag, mut trace) = (BumpProfile::new(n_ac), BumpProfile::new(n_ac));
     for p in runs {
-        let (c, t): (Vec<f64>, Vec<f64>) = p.corr.into_iter().filter(|c| c.0.is_finite()).unzip();
-        s.corr.extend(c);
-        s.trial.extend(t);
+        for (c, t, ceiling) in p.corr.into_iter().filter(|c| c.0.is_finite() && c.2.is_finite()) {
+            s.corr.push(c);
+            s.trial.push(t);
+            s.corr_replica.push(ceiling);
+        }
         s.credit_ratio.extend(p.ratio);
-        s.corr_after_direct_reward.extend(p.corr_after_direct_reward);
+        for (c, ceiling) in p.corr_after_direct_reward {
+            s.corr_after_direct_reward.push(c);
+            s.corr_replica_after_direct_reward.push(ceiling);
+        }
         s.centre_err_deg.extend(&p.tag_profile.centre_err_deg);
         tag.merge(&p.tag_profile);
         trace.merge(&p.trace_profile);
