@@ -29,12 +29,13 @@ const REPEATS: usize = 200;
 
 /// Per-move credit (moves 0…10) from simulated tags.
 fn measured_credit(overrides: &[String]) -> Vec<f64> {
-    measured_credit_over(overrides, REPEATS, false)
+    measured_credit_both(overrides, REPEATS).0
 }
 
-/// Per-move credit (moves 0…10) from the tags of `repeats` bump phases.
+/// Per-move credit (moves 0…10) from the tags of `repeats` bump phases: unconditioned, and
+/// conditioned (both from the same simulation, which is deterministic: RunId 17).
 ///
-/// `conditioned`: the credit divided by the pre traces the evaluations actually left over their
+/// Conditioned: the credit divided by the pre traces the evaluations actually left over their
 /// expectation (`Σ_j x_j` on the state's cells at the end of each evaluation, against
 /// `ρ_max τ_+ (1 − e^{−T_eval/τ_+}) Σ_j r_j`): the place cells' Poisson count noise (≈ 12 % per
 /// evaluation at τ_+ 20 ms, ≈ 40 % at 5 ms, where only the last few ms count) removed, the
@@ -48,7 +49,7 @@ fn measured_credit(overrides: &[String]) -> Vec<f64> {
 /// of them: 0.7 % at τ_+ 20 ms, 29 % at 80 ms) lands on other place cells: it pairs the current
 /// action with earlier states, which the rate twin's trace does not do, and the calibration does
 /// not count it (`spiking::calibration::kappa`).
-fn measured_credit_over(overrides: &[String], repeats: usize, conditioned: bool) -> Vec<f64> {
+fn measured_credit_both(overrides: &[String], repeats: usize) -> (Vec<f64>, Vec<f64>) {
     let set: Vec<&str> = overrides.iter().map(String::as_str).collect();
     let cfg = common::spiking_model(&set);
     let mut agent = SpikingAgent::new(&cfg, RunId::new(17, 0));
@@ -89,8 +90,8 @@ fn measured_credit_over(overrides: &[String], repeats: usize, conditioned: bool)
         // A bump phase after every evaluation, as in a run.
         agent.act(0.0, &mut rec);
     }
-    let pre = if conditioned { x_want / x_got } else { 1.0 };
-    tags.iter().map(|c| eta_s * c / unit * pre).collect()
+    let credit = |pre: f64| tags.iter().map(|c| eta_s * c / unit * pre).collect();
+    (credit(1.0), credit(x_want / x_got))
 }
 
 /// The rate twin's credit η h_n for moves 0…10: its own trace recursion, one unit of input.
@@ -145,7 +146,7 @@ fn rise_decay_tag_credits_each_move_as_its_rate_twin() {
 /// The calibration is computed for the model being run: across the parameters that shape the
 /// bump (τ_+, the cue, the ring, N_AC, ρ_max) and the trace (τ_c, the kernel), the credit one
 /// dopamine pulse hands out in total is the rate twin's within 2 % (conditioned on the pre
-/// traces, see [`measured_credit_over`]; the unconditioned figure is printed beside it). The "frozen" column is the
+/// traces, see [`measured_credit_both`]; the unconditioned figure is printed beside it). The "frozen" column is the
 /// same tags with η_s frozen at the default's calibration (a flat bump at the default's credit
 /// rate, `calibration_bump_rate_override_hz`), as earlier revisions froze it in two typed
 /// constants: off by up to a factor 2 where the bump differs.
@@ -177,9 +178,10 @@ fn credit_matches_the_twin_across_the_legitimate_range() {
     eprintln!("| model | credit / twin, computed | unconditioned | frozen at the default ({frozen:.1} Hz flat) |");
     for set in grid {
         let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
-        let (got, want) = (measured_credit_over(&set, 400, true), twin_credit(&set));
+        // One simulation gives both figures (it was run twice, once per figure).
+        let ((unconditioned, got), want) = (measured_credit_both(&set, 400), twin_credit(&set));
         let ratio = got.iter().sum::<f64>() / want.iter().sum::<f64>();
-        let raw = measured_credit_over(&set, 400, false).iter().sum::<f64>() / want.iter().sum::<f64>();
+        let raw = unconditioned.iter().sum::<f64>() / want.iter().sum::<f64>();
         let cfg = common::spiking_model(&set.iter().map(String::as_str).collect::<Vec<_>>());
         let typed = [set.clone(), vec![format!("spiking.calibration_bump_rate_override_hz={frozen}")]].concat();
         let typed_cfg = common::spiking_model(&typed.iter().map(String::as_str).collect::<Vec<_>>());

@@ -245,26 +245,33 @@ fn run_limited(args: &[String]) -> Result<(i32, String), String> {
         .spawn()
         .map_err(|e| format!("spawning: {e}"))?;
     let mut stderr = child.stderr.take().unwrap();
-    let reader = std::thread::spawn(move || {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
         let mut s = String::new();
         std::io::Read::read_to_string(&mut stderr, &mut s).ok();
-        s
+        tx.send(s).ok();
     });
-    let t0 = Instant::now();
+    // The child's stderr closes when it exits: wait for that instead of polling in fixed
+    // sleeps (a refused case takes ≈ 8 ms, and a 5 ms poll added up to that again to each).
+    let deadline = Instant::now() + CASE_TIME_LIMIT;
+    let err = rx.recv_timeout(CASE_TIME_LIMIT);
     loop {
         if let Some(status) = child.try_wait().unwrap() {
-            let err = reader.join().unwrap();
+            let err = match &err {
+                Ok(e) => e.clone(),
+                Err(_) => rx.recv().unwrap_or_default(),
+            };
             return match status.code() {
                 Some(c) => Ok((c, err)),
                 None => Err(format!("killed by a signal ({status}): {err}")),
             };
         }
-        if t0.elapsed() > CASE_TIME_LIMIT {
+        if Instant::now() > deadline {
             child.kill().ok();
             child.wait().ok();
             return Err(format!("no answer in {CASE_TIME_LIMIT:?} (a hang)"));
         }
-        std::thread::sleep(Duration::from_millis(5));
+        std::thread::sleep(Duration::from_millis(1));
     }
 }
 
@@ -472,24 +479,39 @@ fn run_case(case: &Case, n: usize, root: &Path) -> Result<Class, String> {
     Ok(Class::Refused)
 }
 
+/// A case's index, how it ended and how long it took.
+type Outcome = (usize, Result<Class, String>, Duration);
+
 #[test]
 fn every_leaf_of_every_shipped_file_is_refused_by_name_or_runs_finite() {
     let t0 = Instant::now();
     let cases = cases();
     let root = scratch("mutation_walk");
     let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<(usize, Result<Class, String>)>> = Mutex::new(Vec::new());
+    let results: Mutex<Vec<Outcome>> = Mutex::new(Vec::new());
     let threads = std::thread::available_parallelism().map_or(2, |n| n.get());
     std::thread::scope(|sc| {
         for _ in 0..threads {
             sc.spawn(|| loop {
                 let i = next.fetch_add(1, Ordering::Relaxed);
                 let Some(case) = cases.get(i) else { break };
+                let t = Instant::now();
                 let r = run_case(case, i, &root);
+                let took = t.elapsed();
                 if r.is_ok() {
                     std::fs::remove_dir_all(root.join(format!("case{i:05}"))).ok();
                 }
-                results.lock().unwrap().push((i, r));
+                let mut done = results.lock().unwrap();
+                done.push((i, r, took));
+                // A line per tenth of the cases (seen with --nocapture, as scripts/test.sh runs it).
+                if done.len().is_multiple_of(cases.len().div_ceil(10)) {
+                    println!(
+                        "mutation walk: {} of {} cases ({:.0} s)",
+                        done.len(),
+                        cases.len(),
+                        t0.elapsed().as_secs_f64()
+                    );
+                }
             });
         }
     });
@@ -498,8 +520,12 @@ fn every_leaf_of_every_shipped_file_is_refused_by_name_or_runs_finite() {
     let mut counts: BTreeMap<(String, Class), usize> = BTreeMap::new();
     let mut by_mutation: BTreeMap<(Mutation, Class), usize> = BTreeMap::new();
     let mut failures = Vec::new();
-    for (i, r) in &results {
+    let mut time_per_file: BTreeMap<String, (usize, Duration)> = BTreeMap::new();
+    for (i, r, took) in &results {
         let c = &cases[*i];
+        let t = time_per_file.entry(c.file.clone()).or_default();
+        t.0 += 1;
+        t.1 += *took;
         match r {
             Ok(class) => {
                 *counts.entry((c.file.clone(), *class)).or_default() += 1;
@@ -514,6 +540,24 @@ fn every_leaf_of_every_shipped_file_is_refused_by_name_or_runs_finite() {
     }
     for ((m, class), n) in &by_mutation {
         println!("  {m:?} {class:?}: {n}");
+    }
+    println!("wall time per file (summed over the cases):");
+    for (file, (n, t)) in &time_per_file {
+        println!("  {file:<28} {n} cases, {:.1} s", t.as_secs_f64());
+    }
+    let mut slowest: Vec<&Outcome> = results.iter().collect();
+    slowest.sort_by_key(|r| std::cmp::Reverse(r.2));
+    println!("slowest cases:");
+    for (i, r, took) in slowest.iter().take(8) {
+        let c = &cases[*i];
+        println!(
+            "  {:.2} s {} {} {:?}: {:?}",
+            took.as_secs_f64(),
+            c.file,
+            path_string(&c.path),
+            c.mutation,
+            r.as_ref().ok()
+        );
     }
     std::fs::write(root.join("failures.txt"), failures.join("\n")).unwrap();
     let kinds: Vec<Kind> = cases.iter().map(|c| c.kind).collect();
