@@ -20,11 +20,13 @@ use crate::cells::action::circular_distance;
 use crate::config::{ModelConfig, ModelKind};
 use crate::experiment::config::RecordingOptions;
 use crate::experiment::run_in_memory;
+use crate::rate::action_values;
 use crate::simulation::spiking_agent;
 use crate::spiking::SpikingAgent;
 use crate::task::map::sample_points;
 use crate::task::{Agent, Arena};
 use anyhow::Result;
+use nalgebra::{DMatrix, DVector};
 
 /// V2's series, one entry per map point and seed.
 #[derive(Debug, Clone, Default)]
@@ -78,7 +80,7 @@ pub fn v2_readout(cfg: &ModelConfig, twin: &ModelConfig, plan: &ValidationPlan) 
         RecordingOptions::default(),
     )?;
     let per_seed = run_in_memory(&stage, jobs(), |run, out| {
-        let mut rate = out.agent;
+        let rate = out.agent;
         let mut spiking = spiking_agent(cfg, run.run_id)?;
         let mut replica = SpikingAgent::replica(cfg, run.run_id);
         let (n_pc, w) = {
@@ -90,15 +92,16 @@ pub fn v2_readout(cfg: &ModelConfig, twin: &ModelConfig, plan: &ValidationPlan) 
             s.set_learning_frozen(true);
         }
         let ring = spiking.ring().clone();
-        let (mut rates, mut q) = (Vec::new(), Vec::new());
+        let w_rate = DMatrix::from_row_slice(ring.len(), n_pc, &w);
+        let (mut rates, mut q) = (Vec::new(), DVector::zeros(ring.len()));
         let mut v = V2Series::default();
         for &p in &points {
-            let r = rate.greedy_direction(p);
-            // The rate model's Q = W r at p (the same place cells: the run's layout).
+            // The rate model's read-out at p as `RateAgent::greedy_direction` makes it (the same
+            // place cells: the run's layout), kept for its population vector.
             spiking.place_cells().rates_into(p, &mut rates);
-            q.clear();
-            q.extend(w.chunks(n_pc).map(|row| row.iter().zip(&rates).map(|(a, b)| a * b).sum::<f64>()));
-            let v_r = ring.population_sum(&q);
+            action_values(&w_rate, &rates, &mut q);
+            let r = ring.population_vector(q.as_slice());
+            let v_r = ring.population_sum(q.as_slice());
             let a = spiking.greedy_direction(p);
             let v_s = ring.population_sum(spiking.map_q_hat());
             let b = replica.greedy_direction(p);
