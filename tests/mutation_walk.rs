@@ -4,7 +4,9 @@
 //! string, a huge value, an empty list, an unknown key beside it — and the binary is run on the
 //! mutated file with a small workload appended (few trials, a low step limit, unless the
 //! mutated key is that one; a tuned experiment's `[tune]` dropped unless the leaf is in it, and
-//! then reduced to one candidate and one selection seed, see [`small_tuning`]). Each case must end in one of three ways:
+//! then reduced to one candidate and one selection and held-back seed, see [`small_tuning`]; an
+//! experiment's axes reduced to their ends unless the leaf is in one, see [`small_grid`]). Each
+//! case must end in one of three ways:
 //!
 //! - **refused**: non-zero exit, the message names the mutated key, nothing written;
 //! - **diverged**: the run stopped with the divergence error, no finished file written;
@@ -321,7 +323,7 @@ fn check_readable(path: &Path) -> Result<(), String> {
 /// the experiment without it (the fixed-η experiment, `--fixed-eta`): the selection adds nothing
 /// to how that leaf is read or refused, and would double the walk's time. A mutated `[tune]` leaf
 /// runs the whole tuned experiment, selection, choice and report, with one candidate (factor 1)
-/// and one selection seed, unless the mutated key is that one (then the mutated count is kept, or
+/// and one selection and one held-back seed, unless the mutated key is that one (then the mutated count is kept, or
 /// of the candidates the mutated list, or the mutated element alone, with the other reduced).
 fn small_tuning(text: &str, path: &[Seg]) -> String {
     let key = key_string(path);
@@ -345,6 +347,35 @@ fn small_tuning(text: &str, path: &[Seg]) -> String {
     }
     if !own("tune.selection_seeds") && tune.contains_key("selection_seeds") {
         tune.insert("selection_seeds".into(), toml::Value::Integer(1));
+    }
+    if !own("tune.holdout_seeds") && tune.contains_key("holdout_seeds") {
+        tune.insert("holdout_seeds".into(), toml::Value::Integer(1));
+    }
+    toml::to_string(&doc).unwrap()
+}
+
+/// An experiment's sweep reduced to the ends of each axis: every `[[axis]]` whose values the
+/// mutated leaf is not in keeps its first and last value (the extremes of a shipped sweep, where
+/// its numerics are hardest: the longest tag and delay, the shortest), so a case still runs a
+/// grid of several points per axis and model, and the summary's tables across them, at a tenth
+/// of the runs of `delay_tau`'s 84. The axis the mutated leaf is in, and its key, stay whole.
+fn small_grid(text: &str, path: &[Seg]) -> String {
+    let mut doc: toml::Table = toml::from_str(text).unwrap();
+    let Some(axes) = doc.get_mut("axis").and_then(|a| a.as_array_mut()) else { return text.to_string() };
+    let mutated_axis = match path {
+        [Seg::Key(k), Seg::Index(i), ..] if k == "axis" => Some(*i),
+        [Seg::Key(k)] if k == "axis" => return text.to_string(),
+        _ => None,
+    };
+    for (i, axis) in axes.iter_mut().enumerate() {
+        if Some(i) == mutated_axis {
+            continue;
+        }
+        let Some(values) = axis.get_mut("values").and_then(|v| v.as_array_mut()) else { continue };
+        if values.len() > 2 {
+            let ends = vec![values[0].clone(), values[values.len() - 1].clone()];
+            *values = ends;
+        }
     }
     toml::to_string(&doc).unwrap()
 }
@@ -424,7 +455,7 @@ fn run_case(case: &Case, n: usize, root: &Path) -> Result<Class, String> {
         text = toml::to_string(&doc).unwrap();
     }
     if case.kind == Kind::Experiment {
-        text = small_tuning(&text, &case.path);
+        text = small_grid(&small_tuning(&text, &case.path), &case.path);
     }
     std::fs::write(&input, &text).unwrap();
     let (code, err) = run_limited(&args)?;

@@ -28,8 +28,8 @@ def _same(a: dict, b: dict) -> list:
     return [k for k in a if _bits(a[k]) != _bits(b[k])]
 
 
-def test_experiment_summary_equals_the_cli(root, cli, tmp_path, monkeypatch):
-    monkeypatch.chdir(root)  # the experiment names its models relative to the repository root
+def test_experiment_summary_equals_the_cli(cli, small_tuned, tmp_path, monkeypatch):
+    monkeypatch.chdir(small_tuned.parents[1])  # a relative experiment path, as a user types it
     args = dict(seeds=2, trials=3, models=["rate"])
     s = spikenav.experiment("experiments/tau_sweep.toml", out=tmp_path / "py", jobs=2, progress=False, **args)
     subprocess.run([str(cli), "experiment", "experiments/tau_sweep.toml", "--out", str(tmp_path / "cli"),

@@ -135,9 +135,9 @@ def test_experiment_frames_with_more_blocks_than_groups(tmp_path):
     assert again.path == res.path
 
 
-def test_a_tuned_experiment_is_read_from_its_report_folder(tmp_path):
+def test_a_tuned_experiment_is_read_from_its_report_folder(small_tuned, tmp_path):
     out = tmp_path / "t"
-    res = spikenav.experiment("tau_sweep", out=out, seeds=1, trials=3, models=["rate"], progress=False)
+    res = spikenav.experiment(small_tuned, out=out, seeds=1, trials=3, models=["rate"], progress=False)
     assert res.path == out / "report" / "summary.h5"
     assert spikenav.read_experiment(out).path == res.path
     assert spikenav.read_experiment(out / "summary.h5").path == res.path
