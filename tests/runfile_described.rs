@@ -101,9 +101,11 @@ fn cells_hold_the_models_geometry_and_large_datasets_are_compressed() {
     assert_eq!(phi.len(), 72);
     assert_eq!(phi[18], std::f64::consts::TAU * 18.0 / 72.0);
 
-    // Large datasets are compressed, small ones and (by default, for libsonata) the spikes not.
-    assert!(gzipped(&f, "weights/final") && gzipped(&f, "synapses/tag_field"));
-    assert!(!gzipped(&f, "trials/latency") && !gzipped(&f, "spikes/action_cells/timestamps"));
+    // Large datasets are compressed; small ones, the final weights (learned doubles, which gzip
+    // shrinks by 12 %) and (by default, for libsonata) the spikes not.
+    assert!(gzipped(&f, "synapses/tag_field"));
+    assert!(!gzipped(&f, "weights/final") && !gzipped(&f, "trials/latency"));
+    assert!(!gzipped(&f, "spikes/action_cells/timestamps"));
 }
 
 /// Whether `name` has the shuffle and gzip filters (and the checksum, which every dataset has).

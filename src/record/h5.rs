@@ -384,6 +384,16 @@ pub fn write_matrix<T: hdf5::H5Type + Clone>(
     Ok(())
 }
 
+/// Write a dense row-major `rows × cols` matrix of learned doubles (the PC→AC weights) without
+/// compression, with the checksum: their mantissas are the learning's own noise, which gzip
+/// cannot shrink (72 × 400 weights after 30 trials: 230 → 202 kB, 12 %), while compressing
+/// them was most of the time a short run spent writing its file.
+pub fn write_matrix_raw(g: &Group, name: &str, rows: usize, cols: usize, data: &[f64]) -> Result<()> {
+    let arr = Array2::from_shape_vec((rows, cols), data.to_vec()).with_context(|| format!("dataset {name}"))?;
+    checked(g).with_data(&arr).create(name).with_context(|| format!("dataset {name}"))?;
+    Ok(())
+}
+
 /// Write an n×2 dataset from pairs.
 pub fn write_pairs<T: hdf5::H5Type + Copy>(g: &Group, name: &str, data: &[[T; 2]]) -> Result<()> {
     let flat: Vec<T> = data.iter().flatten().copied().collect();

@@ -7,8 +7,8 @@
 //! writer per name ([`super::lock`]).
 
 use super::h5::{
-    commit, describe_datasets, ensure_group, split_path, temp_path, write_attr, write_map, write_matrix, write_pairs,
-    write_provenance, write_str_attr, write_task_attrs, write_vec,
+    commit, describe_datasets, ensure_group, split_path, temp_path, write_attr, write_map, write_matrix_raw,
+    write_pairs, write_provenance, write_str_attr, write_task_attrs, write_vec,
 };
 use super::lock::{create_temp_h5, WriteLock};
 use super::schema::{self, cells, root, steps, trials};
@@ -166,11 +166,11 @@ impl RunFile {
         if let Some(s) = &t.shadow_final {
             write_map(f, schema::SHADOW_NAVIGATION_MAP, &s.map)?;
             let (g, name) = split_path(schema::SHADOW_WEIGHTS_FINAL);
-            write_matrix(&ensure_group(f, g)?, name, s.weights.rows, s.weights.cols, &s.weights.data)?;
+            write_matrix_raw(&ensure_group(f, g)?, name, s.weights.rows, s.weights.cols, &s.weights.data)?;
         }
         if let Some(w) = &t.final_weights {
             let (g, name) = split_path(schema::WEIGHTS_FINAL);
-            write_matrix(&ensure_group(f, g)?, name, w.rows, w.cols, &w.data)?;
+            write_matrix_raw(&ensure_group(f, g)?, name, w.rows, w.cols, &w.data)?;
         }
         if let Some(r) = &t.spiking_run {
             for c in &schema::SPIKING_RUN {
