@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""Stages 6 and 7 of scripts/test.sh: every Rust test executable, the doc tests and pytest, as
-many at a time as this process may use CPUs, the slowest first.
+"""Stage 6 of scripts/test.sh: every Rust test executable, the doc tests and pytest, as many
+at a time as this process may use CPUs, the slowest first.
 
 cargo runs test executables one after another, and most of spikenav's hold one test that runs
 on one core: on two cores, one of them idled under each (`tests/validate_mutations.rs` alone is
@@ -8,9 +8,10 @@ a minute). Here each executable runs exactly as `cargo test` runs it (from the p
 with `--include-ignored`), but in a pool of workers, the executables with the longest known
 running time first so that none of them starts last; the order changes the wall time only,
 never what runs. Each job's output is printed whole when it ends (never interleaved), with a
-line naming it, its time and what is still running; a line every 30 s while nothing ends, so the
-terminal is never silent. Every job runs even when one fails; the script exits 1 if any did and
-names them. An interruption (Ctrl-C, SIGTERM) stops every job's whole process group.
+line naming it, its wall and CPU time (its own and its commands') and what is still running;
+a line every 30 s while nothing ends, so the terminal is never silent. Every job runs even
+when one fails; the script exits 1 if any did and names them. An interruption (Ctrl-C,
+SIGTERM) stops every job's whole process group.
 
     scripts/test-pool.py PYTHON    (PYTHON: the venv's interpreter, which runs pytest)
 """
@@ -96,7 +97,11 @@ def main() -> int:
     signal.signal(signal.SIGTERM, stop_all)
 
     def watch(label, proc, out, t0):
-        proc.wait()
+        # wait4: the exit status and the CPU time of the job and every process it waited for
+        # (the commands a test runs), reported beside the wall time.
+        _, status, usage = os.wait4(proc.pid, 0)
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        cpu = usage.ru_utime + usage.ru_stime
         with lock:
             running.pop(label, None)
             lock.notify()
@@ -113,7 +118,7 @@ def main() -> int:
             sys.stdout.flush()
             rest = ", ".join(running) or "nothing"
             verdict = "passed" if ok else f"FAILED (exit {proc.returncode})"
-            say(f"{label} {verdict} in {time.monotonic() - t0:.0f} s ({done} of {len(jobs)} done; "
+            say(f"{label} {verdict} in {time.monotonic() - t0:.0f} s, {cpu:.0f} CPU s ({done} of {len(jobs)} done; "
                 f"running: {rest}) ({time.monotonic() - start:.0f} s)")
 
     threads = []

@@ -354,28 +354,36 @@ fn small_tuning(text: &str, path: &[Seg]) -> String {
     toml::to_string(&doc).unwrap()
 }
 
-/// An experiment's sweep reduced to the ends of each axis: every `[[axis]]` whose values the
-/// mutated leaf is not in keeps its first and last value (the extremes of a shipped sweep, where
-/// its numerics are hardest: the longest tag and delay, the shortest), so a case still runs a
-/// grid of several points per axis and model, and the summary's tables across them, at a tenth
-/// of the runs of `delay_tau`'s 84. The axis the mutated leaf is in, and its key, stay whole.
+/// An experiment's sweep reduced to the ends of each axis: every `[[axis]]` keeps its first and
+/// last value (the extremes of a shipped sweep, where its numerics are hardest: the longest tag
+/// and delay, the shortest), so a case still runs a grid of several points per axis and model,
+/// and the summary's tables across them, at a tenth of the runs of `delay_tau`'s 84. A mutated
+/// element of an axis's values is kept between its axis's ends (so it still meets a neighbour on
+/// each side: a duplicate of an end is still refused); any other leaf of an axis (its key, its
+/// values as a whole, a key beside them) keeps that axis whole.
 fn small_grid(text: &str, path: &[Seg]) -> String {
     let mut doc: toml::Table = toml::from_str(text).unwrap();
     let Some(axes) = doc.get_mut("axis").and_then(|a| a.as_array_mut()) else { return text.to_string() };
-    let mutated_axis = match path {
-        [Seg::Key(k), Seg::Index(i), ..] if k == "axis" => Some(*i),
-        [Seg::Key(k)] if k == "axis" => return text.to_string(),
-        _ => None,
+    let (whole, element) = match path {
+        [Seg::Key(a), Seg::Index(i), Seg::Key(v), Seg::Index(k)] if a == "axis" && v == "values" => {
+            (None, Some((*i, *k)))
+        }
+        [Seg::Key(a), Seg::Index(i), ..] if a == "axis" => (Some(*i), None),
+        [Seg::Key(a)] if a == "axis" => return text.to_string(),
+        _ => (None, None),
     };
     for (i, axis) in axes.iter_mut().enumerate() {
-        if Some(i) == mutated_axis {
+        if Some(i) == whole {
             continue;
         }
         let Some(values) = axis.get_mut("values").and_then(|v| v.as_array_mut()) else { continue };
-        if values.len() > 2 {
-            let ends = vec![values[0].clone(), values[values.len() - 1].clone()];
-            *values = ends;
-        }
+        let Some(last) = values.len().checked_sub(1) else { continue };
+        let mut keep = match element {
+            Some((j, k)) if j == i => vec![0, k, last],
+            _ => vec![0, last],
+        };
+        keep.dedup();
+        *values = keep.into_iter().map(|x| values[x].clone()).collect();
     }
     toml::to_string(&doc).unwrap()
 }
