@@ -27,12 +27,12 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-# Started first, in this order (their running times on two idle cores: the walk ≈ 150 s on two
-# threads of its own, validate_mutations ≈ 70 s, pytest ≈ 55 s, credit_profile ≈ 40 s,
-# lateral_generalisation ≈ 20 s); then everything else by name.
-SLOW_FIRST = ["tests/mutation_walk.rs", "tests/validate_mutations.rs", "pytest", "tests/credit_profile.rs",
-              "tests/lateral_generalisation.rs", "tests/python_exports.rs", "tests/experiment_slurm.rs",
-              "tests/validate_ceiling.rs"]
+# Started first, in this order (their running times on two idle cores: validate_mutations ≈ 80 s,
+# pytest ≈ 60 s, the walk ≈ 55 s on two threads of its own, credit_profile ≈ 40 s,
+# lateral_generalisation ≈ 25 s, then 12–18 s each); then everything else by name.
+SLOW_FIRST = ["tests/validate_mutations.rs", "pytest", "tests/mutation_walk.rs", "tests/credit_profile.rs",
+              "tests/lateral_generalisation.rs", "tests/validate_ceiling.rs", "tests/python_exports.rs",
+              "tests/experiment_slurm.rs", "tests/runfile_h5py.rs"]
 HEARTBEAT_S = 30
 
 
