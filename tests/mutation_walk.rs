@@ -12,7 +12,8 @@
 //! - **diverged**: the run stopped with the divergence error, no finished file written;
 //! - **accepted**: exit 0, the output readable, its weights, δ and positions finite;
 //!
-//! and never in a panic, an abort, a signal or a hang (a per-case time limit). The counts per
+//! and never in a panic, an abort, a signal or a hang (a per-case time limit); a NaN or an
+//! infinity, wherever it is put, is always refused. The counts per
 //! file and class are printed (`cargo test --release --test mutation_walk -- --nocapture`).
 
 mod common;
@@ -569,6 +570,18 @@ fn every_leaf_of_every_shipped_file_is_refused_by_name_or_runs_finite() {
             Ok(class) => {
                 *counts.entry((c.file.clone(), *class)).or_default() += 1;
                 *by_mutation.entry((c.mutation, *class)).or_default() += 1;
+                // No parameter of any kind can run with a NaN or an infinity in it: such a
+                // case must be refused (this also holds the reductions of `small_grid` and
+                // `small_tuning` to keeping the mutated leaf in what runs).
+                let non_finite = matches!(c.mutation, Mutation::Nan | Mutation::PosInf | Mutation::NegInf);
+                if non_finite && *class != Class::Refused {
+                    failures.push(format!(
+                        "{} {} {:?}: {class:?}, not refused",
+                        c.file,
+                        path_string(&c.path),
+                        c.mutation
+                    ));
+                }
             }
             Err(e) => failures.push(format!("{} {} {:?}: {e}", c.file, path_string(&c.path), c.mutation)),
         }
