@@ -36,6 +36,7 @@ the analysis venv's python (`.venv/bin/python scripts/tables.py …`; it needs h
 from __future__ import annotations
 
 import argparse
+import math
 import difflib
 import pathlib
 import re
@@ -270,8 +271,12 @@ def choose(cell: np.ndarray, factors: np.ndarray, margin: float) -> int:
     base = np.flatnonzero(factors == 1.0)
     if len(base) == 0 or best == base[0] or cell.shape[1] < 2:
         return best
-    d = cell[best] - cell[base[0]]
-    return best if d.mean() < -margin * d.std(ddof=1) / np.sqrt(len(d)) else int(base[0])
+    # Summed in order, as tune.rs does, so a difference exactly at the margin falls the same way.
+    d = [float(b - a) for b, a in zip(cell[best], cell[base[0]])]
+    n = len(d)
+    m = sum(d) / n
+    se = math.sqrt(sum((x - m) ** 2 for x in d) / (n - 1) / n)
+    return best if m < -margin * se else int(base[0])
 
 
 def kind_rules(a) -> str:
@@ -302,7 +307,7 @@ def held_back_text(x: np.ndarray, trials: int) -> str:
 
 def best_index(cell: np.ndarray, factors: np.ndarray) -> int:
     """The fewest mean; a tie to the factor nearest 1 (in log), then the smaller (tune.rs's order)."""
-    return min(range(len(factors)), key=lambda j: (cell[j].mean(), abs(np.log(factors[j])), factors[j]))
+    return min(range(len(factors)), key=lambda j: (sum(map(float, cell[j])) / len(cell[j]), abs(np.log(factors[j])), factors[j]))
 
 
 def kind_holdout(a) -> str:

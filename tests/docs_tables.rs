@@ -108,11 +108,20 @@ fn grid_and_latency_kinds_agree_with_delay_tau_py() {
 #[test]
 fn rules_kind_applies_the_runners_rule_and_agrees_with_the_holdout_kind() {
     // tables.py re-implements the selection rule to judge other margins; at the runner's own
-    // margin (1 s.e.) it must make the runner's choices, so its count of cells slower than the
-    // held-back best equals that of the holdout table, which reads the runner's choices.
+    // margin (the report's /tune/@switch_margin_se) it must make the runner's choices, so its
+    // count of cells slower than the held-back best equals that of the holdout table, which
+    // reads the runner's choices.
     let dir = "docs/results/tau_sweep";
     let (sel, held, rep) = (format!("{dir}/selection.h5"), format!("{dir}/holdout.h5"), format!("{dir}/report.h5"));
-    let rules = tables(&["rules", &sel, &held, "--margins", "1"]);
+    let margin = hdf5::File::open(&rep)
+        .unwrap()
+        .group("tune")
+        .unwrap()
+        .attr("switch_margin_se")
+        .unwrap()
+        .read_scalar::<f64>()
+        .unwrap();
+    let rules = tables(&["rules", &sel, &held, "--margins", &margin.to_string()]);
     let worse_by_rule: usize = rows(&rules)[0][1].parse().unwrap();
     let holdout = tables(&["holdout", &rep, &held]);
     let worse = rows(&holdout)
@@ -124,12 +133,12 @@ fn rules_kind_applies_the_runners_rule_and_agrees_with_the_holdout_kind() {
         .count();
     assert_eq!(worse_by_rule, worse, "{rules}\n{holdout}");
     assert_eq!(rows(&holdout).len(), 16, "{holdout}");
-    // Cell by cell: tables.py's rule at 1 s.e. on the selection stage's runs picks the
-    // candidate the runner chose (/tune/chosen_index of the report).
+    // Cell by cell: tables.py's rule at the runner's margin on the selection stage's runs picks
+    // the candidate the runner chose (/tune/chosen_index of the report).
     let code = format!(
         "import sys, h5py; sys.path.insert(0, 'scripts'); import tables as t\n\
          s = t.candidate_cells('{sel}')\n\
-         got = [t.choose(c, s['factors'], 1.0) for c in s['cells']]\n\
+         got = [t.choose(c, s['factors'], {margin:?}) for c in s['cells']]\n\
          want = list(h5py.File('{rep}')['tune/chosen_index'][()])\n\
          assert got == want, (got, want)\nprint(len(got))"
     );

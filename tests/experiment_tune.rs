@@ -306,3 +306,74 @@ fn a_diverged_runs_remaining_trials_count_as_failures_not_as_successes() {
     let crit: Vec<f64> = sel.dataset("runs/trials_to_criterion").unwrap().read_raw().unwrap();
     assert!(crit[2..].iter().all(|c| c.is_nan()), "a diverged run never reaches the criterion: {crit:?}");
 }
+
+/// Copy the folder `from` to `to`, recursively.
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &to.join(e.file_name()));
+        } else {
+            std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+        }
+    }
+}
+
+/// The bytes of every file of `dir/runs`.
+fn run_files(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut files: Vec<_> = std::fs::read_dir(dir.join("runs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .map(|p| (p.clone(), std::fs::read(&p).unwrap()))
+        .collect();
+    files.sort();
+    files
+}
+
+#[test]
+fn a_finished_selection_is_read_again_with_another_margin_without_running_it_again() {
+    let dir = scratch("tune_margin");
+    let exp = tuned_experiment_with(&dir, "holdout_seeds = 2\nholdout_first_run_index = 700\n");
+    let first = dir.join("first");
+    run_ok(&["experiment", s(&exp), "--out", s(&first), "--jobs", "2"]);
+    // The same experiment with the plain fewest-mean rule, on the finished selection and
+    // held-back stages (the report is the rule's and runs anew).
+    let dir0 = dir.join("margin0");
+    std::fs::create_dir_all(&dir0).unwrap();
+    let exp0 =
+        tuned_experiment_with(&dir0, "holdout_seeds = 2\nholdout_first_run_index = 700\nswitch_margin_se = 0.0\n");
+    let again = dir.join("again");
+    for stage in ["selection", "holdout"] {
+        copy_dir(&first.join(stage), &again.join(stage));
+    }
+    let before: Vec<_> = ["selection", "holdout"].iter().flat_map(|st| run_files(&again.join(st))).collect();
+
+    // Without --resume the folder is refused, as for any non-empty folder; with --resume and
+    // another change besides the margin it is another experiment.
+    let o = common::spikenav().args(["experiment", s(&exp0), "--out", s(&again)]).output().unwrap();
+    assert!(!o.status.success() && common::stderr(&o).contains("--resume"), "{}", common::stderr(&o));
+    let o = common::spikenav()
+        .args(["experiment", s(&exp0), "--out", s(&again), "--resume", "--trials", "9"])
+        .output()
+        .unwrap();
+    assert!(!o.status.success() && common::stderr(&o).contains("different experiment"), "{}", common::stderr(&o));
+
+    let printed = common::stdout(&run_ok(&["experiment", s(&exp0), "--out", s(&again), "--resume", "--jobs", "2"]));
+    assert!(printed.contains("12 runs in the slice, 12 already finished, 0 run"), "{printed}");
+    let after: Vec<_> = ["selection", "holdout"].iter().flat_map(|st| run_files(&again.join(st))).collect();
+    assert_eq!(before, after, "the selection's and the held-back runs are kept byte for byte");
+    let sel = load_plan(&again.join("selection")).unwrap();
+    assert_eq!(sel.experiment.file.tune.as_ref().unwrap().switch_margin_se, 0.0, "the stored rule is the new one");
+    // The choice is the fewest mean (ties: nearest 1, then smaller), and the report ran with it.
+    let table = TuneTable::from_selection(&spikenav::experiment::merge::merge(&sel, &again.join("selection")).unwrap());
+    let factors = &table.factors;
+    for (cell, means) in table.mean.iter().enumerate() {
+        let key = |k: usize| (means[k], factors[k].ln().abs(), factors[k]);
+        let best = (0..factors.len()).min_by(|&a, &b| key(a).partial_cmp(&key(b)).unwrap()).unwrap();
+        assert_eq!(table.chosen[cell], best, "cell {cell}: means {means:?}");
+    }
+    let rep = load_plan(&again.join("report")).unwrap();
+    assert_eq!(rep.experiment.file.tune.as_ref().unwrap().chosen_factors, table.chosen_factors());
+    assert!(again.join("report/summary.h5").exists() && again.join("holdout/summary.h5").exists());
+}

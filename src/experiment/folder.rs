@@ -6,7 +6,9 @@
 //! Layout:
 //! - `DIR/experiment.toml`: the resolved experiment (models embedded), written once, atomically;
 //!   every later command on `DIR` (another shard, `--resume`, `merge`) must plan the same
-//!   experiment, or it stops instead of mixing results;
+//!   experiment, or it stops instead of mixing results (two exceptions with `--resume`: more
+//!   seeds for a sweep, `super::grow`; another `[tune] switch_margin_se`, which reads the same
+//!   runs by another rule);
 //! - `DIR/runs/<model>_p<point>_s<replicate>.h5`: one run file per run, written as `*.h5.tmp`
 //!   and renamed when complete ([`crate::record::RunFile`]): a file with the final name is always a finished
 //!   run, whenever the process was killed. A left-over `*.h5.tmp` is removed and created anew
@@ -165,6 +167,12 @@ pub fn prepare_dir(plan: &Plan, dir: &Path, shard: Shard, resume: bool) -> Resul
             Some(stored) if resume && shard.is_whole_plan() && super::grow::adds_seeds(&stored, &plan.experiment) => {
                 store_experiment(dir, &plan.experiment)?;
             }
+            // Another switch margin for a tuned stage in DIR: the same runs read by another rule
+            // (the margin is not in a run's digest, `Experiment::digest`); its experiment.toml is
+            // replaced, so the choice made from DIR is the new rule's.
+            Some(stored) if resume && shard.is_whole_plan() && differs_only_in_margin(&stored, &plan.experiment) => {
+                store_experiment(dir, &plan.experiment)?;
+            }
             Some(_) => bail!(
                 "{} holds a different experiment (its {EXPERIMENT_FILE} differs from this one, e.g. other seeds, \
                  trials, axes or model files): use another --out (more seeds alone: --resume --seeds N)",
@@ -193,6 +201,19 @@ pub fn prepare_dir(plan: &Plan, dir: &Path, shard: Shard, resume: bool) -> Resul
     }
     std::fs::create_dir_all(dir.join(RUNS_DIR)).with_context(|| format!("creating {}", dir.display()))?;
     Ok(())
+}
+
+/// Whether `new` is `stored` with another `[tune] switch_margin_se` and nothing else changed.
+fn differs_only_in_margin(stored: &Experiment, new: &Experiment) -> bool {
+    let (Some(a), Some(b)) = (&stored.file.tune, &new.file.tune) else { return false };
+    if a.switch_margin_se == b.switch_margin_se {
+        return false;
+    }
+    let mut read_again = stored.clone();
+    if let Some(t) = read_again.file.tune.as_mut() {
+        t.switch_margin_se = b.switch_margin_se;
+    }
+    read_again == *new
 }
 
 /// Write `DIR/experiment.toml` atomically: next to DIR under a per-process name, then renamed

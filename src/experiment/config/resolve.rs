@@ -289,10 +289,16 @@ impl Experiment {
 
     /// The digest a run file of this experiment stores (`/@experiment_digest`): of its TOML
     /// text with `seeds` left out, since a run does not depend on how many replicates there are
-    /// and a folder grown by `--resume --seeds N` (`experiment::grow`) keeps its runs.
+    /// and a folder grown by `--resume --seeds N` (`experiment::grow`) keeps its runs; and with
+    /// `[tune] switch_margin_se` at its default, since the margin is how the selection's runs are
+    /// read, not what any run is (the report's runs follow `chosen_factors`, which stays in):
+    /// a selection read again with another margin keeps its runs.
     pub fn digest(&self) -> String {
         let mut e = self.file.clone();
         e.seeds = 0;
+        if let Some(t) = e.tune.as_mut() {
+            t.switch_margin_se = crate::experiment::tune::DEFAULT_SWITCH_MARGIN_SE;
+        }
         crate::record::h5::text_digest(&toml::to_string(&e).expect("a resolved experiment serialises"))
     }
 
