@@ -21,6 +21,10 @@ grid of its own runs):
 --table prints the figures as Markdown tables (mean ± 95 % t interval, reached/n). A tuned
 experiment's report summary (DIR/report/summary.h5) gives each cell's chosen η
 (/groups/tuned_value) beside its count, in the figure and the table.
+
+--holdout H [H ...] (one per summary, in the same order: each tuned report's DIR/holdout/summary.h5)
+adds, with --table, the replication: the same tables and best τ_c per D from the held-back seeds,
+each cell at the η its report chose (seeds that neither chose η nor produced the report).
 """
 
 from __future__ import annotations
@@ -77,6 +81,33 @@ def load(path: Path) -> dict:
         if d[k].ndim != 2 or d[k].shape[0] != n:
             raise sio.LayoutError(f"{path}: /runs {k} has shape {d[k].shape}, expected ({n}, trials)")
     return d
+
+
+def held_back_at_chosen(report: Path, holdout: Path) -> dict:
+    """The held-back stage's runs (`load` of DIR/holdout/summary.h5, every candidate) reduced to
+    each cell's chosen candidate of the report (`/tune/chosen_factor`), with that cell's η."""
+    d = load(holdout)
+    with h5py.File(report, "r") as f, h5py.File(holdout, "r") as h:
+        if "tune" not in f or "chosen_factor" not in f["tune"]:
+            raise sio.LayoutError(f"{report}: no /tune/chosen_factor (not a tuned report)")
+        chosen = {(sio.attr_str(m), int(p)): (float(c), float(v)) for m, p, c, v in zip(
+            f["groups/model"][()], f["groups/point_index"][()], f["tune/chosen_factor"][()], f["groups/tuned_value"][()])}
+        factor = np.repeat(np.asarray(h["groups/tune_factor"][()], float), h["groups/n_runs"][()])
+        point = np.asarray(h["runs/point_index"][()], int)
+        report_runs = set(np.asarray(f["runs/run_index"][()], np.uint64).tolist())
+        if report_runs & set(np.asarray(h["runs/run_index"][()], np.uint64).tolist()):
+            raise sio.LayoutError(f"{holdout}: shares run indices with {report} (not held-back seeds)")
+    if factor.shape != d["model"].shape:
+        raise sio.LayoutError(f"{holdout}: /groups/n_runs does not add up to its runs")
+    keep = np.zeros(len(factor), bool)
+    for i, (m, p) in enumerate(zip(d["model"], point)):
+        if (m, p) not in chosen:
+            raise sio.LayoutError(f"{holdout}: {m} point {p} is not a cell of {report}")
+        c, v = chosen[(m, p)]
+        if math.isclose(factor[i], c, rel_tol=1e-9):
+            keep[i] = True
+            d["eta"][i] = v
+    return {k: x[keep] for k, x in d.items()}
 
 
 def load_many(paths: list[Path]) -> dict:
@@ -218,10 +249,18 @@ def main(argv=None) -> int:
     ap.add_argument("--final", default=None, help="trials FIRST:LAST of the final latency (default: last third)")
     ap.add_argument("--boot", type=int, default=2000, help="bootstrap resamples for the best-τ_c interval")
     ap.add_argument("--table", action="store_true", help="print Markdown tables of the figures")
+    ap.add_argument("--holdout", type=Path, nargs="+", default=None,
+                    help="with --table: each report's DIR/holdout/summary.h5, in the order of the summaries (the replication)")
     a = ap.parse_args(argv)
     try:
         paths = [sio.find_summary(p) for p in a.summary]
         d = load_many(paths)
+        held = None
+        if a.holdout is not None:
+            if not a.table or len(a.holdout) != len(paths):
+                sio.die(f"--holdout needs --table and one held-back summary per summary ({len(paths)}), got {len(a.holdout)}")
+            parts = [held_back_at_chosen(p, h) for p, h in zip(paths, a.holdout)]
+            held = {k: np.concatenate([x[k] for x in parts]) for k in parts[0]}
     except (sio.LayoutError, OSError) as e:
         sio.die(str(e))
     n_trials = d["latency"].shape[1]
@@ -296,6 +335,10 @@ def main(argv=None) -> int:
     if a.table:
         for m in models:
             print(table(m, gs[m], bests[m]))
+        if held is not None:
+            for m in models:
+                g = grids(held, m, first, last)
+                print(table(f"{m}, replication on the held-back seeds at each cell's chosen η", g, best_tau(g, a.boot)))
     return 0
 
 

@@ -22,10 +22,12 @@ Kinds (`scripts/tables.py KIND --help` for the options of each):
     holdout REPORT HOLDOUT  the selection rule's out-of-sample check per cell: the chosen η and
                           the best η on the held-back seeds (DIR/holdout/summary.h5), and the
                           paired difference chosen − best there
-    rules SELECTION HOLDOUT  the selection rule at several margins, each judged on the held-back
-                          seeds: cells slower than their best there, and the mean cost in trials
+    rules SELECTION HOLDOUT [SELECTION HOLDOUT …]  the selection rule at several margins, each
+                          judged on the held-back seeds: cells slower than their best there,
+                          and the mean cost in trials; several experiments' pairs pooled
     grid SUMMARY          a rows × columns grid of two axes per model (default D × τ_c):
-                          "mean ± ci (reached/N)"; with --fixed FIXED "fixed → tuned, η"
+                          "mean ± ci (reached/N)"; with --fixed FIXED "fixed → tuned, η"; with
+                          --holdout HOLDOUT each cell's replication at its chosen η appended
     selection REPORT      the selection table of a tuned experiment (analysis/tune.py --table)
     latency SUMMARY       latency / optimal over a block of trials, mean ± 95 % t per cell
 
@@ -280,21 +282,30 @@ def choose(cell: np.ndarray, factors: np.ndarray, margin: float) -> int:
 
 
 def kind_rules(a) -> str:
-    sel, held = candidate_cells(a.selection), candidate_cells(a.holdout)
-    if sel["labels"] != held["labels"] or not np.array_equal(sel["factors"], held["factors"]):
-        raise TableError(f"{a.selection} and {a.holdout}: not the same cells and candidates")
-    n_sel, n_held = sel["cells"][0].shape[1], held["cells"][0].shape[1]
-    head = [f"rule on {n_sel} selection seeds", f"cells slower than the held-back best (interval clear of 0), of {len(sel['cells'])}",
-            f"chosen − best on {n_held} held-back seeds, mean over cells", "largest"]
+    if len(a.stages) % 2:
+        raise TableError("rules: give SELECTION HOLDOUT pairs (an even number of summaries)")
+    pairs = []
+    for sel_path, held_path in zip(a.stages[::2], a.stages[1::2]):
+        sel, held = candidate_cells(sel_path), candidate_cells(held_path)
+        if sel["labels"] != held["labels"] or not np.array_equal(sel["factors"], held["factors"]):
+            raise TableError(f"{sel_path} and {held_path}: not the same cells and candidates")
+        pairs.append((sel, held))
+    n_sel = {sel["cells"][0].shape[1] for sel, _ in pairs}
+    n_held = {held["cells"][0].shape[1] for _, held in pairs}
+    n_cells = sum(len(sel["cells"]) for sel, _ in pairs)
+    text = lambda ns: "/".join(str(n) for n in sorted(ns))
+    head = [f"rule on {text(n_sel)} selection seeds", f"cells slower than the held-back best (interval clear of 0), of {n_cells}",
+            f"chosen − best on {text(n_held)} held-back seeds, mean over cells", "largest"]
     rows = []
     for m in (float(x) for x in a.margins.split(",")):
         worse, regret = 0, []
-        for c, h in zip(sel["cells"], held["cells"]):
-            ch, hb = choose(c, sel["factors"], m), best_index(h, held["factors"])
-            if ch != hb:
-                _, lo, _, _ = sio.mean_ci(h[ch] - h[hb])
-                worse += int(lo > 0)
-            regret.append(h[ch].mean() - h[hb].mean())
+        for sel, held in pairs:
+            for c, h in zip(sel["cells"], held["cells"]):
+                ch, hb = choose(c, sel["factors"], m), best_index(h, held["factors"])
+                if ch != hb:
+                    _, lo, _, _ = sio.mean_ci(h[ch] - h[hb])
+                    worse += int(lo > 0)
+                regret.append(h[ch].mean() - h[hb].mean())
         rule = "fewest mean" if m == 0 else f"margin {m:g} s.e."
         rows.append([rule, str(worse), f"{np.mean(regret):.2f}", f"{np.max(regret):.1f}"])
     return markdown(head, rows)
@@ -363,8 +374,22 @@ def grid_table(s: dict, a, cell_text) -> str:
     return markdown(head, rows)
 
 
+def held_back_cell(s: dict, held: dict | None, i: int) -> str:
+    """`; held back M (r/n)`: cell i's runs on the held-back seeds at its chosen η ('' without them)."""
+    if held is None:
+        return ""
+    j = int(np.flatnonzero(np.isclose(held["factors"], s["factor"][i]))[0])
+    x = held["cells"][i][j]
+    return f"; held back {x.mean():.1f} ({int(np.sum(x <= held['trials']))}/{len(x)})"
+
+
 def kind_grid(a) -> str:
     s = read_summary(a.summary)
+    held = None
+    if a.holdout:
+        if s["factor"] is None:
+            raise TableError(f"{a.summary}: --holdout needs a tuned report (no /tune/chosen_factor)")
+        held = read_holdout(a.holdout, s)
     if a.fixed is None:
         def text(model, i):
             t = mean_ci_text(s["mean"][i], s["ci"][i], s["reached"][i], s["n"][i])
@@ -374,7 +399,7 @@ def kind_grid(a) -> str:
                 if s["tuned"] is None:
                     raise TableError(f"{a.summary}: --eta needs a tuned report (no /groups/tuned_value)")
                 t += f", η {s['tuned'][i]:.3g}"
-            return t
+            return t + held_back_cell(s, held, i)
         return grid_table(s, a, text)
     f = read_summary(a.fixed)
     if s["tuned"] is None:
@@ -386,7 +411,8 @@ def kind_grid(a) -> str:
             raise TableError(f"{a.fixed}: no {model!r} at {s['label'][i]}")
         j, _ = hit
         return (f"{f['mean'][j]:.1f} ({f['reached'][j]}/{f['n'][j]}) → "
-                f"{s['mean'][i]:.1f} ({s['reached'][i]}/{s['n'][i]}), η {s['tuned'][i]:.3g}")
+                f"{s['mean'][i]:.1f} ({s['reached'][i]}/{s['n'][i]}), η {s['tuned'][i]:.3g}"
+                + held_back_cell(s, held, i))
     return grid_table(s, a, change)
 
 
@@ -434,8 +460,9 @@ def parser() -> argparse.ArgumentParser:
     h.add_argument("holdout", help="the held-back stage's summary (DIR/holdout/summary.h5)")
     h.set_defaults(run=kind_holdout)
     r = sub.add_parser("rules", help="selection rules (margins) judged on the held-back seeds")
-    r.add_argument("selection", help="the selection stage's summary (DIR/selection/summary.h5)")
-    r.add_argument("holdout", help="the held-back stage's summary (DIR/holdout/summary.h5)")
+    r.add_argument("stages", nargs="+", metavar="SELECTION HOLDOUT",
+                   help="pairs: a selection stage's summary (DIR/selection/summary.h5) and its held-back "
+                        "stage's (DIR/holdout/summary.h5); several pairs are judged together")
     r.add_argument("--margins", default="0,0.5,1,2", help="comma-separated margins in paired standard errors")
     r.set_defaults(run=kind_rules)
     for name, fn, what in [("grid", kind_grid, "trials to criterion"), ("latency", kind_latency, "latency / optimal")]:
@@ -449,6 +476,8 @@ def parser() -> argparse.ArgumentParser:
             g.add_argument("--fixed", help="fixed-η summary: cells read 'fixed (r/N) → tuned (r/N), η chosen'")
             g.add_argument("--no-ci", action="store_true", help="cells without the ± interval")
             g.add_argument("--eta", action="store_true", help="append the η chosen (a tuned report)")
+            g.add_argument("--holdout", help="the held-back stage's summary (DIR/holdout/summary.h5): each cell's "
+                           "replication at its chosen η, appended")
         else:
             g.add_argument("--trials", default="21:30", help="the block of trials, FIRST:LAST (1-based)")
         g.set_defaults(run=fn)

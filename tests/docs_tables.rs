@@ -146,3 +146,62 @@ fn rules_kind_applies_the_runners_rule_and_agrees_with_the_holdout_kind() {
     assert!(out.status.success(), "{}", describe("tables.choose against /tune/chosen_index", &out));
     assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), "16");
 }
+
+/// `grid --holdout` (tables.py's reading of the held-back stage, cell by cell), the tuned
+/// table's replication column and `analysis/delay_tau.py --holdout` (its own reading of the
+/// same file, from /runs) give each cell the same held-back figures at its chosen η.
+#[test]
+fn the_replication_reads_the_same_in_the_grid_the_tuned_table_and_delay_tau_py() {
+    const HELD: &str = "docs/results/delay_tau/holdout.h5";
+    let spiking_fixed = "docs/results/delay_tau/fixed_spiking.h5";
+    let tuned = tables(&["tuned", REPORT, FIXED, spiking_fixed, "--holdout", HELD]);
+    let body = rows(&tuned);
+    assert_eq!(body.len(), 84, "{tuned}");
+    // (model, D, τ_c) → "mean (reached/n)" of the replication column.
+    let replication: std::collections::BTreeMap<(String, String, String), String> = body
+        .iter()
+        .map(|r| {
+            let cell = &r[r.len() - 1];
+            let (mean, count) = (lead(cell), cell.rsplit('(').next().unwrap().trim_end_matches(')'));
+            ((r[0].clone(), r[1].clone(), r[2].clone()), format!("{mean:.1} ({count})"))
+        })
+        .collect();
+    let dir = common::scratch("docs_tables_replication");
+    let py = Command::new(venv_python())
+        .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/analysis/delay_tau.py"))
+        .args([REPORT, "--holdout", HELD, "--table", "-o"])
+        .arg(dir.join("d.png"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(py.status.success(), "{}", describe("analysis/delay_tau.py --holdout", &py));
+    let py = String::from_utf8_lossy(&py.stdout).into_owned();
+    let mut checked = 0;
+    for model in ["rate", "spiking"] {
+        let grid = tables(&["grid", REPORT, "--models", model, "--no-ci", "--holdout", HELD]);
+        let taus: Vec<String> =
+            grid.lines().next().unwrap().trim_matches('|').split('|').skip(1).map(|c| c.trim().into()).collect();
+        // delay_tau.py's replication table of this model: the first table after its heading.
+        let heading = format!("### {model}, replication on the held-back seeds");
+        let section = py.split(&heading).nth(1).unwrap_or_else(|| panic!("no {heading:?} in:\n{py}"));
+        let py_rows = rows(&section.lines().skip(2).collect::<Vec<_>>().join("\n"));
+        for (r, py_row) in rows(&grid).iter().zip(&py_rows) {
+            assert_eq!(r[0], py_row[0], "the same D rows");
+            for (j, tau) in taus.iter().enumerate() {
+                let held = r[j + 1].split("; held back ").nth(1).unwrap();
+                let want = &replication[&(model.to_string(), r[0].clone(), tau.clone())];
+                assert_eq!(held, want, "{model} D {} τ_c {tau}: grid vs tuned", r[0]);
+                let p = &py_row[j + 1];
+                let count = p.split('(').nth(1).unwrap().split(')').next().unwrap();
+                assert_eq!(
+                    format!("{:.1} ({count})", lead(p)),
+                    *want,
+                    "{model} D {} τ_c {tau}: delay_tau.py vs tuned",
+                    r[0]
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, 84);
+}

@@ -35,7 +35,13 @@
 //! selection seeds and the plain fewest-mean rule, the chosen η was slower than the model's
 //! own on the report seeds, paired interval clear of zero, in 3 of 15 cells compared; the
 //! margin makes a switch need a consistent gain across the selection seeds. With one
-//! selection seed (no standard error) or `switch_margin_se = 0` the fewest mean wins.
+//! selection seed (no standard error) or `switch_margin_se = 0` the fewest mean wins. With 8
+//! selection seeds the held-back check found the margin costing more than it saves (a slower
+//! choice than the held-back best in 20 of 132 cells at one s.e., 11 with none), so the
+//! shipped experiments set it to 0 (docs/experiments.md, "How well the rule chooses"). The
+//! margin reads the selection's runs and is not part of them: it is left out of a run's
+//! experiment digest, and a finished selection is read again with another margin on
+//! `--resume` (`super::folder`).
 //!
 //! `DIR/report/summary.h5` is the experiment's summary, with the selection table and the
 //! chosen value per cell under `/tune` ([`super::summary`]); `DIR/selection/summary.h5` is the
