@@ -85,28 +85,10 @@ def load(path: Path) -> dict:
 
 def held_back_at_chosen(report: Path, holdout: Path) -> dict:
     """The held-back stage's runs (`load` of DIR/holdout/summary.h5, every candidate) reduced to
-    each cell's chosen candidate of the report (`/tune/chosen_factor`), with that cell's η."""
+    each cell's chosen candidate of the report, with that cell's η (`spikenav.io.held_back_at_chosen`)."""
     d = load(holdout)
-    with h5py.File(report, "r") as f, h5py.File(holdout, "r") as h:
-        if "tune" not in f or "chosen_factor" not in f["tune"]:
-            raise sio.LayoutError(f"{report}: no /tune/chosen_factor (not a tuned report)")
-        chosen = {(sio.attr_str(m), int(p)): (float(c), float(v)) for m, p, c, v in zip(
-            f["groups/model"][()], f["groups/point_index"][()], f["tune/chosen_factor"][()], f["groups/tuned_value"][()])}
-        factor = np.repeat(np.asarray(h["groups/tune_factor"][()], float), h["groups/n_runs"][()])
-        point = np.asarray(h["runs/point_index"][()], int)
-        report_runs = set(np.asarray(f["runs/run_index"][()], np.uint64).tolist())
-        if report_runs & set(np.asarray(h["runs/run_index"][()], np.uint64).tolist()):
-            raise sio.LayoutError(f"{holdout}: shares run indices with {report} (not held-back seeds)")
-    if factor.shape != d["model"].shape:
-        raise sio.LayoutError(f"{holdout}: /groups/n_runs does not add up to its runs")
-    keep = np.zeros(len(factor), bool)
-    for i, (m, p) in enumerate(zip(d["model"], point)):
-        if (m, p) not in chosen:
-            raise sio.LayoutError(f"{holdout}: {m} point {p} is not a cell of {report}")
-        c, v = chosen[(m, p)]
-        if math.isclose(factor[i], c, rel_tol=1e-9):
-            keep[i] = True
-            d["eta"][i] = v
+    keep, value = sio.held_back_at_chosen(report, holdout)
+    d["eta"] = value
     return {k: x[keep] for k, x in d.items()}
 
 

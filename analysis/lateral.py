@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Generalisation in action space (the `lateral` experiment, experiments/lateral.toml).
 
-    lateral.py DIR/report/summary.h5 -o FIG.png [--reference ring] [--late 21:30] [--table]
+    lateral.py DIR/report/summary.h5 -o FIG.png [--reference ring] [--late 21:30] [--table] [--holdout DIR/holdout/summary.h5]
 
 Reads an experiment summary (one row per run under /runs; a tuned experiment's report summary
 gives each condition's chosen η under /groups/tuned_value) and compares every condition with the
@@ -13,7 +13,9 @@ reference condition (default `ring`) on the same replicates (paired seeds):
 
 --table prints, per condition: trials to criterion (mean ± 95 % t interval, reached/n), the paired
 difference from the reference with its interval, the late latency / optimal (--late trials,
-1-based inclusive) and the η it ran at.
+1-based inclusive) and the η it ran at. With --holdout (the tuned report's DIR/holdout/summary.h5)
+it prints the same table again from the held-back seeds, each condition at the η its report
+chose: the replication on seeds that neither chose η nor produced the report.
 """
 
 from __future__ import annotations
@@ -79,6 +81,17 @@ def load(path: Path) -> dict:
             for m, v in zip(g["model"][()], g["tuned_value"][()]):
                 d["eta"][sio.attr_str(m)] = float(v)
     return d
+
+
+def held_back_at_chosen(report: Path, holdout: Path) -> dict:
+    """The held-back stage's runs (DIR/holdout/summary.h5: every candidate on held-back seeds)
+    reduced to each condition's chosen candidate of the report (`spikenav.io.held_back_at_chosen`),
+    as `load`, with each condition's chosen η."""
+    d = load(holdout)
+    keep, value = sio.held_back_at_chosen(report, holdout)
+    out = {k: v[keep] for k, v in d.items() if k != "eta"}
+    out["eta"] = {m: float(v) for m, v in zip(out["model"], value[keep])}
+    return out
 
 
 def conditions(d: dict) -> list[str]:
@@ -159,9 +172,12 @@ def main(argv: list[str]) -> int:
     p.add_argument("--reference", default="ring")
     p.add_argument("--late", default="21:30", help="late trials, 1-based inclusive (default 21:30)")
     p.add_argument("--table", action="store_true")
+    p.add_argument("--holdout", type=Path, help="with --table: the tuned report's DIR/holdout/summary.h5; "
+                   "the same table from the held-back seeds at each condition's chosen η (the replication)")
     a = p.parse_args(argv)
     try:
         d = load(a.summary)
+        held = held_back_at_chosen(a.summary, a.holdout) if a.holdout else None
     except (sio.LayoutError, OSError) as e:
         print(f"lateral.py: {e}", file=sys.stderr)
         return 2
@@ -173,6 +189,9 @@ def main(argv: list[str]) -> int:
     late = slice(lo - 1, hi)
     if a.table:
         print(table(d, a.reference, late, f"{lo}–{hi}"))
+        if held is not None:
+            print(f"\nreplication: the held-back seeds ({a.holdout}) at each condition's chosen η\n")
+            print(table(held, a.reference, late, f"{lo}–{hi}"))
     if a.out:
         figure(d, a.reference, a.out)
     if not a.table and not a.out:

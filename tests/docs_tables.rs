@@ -205,3 +205,39 @@ fn the_replication_reads_the_same_in_the_grid_the_tuned_table_and_delay_tau_py()
     }
     assert_eq!(checked, 84);
 }
+
+/// `analysis/lateral.py --holdout` (its own reading of the held-back stage, from /runs) gives
+/// each condition the held-back figures of the tuned table's replication column.
+#[test]
+fn lateral_py_replication_agrees_with_the_tuned_table() {
+    const L: &str = "docs/results/lateral";
+    let (rep, fixed, held) = (format!("{L}/report.h5"), format!("{L}/fixed.h5"), format!("{L}/holdout.h5"));
+    let tuned = tables(&["tuned", &rep, &fixed, "--holdout", &held]);
+    let py = Command::new(venv_python())
+        .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/analysis/lateral.py"))
+        .args([rep.as_str(), "--holdout", held.as_str(), "--table"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(py.status.success(), "{}", describe("analysis/lateral.py --holdout", &py));
+    let py = String::from_utf8_lossy(&py.stdout).into_owned();
+    let held_rows = rows(
+        py.split("at each condition's chosen η")
+            .nth(1)
+            .unwrap_or_else(|| panic!("no replication in:\n{py}"))
+            .trim_start(),
+    );
+    let body = rows(&tuned);
+    assert_eq!(body.len(), 5, "{tuned}");
+    for (t, p) in body.iter().zip(&held_rows) {
+        assert_eq!(t[0], p[0], "the same conditions in the same order");
+        let want = &t[t.len() - 1];
+        let count = p[3].clone();
+        assert_eq!(
+            format!("{:.1} ({count})", lead(&p[2])),
+            format!("{:.1} ({})", lead(want), want.rsplit('(').next().unwrap().trim_end_matches(')')),
+            "{}",
+            t[0]
+        );
+    }
+}

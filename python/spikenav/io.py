@@ -226,6 +226,37 @@ def sorting_name(g: h5py.Group) -> str | None:
 # Statistics and geometry
 
 
+def held_back_at_chosen(report, holdout) -> tuple[np.ndarray, np.ndarray]:
+    """The runs of a tuned experiment's held-back stage (DIR/holdout/summary.h5, every candidate
+    on seeds neither the selection nor the report used) that ran its report's choice: per run
+    of the holdout summary (in /runs order) whether its candidate is its cell's chosen one
+    (/tune/chosen_factor of DIR/report/summary.h5, cells matched by model and point), and the
+    cell's chosen value (/groups/tuned_value; NaN where not kept). The replication of each
+    reported cell at its chosen value."""
+    with open_h5(report) as f, open_h5(holdout) as h:
+        if "tune" not in f or "chosen_factor" not in f["tune"]:
+            raise LayoutError(f"{report}: no /tune/chosen_factor (not a tuned report)")
+        chosen = {(attr_str(m), int(p)): (float(c), float(v)) for m, p, c, v in zip(
+            f["groups/model"][()], f["groups/point_index"][()], f["tune/chosen_factor"][()],
+            f["groups/tuned_value"][()])}
+        factor = np.repeat(np.asarray(h["groups/tune_factor"][()], float), h["groups/n_runs"][()])
+        model = [attr_str(m) for m in h["runs/model"][()]]
+        point = np.asarray(h["runs/point_index"][()], int)
+        if set(np.asarray(f["runs/run_index"][()]).tolist()) & set(np.asarray(h["runs/run_index"][()]).tolist()):
+            raise LayoutError(f"{holdout}: shares run indices with {report} (not held-back seeds)")
+    if factor.shape != point.shape:
+        raise LayoutError(f"{holdout}: /groups/n_runs does not add up to its runs")
+    keep = np.zeros(len(point), bool)
+    value = np.full(len(point), np.nan)
+    for i, cell in enumerate(zip(model, point)):
+        if cell not in chosen:
+            raise LayoutError(f"{holdout}: {cell[0]} point {cell[1]} is not a cell of {report}")
+        c, v = chosen[cell]
+        if math.isclose(factor[i], c, rel_tol=1e-9):
+            keep[i], value[i] = True, v
+    return keep, value
+
+
 def t_quantile_975(df: int) -> float:
     """The 97.5 % quantile of Student's t with `df` degrees of freedom (for 95 % CIs)."""
     table = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
