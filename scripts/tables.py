@@ -38,8 +38,8 @@ the analysis venv's python (`.venv/bin/python scripts/tables.py …`; it needs h
 from __future__ import annotations
 
 import argparse
-import math
 import difflib
+import math
 import pathlib
 import re
 import shlex
@@ -221,8 +221,7 @@ def kind_tuned(a) -> str:
                 f"{t['tuned'][i]:.2g}",
             ])
             if held:
-                j = int(np.flatnonzero(np.isclose(held["factors"], t["factor"][i]))[0])
-                rows[-1].append(held_back_text(held["cells"][i][j], held["trials"]))
+                rows[-1].append(held_back_text(held["cells"][i][chosen_in(held, t["factor"][i])], held["trials"]))
     return markdown(head, rows)
 
 
@@ -332,7 +331,7 @@ def kind_holdout(a) -> str:
     rows = []
     for i, cell in enumerate(h["cells"]):
         base = t["tuned"][i] / t["factor"][i]
-        chosen = int(np.flatnonzero(np.isclose(h["factors"], t["factor"][i]))[0])
+        chosen = chosen_in(h, t["factor"][i])
         best = best_index(cell, h["factors"])
         if best == chosen:
             diff = "(same)"
@@ -374,12 +373,16 @@ def grid_table(s: dict, a, cell_text) -> str:
     return markdown(head, rows)
 
 
+def chosen_in(held: dict, factor: float) -> int:
+    """The index, among the held-back stage's candidates, of the factor a report chose."""
+    return int(np.flatnonzero(np.isclose(held["factors"], factor))[0])
+
+
 def held_back_cell(s: dict, held: dict | None, i: int) -> str:
     """`; held back M (r/n)`: cell i's runs on the held-back seeds at its chosen η ('' without them)."""
     if held is None:
         return ""
-    j = int(np.flatnonzero(np.isclose(held["factors"], s["factor"][i]))[0])
-    x = held["cells"][i][j]
+    x = held["cells"][i][chosen_in(held, s["factor"][i])]
     return f"; held back {x.mean():.1f} ({int(np.sum(x <= held['trials']))}/{len(x)})"
 
 

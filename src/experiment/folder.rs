@@ -170,7 +170,9 @@ pub fn prepare_dir(plan: &Plan, dir: &Path, shard: Shard, resume: bool) -> Resul
             // Another switch margin for a tuned stage in DIR: the same runs read by another rule
             // (the margin is not in a run's digest, `Experiment::digest`); its experiment.toml is
             // replaced, so the choice made from DIR is the new rule's.
-            Some(stored) if resume && shard.is_whole_plan() && differs_only_in_margin(&stored, &plan.experiment) => {
+            Some(stored)
+                if resume && shard.is_whole_plan() && stored.runs_identity() == plan.experiment.runs_identity() =>
+            {
                 store_experiment(dir, &plan.experiment)?;
             }
             Some(_) => bail!(
@@ -201,19 +203,6 @@ pub fn prepare_dir(plan: &Plan, dir: &Path, shard: Shard, resume: bool) -> Resul
     }
     std::fs::create_dir_all(dir.join(RUNS_DIR)).with_context(|| format!("creating {}", dir.display()))?;
     Ok(())
-}
-
-/// Whether `new` is `stored` with another `[tune] switch_margin_se` and nothing else changed.
-fn differs_only_in_margin(stored: &Experiment, new: &Experiment) -> bool {
-    let (Some(a), Some(b)) = (&stored.file.tune, &new.file.tune) else { return false };
-    if a.switch_margin_se == b.switch_margin_se {
-        return false;
-    }
-    let mut read_again = stored.clone();
-    if let Some(t) = read_again.file.tune.as_mut() {
-        t.switch_margin_se = b.switch_margin_se;
-    }
-    read_again == *new
 }
 
 /// Write `DIR/experiment.toml` atomically: next to DIR under a per-process name, then renamed

@@ -287,6 +287,17 @@ impl Experiment {
         Some(exp)
     }
 
+    /// The experiment with `[tune] switch_margin_se` at its default: what its runs are, whatever
+    /// margin reads the selection (the digest's input, and what a folder's stored experiment is
+    /// compared by when only the margin changed: `experiment::folder`).
+    pub fn runs_identity(&self) -> Self {
+        let mut e = self.clone();
+        if let Some(t) = e.file.tune.as_mut() {
+            t.switch_margin_se = crate::experiment::tune::DEFAULT_SWITCH_MARGIN_SE;
+        }
+        e
+    }
+
     /// The digest a run file of this experiment stores (`/@experiment_digest`): of its TOML
     /// text with `seeds` left out, since a run does not depend on how many replicates there are
     /// and a folder grown by `--resume --seeds N` (`experiment::grow`) keeps its runs; and with
@@ -294,11 +305,8 @@ impl Experiment {
     /// read, not what any run is (the report's runs follow `chosen_factors`, which stays in):
     /// a selection read again with another margin keeps its runs.
     pub fn digest(&self) -> String {
-        let mut e = self.file.clone();
+        let mut e = self.runs_identity().file;
         e.seeds = 0;
-        if let Some(t) = e.tune.as_mut() {
-            t.switch_margin_se = crate::experiment::tune::DEFAULT_SWITCH_MARGIN_SE;
-        }
         crate::record::h5::text_digest(&toml::to_string(&e).expect("a resolved experiment serialises"))
     }
 
