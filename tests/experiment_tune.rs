@@ -10,6 +10,16 @@ use spikenav::experiment::folder::{load_plan, run_path};
 use spikenav::experiment::summary::{read_run, HeldBack, Summary, TuneTable};
 use std::path::{Path, PathBuf};
 
+/// The summary of a finished stage folder, read from its run files in this process without
+/// writing anything: a file this process writes can be inherited, with its HDF5 file lock, by a
+/// `spikenav` child another test spawns at that moment, and then not reopen ("unable to lock
+/// file"); the summaries on disk are the command's.
+fn summary_of<'a>(plan: &'a spikenav::experiment::Plan, dir: &Path) -> Summary<'a> {
+    let (runs, missing) = spikenav::experiment::merge::collect(plan, dir);
+    assert!(missing.is_empty(), "{}: {missing:?}", dir.display());
+    Summary::new(plan, runs.into_iter().map(Option::unwrap).collect())
+}
+
 fn tuned_experiment(dir: &Path) -> PathBuf {
     tuned_experiment_with(dir, "")
 }
@@ -58,7 +68,7 @@ fn each_cell_reports_the_eta_its_selection_seeds_chose_on_other_seeds() {
     assert!(sel.runs.iter().all(|r| r.run_id.run_index >= 500));
     assert!(rep.runs.iter().all(|r| r.run_id.run_index < 3));
 
-    let summary = spikenav::experiment::merge::merge(&sel, &out.join("selection")).unwrap();
+    let summary = summary_of(&sel, &out.join("selection"));
     let table = TuneTable::from_selection(&summary);
     // The rule, recomputed from the selection's runs: the fewest mean trials to criterion,
     // replacing ×1 only if it beats ×1 by more than one paired standard error.
@@ -127,13 +137,8 @@ fn the_held_back_check_reruns_every_candidate_on_seeds_neither_stage_used() {
     // The check, recomputed: the chosen candidate is the selection's; the best is the fewest
     // mean on the held-back seeds; chosen − best is their paired difference.
     // Read, not merged again: the summaries are the command's (no second writer in the test).
-    let runs_of = |plan: &spikenav::experiment::Plan, stage: &str| {
-        let (runs, missing) = spikenav::experiment::merge::collect(plan, &out.join(stage));
-        assert!(missing.is_empty(), "{stage}: {missing:?}");
-        runs.into_iter().map(Option::unwrap).collect::<Vec<_>>()
-    };
-    let table = TuneTable::from_selection(&Summary::new(&sel, runs_of(&sel, "selection")));
-    let hs = Summary::new(&held, runs_of(&held, "holdout"));
+    let table = TuneTable::from_selection(&summary_of(&sel, &out.join("selection")));
+    let hs = summary_of(&held, &out.join("holdout"));
     let check = HeldBack::new(&table, &hs).unwrap();
     assert_eq!(check.chosen, table.chosen);
     for (c, means) in check.mean.iter().enumerate() {
@@ -366,7 +371,7 @@ fn a_finished_selection_is_read_again_with_another_margin_without_running_it_aga
     let sel = load_plan(&again.join("selection")).unwrap();
     assert_eq!(sel.experiment.file.tune.as_ref().unwrap().switch_margin_se, 0.0, "the stored rule is the new one");
     // The choice is the fewest mean (ties: nearest 1, then smaller), and the report ran with it.
-    let table = TuneTable::from_selection(&spikenav::experiment::merge::merge(&sel, &again.join("selection")).unwrap());
+    let table = TuneTable::from_selection(&summary_of(&sel, &again.join("selection")));
     let factors = &table.factors;
     for (cell, means) in table.mean.iter().enumerate() {
         let key = |k: usize| (means[k], factors[k].ln().abs(), factors[k]);
